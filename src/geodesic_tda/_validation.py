@@ -1,0 +1,190 @@
+"""Input validation shared by every public entry point.
+
+Each check is done once, here, in Python, with a message that names the
+argument, what was received and what was expected. The C++ core re-checks
+bounds and raises ``IndexError`` / ``ValueError`` as a second line of defence.
+"""
+
+from __future__ import annotations
+
+import numbers
+import operator
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "as_vertices",
+    "as_faces",
+    "as_basepoints",
+    "as_n_threads",
+    "as_choice",
+    "as_nonnegative_float",
+    "as_positive_int",
+]
+
+
+def _describe(x: Any) -> str:
+    if isinstance(x, np.ndarray):
+        return f"an array of shape {x.shape} and dtype {x.dtype}"
+    return f"{type(x).__name__} {x!r}"[:200]
+
+
+def as_vertices(vertices: Any, name: str = "vertices") -> np.ndarray:
+    """Return ``vertices`` as a C-contiguous float64 ``(n, 3)`` array of finite values."""
+    if isinstance(vertices, (str, bytes)) or vertices is None:
+        raise TypeError(f"{name} must be an (n, 3) array of floats, got {_describe(vertices)}")
+    try:
+        arr = np.asarray(vertices)
+    except Exception as exc:  # ragged lists and the like
+        raise TypeError(f"{name} must be an (n, 3) array of floats: {exc}") from None
+    if arr.dtype == object or not (
+        np.issubdtype(arr.dtype, np.floating)
+        or np.issubdtype(arr.dtype, np.integer)
+        or arr.dtype == np.bool_
+    ):
+        raise TypeError(f"{name} must be an (n, 3) array of floats, got {_describe(arr)}")
+    if arr.dtype == np.bool_:
+        raise TypeError(f"{name} must be an (n, 3) array of floats, got booleans")
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        hint = " (did you mean to transpose?)" if arr.ndim == 2 and arr.shape[0] == 3 else ""
+        raise ValueError(f"{name} must have shape (n, 3), got shape {arr.shape}{hint}")
+    if arr.shape[0] == 0:
+        raise ValueError(f"{name} is empty: a mesh needs at least one vertex")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    finite = np.isfinite(arr)
+    if not finite.all():
+        row = int(np.argwhere(~finite)[0, 0])
+        raise ValueError(
+            f"{name} must be finite, but vertex {row} is {arr[row].tolist()} "
+            f"({int((~finite.all(axis=1)).sum())} non-finite vertices in all)"
+        )
+    return arr
+
+
+def as_faces(faces: Any, n_vertices: int, name: str = "faces") -> np.ndarray:
+    """Return ``faces`` as a C-contiguous int64 ``(m, 3)`` array of valid vertex indices."""
+    if isinstance(faces, (str, bytes)) or faces is None:
+        raise TypeError(f"{name} must be an (m, 3) array of integers, got {_describe(faces)}")
+    try:
+        arr = np.asarray(faces)
+    except Exception as exc:
+        raise TypeError(f"{name} must be an (m, 3) array of integers: {exc}") from None
+    if arr.size == 0 and arr.dtype == np.float64:
+        arr = arr.astype(np.int64)  # an empty list arrives as float64
+    if np.issubdtype(arr.dtype, np.floating):
+        if not np.isfinite(arr).all() or not np.array_equal(arr, np.round(arr)):
+            raise TypeError(
+                f"{name} must hold integer vertex indices, got non-integer values "
+                f"(dtype {arr.dtype})"
+            )
+        arr = arr.astype(np.int64)
+    if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
+        raise TypeError(f"{name} must be an (m, 3) array of integers, got {_describe(arr)}")
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        hint = " (did you mean to transpose?)" if arr.ndim == 2 and arr.shape[0] == 3 else ""
+        raise ValueError(
+            f"{name} must have shape (m, 3) (triangles), got shape {arr.shape}{hint}"
+        )
+    if arr.shape[0] == 0:
+        raise ValueError(f"{name} is empty: a mesh needs at least one triangle")
+    if np.issubdtype(arr.dtype, np.unsignedinteger) and arr.max() > np.iinfo(np.int64).max:
+        raise ValueError(f"{name} holds indices too large for int64")
+    arr = np.ascontiguousarray(arr, dtype=np.int64)
+    lo, hi = int(arr.min()), int(arr.max())
+    if lo < 0:
+        face = int(np.argwhere(arr < 0)[0, 0])
+        raise ValueError(
+            f"{name} must hold vertex indices >= 0, but face {face} is {arr[face].tolist()}"
+        )
+    if hi >= n_vertices:
+        raise ValueError(
+            f"{name} refer to vertex {hi} but the mesh has {n_vertices} vertices "
+            f"(valid indices are 0..{n_vertices - 1}; are the faces 1-based?)"
+        )
+    return arr
+
+
+def as_basepoints(basepoints: Any, n_vertices: int, name: str = "basepoints") -> np.ndarray:
+    """Return ``basepoints`` as a 1-D int64 array of indices in ``[0, n_vertices)``.
+
+    ``None`` means every vertex. A single integer is accepted as one basepoint.
+    """
+    if basepoints is None:
+        return np.arange(n_vertices, dtype=np.int64)
+    if isinstance(basepoints, (str, bytes)):
+        raise TypeError(f"{name} must be integers, got {_describe(basepoints)}")
+    if isinstance(basepoints, numbers.Integral) and not isinstance(basepoints, bool):
+        basepoints = [int(basepoints)]
+    try:
+        arr = np.asarray(basepoints)
+    except Exception as exc:
+        raise TypeError(f"{name} must be a 1-D sequence of vertex indices: {exc}") from None
+    if arr.dtype == np.bool_:
+        raise TypeError(
+            f"{name} must be vertex indices, got a boolean array "
+            "(use np.flatnonzero(mask) to turn a mask into indices)"
+        )
+    if arr.size == 0:
+        raise ValueError(f"{name} is empty: give at least one vertex index, or None for all")
+    if np.issubdtype(arr.dtype, np.floating):
+        if not np.isfinite(arr).all() or not np.array_equal(arr, np.round(arr)):
+            raise TypeError(f"{name} must be integer vertex indices, got {_describe(arr)}")
+        arr = arr.astype(np.int64)
+    if not np.issubdtype(arr.dtype, np.integer):
+        raise TypeError(f"{name} must be integer vertex indices, got {_describe(arr)}")
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
+    arr = np.ascontiguousarray(arr, dtype=np.int64)
+    bad = (arr < 0) | (arr >= n_vertices)
+    if bad.any():
+        first = int(arr[np.argmax(bad)])
+        raise IndexError(
+            f"{name} must be in 0..{n_vertices - 1} (the mesh has {n_vertices} vertices), "
+            f"got {first}"
+        )
+    return arr
+
+
+def as_n_threads(n_threads: Any, name: str = "n_threads") -> int:
+    """Return a thread count: ``None`` or ``-1`` means every core, else an int >= 1."""
+    import os
+
+    if n_threads is None:
+        return max(1, os.cpu_count() or 1)
+    if isinstance(n_threads, bool) or not isinstance(n_threads, numbers.Integral):
+        raise TypeError(f"{name} must be an int >= 1, or -1/None for all cores, got {_describe(n_threads)}")
+    n = operator.index(n_threads)
+    if n == -1:
+        return max(1, os.cpu_count() or 1)
+    if n < 1:
+        raise ValueError(f"{name} must be >= 1, or -1/None for all cores, got {n}")
+    return n
+
+
+def as_choice(value: Any, choices: tuple[str, ...], name: str) -> str:
+    """Check that ``value`` is one of the strings in ``choices``."""
+    if not isinstance(value, str) or value not in choices:
+        expected = ", ".join(repr(c) for c in choices)
+        raise ValueError(f"{name} must be one of {expected}, got {value!r}")
+    return value
+
+
+def as_nonnegative_float(value: Any, name: str) -> float:
+    """Return ``value`` as a finite float >= 0."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a number >= 0, got {_describe(value)}")
+    v = float(value)
+    if not np.isfinite(v) or v < 0:
+        raise ValueError(f"{name} must be a finite number >= 0, got {v}")
+    return v
+
+
+def as_positive_int(value: Any, name: str) -> int:
+    """Return ``value`` as an int >= 1."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an int >= 1, got {_describe(value)}")
+    v = operator.index(value)
+    if v < 1:
+        raise ValueError(f"{name} must be >= 1, got {v}")
+    return v

@@ -1,0 +1,331 @@
+"""The ragged container for many persistence diagrams.
+
+A diagram is a float64 ``(m, 2)`` array of (birth, death) pairs; the empty
+diagram is ``(0, 2)``; a class that never dies has death ``np.inf``. A
+:class:`DiagramSet` holds many diagrams as one flat ``(N, 2)`` array of pairs
+plus ``(k + 1,)`` int64 offsets, so diagram ``i`` is
+``pairs[offsets[i]:offsets[i + 1]]`` (a view, no copy).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Iterable, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["DiagramSet", "atomic_write"]
+
+_FORMAT = "geodesic_tda.DiagramSet"
+_FORMAT_VERSION = 1
+
+
+def atomic_write(path: str | os.PathLike, write, suffix: str = "") -> Path:
+    """Write a file atomically: ``write(fileobj)`` fills a temporary file next
+    to ``path``, which is then renamed over ``path``.
+
+    An interrupted write never leaves a partial file at ``path``.
+    """
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    if not directory.is_dir():
+        raise FileNotFoundError(f"cannot write {str(path)!r}: directory {str(directory)!r} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix + ".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+class DiagramSet(Sequence):
+    """Many persistence diagrams in one flat container.
+
+    Parameters
+    ----------
+    pairs : array_like, shape (N, 2)
+        All (birth, death) pairs, diagram after diagram.
+    offsets : array_like of int, shape (k + 1,)
+        ``offsets[0] == 0``, non-decreasing, ``offsets[-1] == N``.
+    basepoints : array_like of int, shape (k,), optional
+        The vertex each diagram belongs to (default ``0..k-1``).
+    metadata : dict, optional
+        Options the diagrams were computed with (kept by :meth:`save`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda import DiagramSet
+    >>> ds = DiagramSet.from_list([np.array([[-2.0, np.inf], [-1.5, -1.0]]), np.empty((0, 2))])
+    >>> len(ds), ds.n_pairs
+    (2, 2)
+    >>> ds[0]
+    array([[-2. ,  inf],
+           [-1.5, -1. ]])
+    >>> ds[1].shape
+    (0, 2)
+    """
+
+    __slots__ = ("_pairs", "_offsets", "_basepoints", "metadata")
+
+    def __init__(self, pairs: Any, offsets: Any, basepoints: Any = None, metadata: dict | None = None):
+        pairs = np.asarray(pairs, dtype=np.float64)
+        if pairs.size == 0:
+            pairs = pairs.reshape(0, 2)
+        if pairs.ndim != 2 or pairs.shape[1] != 2:
+            raise ValueError(f"pairs must have shape (N, 2), got shape {pairs.shape}")
+        offsets = np.asarray(offsets)
+        if offsets.ndim != 1 or offsets.size < 1 or not np.issubdtype(offsets.dtype, np.integer):
+            raise ValueError(
+                f"offsets must be a 1-D integer array of length k + 1 >= 1, got "
+                f"shape {offsets.shape} and dtype {offsets.dtype}"
+            )
+        offsets = offsets.astype(np.int64, copy=False)
+        if offsets[0] != 0 or offsets[-1] != pairs.shape[0] or np.any(np.diff(offsets) < 0):
+            raise ValueError(
+                "offsets must start at 0, be non-decreasing and end at len(pairs) "
+                f"= {pairs.shape[0]}, got offsets[0]={offsets[0]}, offsets[-1]={offsets[-1]}"
+            )
+        k = offsets.size - 1
+        if basepoints is None:
+            basepoints = np.arange(k, dtype=np.int64)
+        basepoints = np.asarray(basepoints)
+        if basepoints.ndim != 1 or basepoints.size != k or (
+            k and not np.issubdtype(basepoints.dtype, np.integer)
+        ):
+            raise ValueError(
+                f"basepoints must be a 1-D integer array of length {k} (one per diagram), "
+                f"got shape {basepoints.shape} and dtype {basepoints.dtype}"
+            )
+        self._pairs = pairs
+        self._offsets = offsets
+        self._basepoints = basepoints.astype(np.int64, copy=False)
+        self.metadata = dict(metadata or {})
+
+    # -- construction -------------------------------------------------------------
+    @classmethod
+    def from_list(
+        cls, diagrams: Iterable[Any], basepoints: Any = None, metadata: dict | None = None
+    ) -> DiagramSet:
+        """Build a set from a list of ``(m_i, 2)`` arrays (empty ones allowed)."""
+        arrays = []
+        for i, d in enumerate(diagrams):
+            a = np.asarray(d, dtype=np.float64)
+            if a.size == 0:
+                a = a.reshape(0, 2)
+            if a.ndim != 2 or a.shape[1] != 2:
+                raise ValueError(f"diagram {i} must have shape (m, 2), got shape {a.shape}")
+            arrays.append(a)
+        offsets = np.zeros(len(arrays) + 1, dtype=np.int64)
+        if arrays:
+            np.cumsum([a.shape[0] for a in arrays], out=offsets[1:])
+            pairs = np.concatenate(arrays, axis=0)
+        else:
+            pairs = np.empty((0, 2))
+        return cls(pairs, offsets, basepoints, metadata)
+
+    @classmethod
+    def concatenate(cls, sets: Sequence[DiagramSet]) -> DiagramSet:
+        """Join several sets, in order, into one (metadata of the first is kept)."""
+        sets = list(sets)
+        if not sets:
+            return cls(np.empty((0, 2)), np.zeros(1, dtype=np.int64))
+        pairs = np.concatenate([s.pairs for s in sets], axis=0)
+        sizes = np.concatenate([np.diff(s.offsets) for s in sets])
+        offsets = np.zeros(sizes.size + 1, dtype=np.int64)
+        np.cumsum(sizes, out=offsets[1:])
+        basepoints = np.concatenate([s.basepoints for s in sets])
+        return cls(pairs, offsets, basepoints, sets[0].metadata)
+
+    # -- access ----------------------------------------------------------------------
+    @property
+    def pairs(self) -> np.ndarray:
+        """Flat ``(N, 2)`` float64 array of every (birth, death) pair."""
+        return self._pairs
+
+    @property
+    def offsets(self) -> np.ndarray:
+        """``(k + 1,)`` int64 offsets into :attr:`pairs`."""
+        return self._offsets
+
+    @property
+    def basepoints(self) -> np.ndarray:
+        """``(k,)`` int64 basepoint of each diagram."""
+        return self._basepoints
+
+    @property
+    def sizes(self) -> np.ndarray:
+        """Number of pairs of each diagram, ``(k,)`` int64."""
+        return np.diff(self._offsets)
+
+    @property
+    def n_pairs(self) -> int:
+        return int(self._pairs.shape[0])
+
+    @property
+    def diagram_index(self) -> np.ndarray:
+        """For each pair, the index of the diagram it belongs to (``(N,)`` int64)."""
+        return np.repeat(np.arange(len(self), dtype=np.int64), self.sizes)
+
+    def __len__(self) -> int:
+        return int(self._offsets.size - 1)
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return self.subset(np.arange(len(self))[index])
+        if isinstance(index, (list, np.ndarray)):
+            return self.subset(index)
+        i = int(index)
+        n = len(self)
+        if i < -n or i >= n:
+            raise IndexError(f"diagram index {index} out of range for a set of {n} diagrams")
+        i %= n
+        return self._pairs[self._offsets[i] : self._offsets[i + 1]]
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        for i in range(len(self)):
+            yield self._pairs[self._offsets[i] : self._offsets[i + 1]]
+
+    def __repr__(self) -> str:
+        return f"DiagramSet({len(self)} diagrams, {self.n_pairs} pairs)"
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, DiagramSet):
+            return NotImplemented
+        return (
+            np.array_equal(self._offsets, other._offsets)
+            and np.array_equal(self._basepoints, other._basepoints)
+            and np.array_equal(self._pairs, other._pairs)
+        )
+
+    __hash__ = None  # mutable arrays inside
+
+    def subset(self, indices: Any) -> DiagramSet:
+        """A new set with the diagrams at ``indices`` (positions, not basepoints)."""
+        idx = np.asarray(indices)
+        if idx.dtype == np.bool_:
+            idx = np.flatnonzero(idx)
+        idx = idx.astype(np.int64, copy=False).ravel()
+        n = len(self)
+        if idx.size and (idx.min() < -n or idx.max() >= n):
+            raise IndexError(f"diagram indices out of range for a set of {n} diagrams")
+        idx = idx % max(n, 1)
+        sizes = self.sizes[idx]
+        offsets = np.zeros(idx.size + 1, dtype=np.int64)
+        np.cumsum(sizes, out=offsets[1:])
+        if idx.size:
+            starts = self._offsets[idx]
+            gather = np.repeat(starts - offsets[:-1], sizes) + np.arange(offsets[-1])
+            pairs = self._pairs[gather]
+        else:
+            pairs = np.empty((0, 2))
+        return DiagramSet(pairs, offsets, self._basepoints[idx], self.metadata)
+
+    # -- conversions -----------------------------------------------------------------
+    def to_list(self) -> list[np.ndarray]:
+        """List of ``(m_i, 2)`` arrays (views), as ``gudhi.representations`` takes them."""
+        return list(iter(self))
+
+    def finite(self) -> DiagramSet:
+        """The same diagrams without their points at infinite death."""
+        return self._filtered(np.isfinite(self._pairs[:, 1]))
+
+    def essential(self) -> DiagramSet:
+        """Only the points with infinite death."""
+        return self._filtered(~np.isfinite(self._pairs[:, 1]))
+
+    def _filtered(self, keep: np.ndarray) -> DiagramSet:
+        counts = np.add.reduceat(keep.astype(np.int64), self._offsets[:-1]) if self.n_pairs else None
+        sizes = self.sizes
+        if counts is None:
+            new_sizes = np.zeros_like(sizes)
+        else:
+            # reduceat misbehaves on empty segments: fix those to zero
+            new_sizes = np.where(sizes > 0, counts, 0)
+        offsets = np.zeros(len(self) + 1, dtype=np.int64)
+        np.cumsum(new_sizes, out=offsets[1:])
+        return DiagramSet(self._pairs[keep], offsets, self._basepoints, self.metadata)
+
+    def to_padded(self, fill: float = np.nan) -> np.ndarray:
+        """A ``(k, max_m, 2)`` array padded with ``fill`` (giotto-tda's layout without
+        its homology-dimension column)."""
+        k = len(self)
+        m = int(self.sizes.max()) if k else 0
+        out = np.full((k, m, 2), fill, dtype=np.float64)
+        if self.n_pairs:
+            pos = np.arange(self.n_pairs) - np.repeat(self._offsets[:-1], self.sizes)
+            out[self.diagram_index, pos] = self._pairs
+        return out
+
+    # -- files -----------------------------------------------------------------------
+    def save(self, path: str | os.PathLike) -> Path:
+        """Save to a ``.npz`` file, atomically (temporary file, then rename).
+
+        Examples
+        --------
+        >>> import tempfile, os, numpy as np
+        >>> from geodesic_tda import DiagramSet
+        >>> ds = DiagramSet.from_list([np.array([[-1.0, np.inf]])], basepoints=[7])
+        >>> p = os.path.join(tempfile.mkdtemp(), "d.npz")
+        >>> DiagramSet.load(ds.save(p)) == ds
+        True
+        """
+        import json
+
+        meta = json.dumps(self.metadata, default=str)
+
+        def write(fh):
+            np.savez(
+                fh,
+                format=np.array(_FORMAT),
+                format_version=np.array(_FORMAT_VERSION),
+                pairs=self._pairs,
+                offsets=self._offsets,
+                basepoints=self._basepoints,
+                metadata=np.array(meta),
+            )
+
+        return atomic_write(path, write)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> DiagramSet:
+        """Load a set written by :meth:`save`; a foreign or corrupt file raises ``ValueError``."""
+        import json
+        import zipfile
+
+        path = Path(path)
+        if not path.exists():
+            raise FileNotFoundError(f"no such diagram file: {str(path)!r}")
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                if "format" not in z.files or str(z["format"]) != _FORMAT:
+                    raise ValueError(f"{str(path)!r} is not a geodesic_tda DiagramSet file")
+                version = int(z["format_version"])
+                if version > _FORMAT_VERSION:
+                    raise ValueError(
+                        f"{str(path)!r} has format version {version}; this geodesic_tda reads "
+                        f"up to {_FORMAT_VERSION}: upgrade the package"
+                    )
+                pairs, offsets, basepoints = z["pairs"], z["offsets"], z["basepoints"]
+                metadata = json.loads(str(z["metadata"])) if "metadata" in z.files else {}
+        except ValueError as exc:
+            if "geodesic_tda" in str(exc) or "format version" in str(exc):
+                raise
+            raise ValueError(f"{str(path)!r} is not a readable DiagramSet file: {exc}") from None
+        except (OSError, zipfile.BadZipFile, KeyError, EOFError) as exc:
+            raise ValueError(f"{str(path)!r} is not a readable DiagramSet file: {exc}") from None
+        try:
+            return cls(pairs, offsets, basepoints, metadata)
+        except ValueError as exc:
+            raise ValueError(f"{str(path)!r} is corrupt: {exc}") from None

@@ -246,15 +246,11 @@ class DiagramSet(Sequence):
         return self._filtered(~np.isfinite(self._pairs[:, 1]))
 
     def _filtered(self, keep: np.ndarray) -> DiagramSet:
-        counts = np.add.reduceat(keep.astype(np.int64), self._offsets[:-1]) if self.n_pairs else None
-        sizes = self.sizes
-        if counts is None:
-            new_sizes = np.zeros_like(sizes)
-        else:
-            # reduceat misbehaves on empty segments: fix those to zero
-            new_sizes = np.where(sizes > 0, counts, 0)
-        offsets = np.zeros(len(self) + 1, dtype=np.int64)
-        np.cumsum(new_sizes, out=offsets[1:])
+        # kept[i] = number of kept pairs among the first i; empty diagrams anywhere are fine
+        # (np.add.reduceat fails on trailing empty diagrams and misreads empty ones)
+        kept = np.zeros(self.n_pairs + 1, dtype=np.int64)
+        np.cumsum(keep, out=kept[1:])
+        offsets = kept[self._offsets]
         return DiagramSet(self._pairs[keep], offsets, self._basepoints, self.metadata)
 
     def to_padded(self, fill: float = np.nan) -> np.ndarray:
@@ -308,7 +304,10 @@ class DiagramSet(Sequence):
         if not path.exists():
             raise FileNotFoundError(f"no such diagram file: {str(path)!r}")
         try:
-            with np.load(path, allow_pickle=False) as z:
+            z = np.load(path, allow_pickle=False)
+            if not isinstance(z, np.lib.npyio.NpzFile):  # a bare .npy array
+                raise ValueError(f"{str(path)!r} is not a geodesic_tda DiagramSet file")
+            with z:
                 if "format" not in z.files or str(z["format"]) != _FORMAT:
                     raise ValueError(f"{str(path)!r} is not a geodesic_tda DiagramSet file")
                 version = int(z["format_version"])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import gzip
 import io
 import os
+import zlib
 from pathlib import Path
 from typing import Any
 
@@ -125,17 +126,21 @@ def load_mesh(path: str | os.PathLike, file_type: str | None = None) -> Mesh:
         raw = p.read_bytes()
         if compressed:
             raw = gzip.decompress(raw)
-    except (OSError, EOFError, gzip.BadGzipFile) as exc:
+    except (OSError, EOFError, gzip.BadGzipFile, zlib.error) as exc:
         raise ValueError(f"cannot read mesh file {str(p)!r}: {exc}") from None
     if file_type == "off":
-        vertices, faces = _parse_off(raw, p)
-        return Mesh(_checked(vertices, p, "vertices"), _checked(faces, p, "faces"), name=Path(stem).stem)
+        v, f = _parse_off(raw, p)
+    else:
+        try:
+            loaded = trimesh.load(io.BytesIO(raw), file_type=file_type, process=False, force="mesh")
+        except Exception as exc:  # trimesh raises many kinds
+            raise ValueError(f"cannot parse mesh file {str(p)!r} as {file_type}: {exc}") from None
+        v, f = np.asarray(getattr(loaded, "vertices", [])), np.asarray(getattr(loaded, "faces", []))
+    v, f = _checked(v, p, "vertices"), _checked(f, p, "faces")
     try:
-        loaded = trimesh.load(io.BytesIO(raw), file_type=file_type, process=False, force="mesh")
-    except Exception as exc:  # trimesh raises many kinds
-        raise ValueError(f"cannot parse mesh file {str(p)!r} as {file_type}: {exc}") from None
-    v, f = np.asarray(getattr(loaded, "vertices", [])), np.asarray(getattr(loaded, "faces", []))
-    return Mesh(_checked(v, p, "vertices"), _checked(f, p, "faces"), name=Path(stem).stem)
+        return Mesh(v, f, name=Path(stem).stem)
+    except (ValueError, TypeError) as exc:  # e.g. a face index past the last vertex
+        raise type(exc)(f"mesh file {str(p)!r}: {exc}") from None
 
 
 def _checked(arr, path, what):

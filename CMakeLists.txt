@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.18)
+project(geodesic_tda LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(GTDA_BUILD_TESTS "Build the C++ core tests (ctest)" OFF)
+option(GTDA_BUILD_PYTHON "Build the pybind11 extension module" ON)
+option(GTDA_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+find_package(Threads REQUIRED)
+
+if(GTDA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The pure C++ core: no Python headers.
+add_library(gtda_core STATIC cpp/src/graph.cpp cpp/src/persistence.cpp)
+target_include_directories(gtda_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
+target_link_libraries(gtda_core PUBLIC Threads::Threads)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(gtda_core PRIVATE -Wall -Wextra -Wpedantic)
+endif()
+
+if(GTDA_BUILD_PYTHON)
+  find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core cpp/bindings/_core.cpp)
+  target_link_libraries(_core PRIVATE gtda_core)
+  install(TARGETS _core DESTINATION geodesic_tda)
+endif()
+
+if(GTDA_BUILD_TESTS)
+  enable_testing()
+  add_executable(test_core cpp/tests/test_core.cpp)
+  target_link_libraries(test_core PRIVATE gtda_core)
+  add_test(NAME test_core COMMAND test_core)
+  add_executable(bench_core cpp/tests/bench_core.cpp)
+  target_link_libraries(bench_core PRIVATE gtda_core)
+endif()

@@ -1,0 +1,146 @@
+// The only file that includes pybind11: numpy in, gtda core, numpy out.
+//
+// Inputs are read with the GIL held, the computation runs with the GIL
+// released, and results are moved into capsule-owned numpy arrays (no copy).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "geodesic_tda/graph.hpp"
+#include "geodesic_tda/persistence.hpp"
+
+namespace py = pybind11;
+using gtda::MeshGraph;
+
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using IndexArray = py::array_t<int64_t, py::array::c_style | py::array::forcecast>;
+
+// Moves a vector into a numpy array of the given shape that owns it.
+template <class T>
+py::array_t<T> to_numpy(std::vector<T>&& v, std::vector<py::ssize_t> shape) {
+    auto* heap = new std::vector<T>(std::move(v));
+    py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+    return py::array_t<T>(shape, heap->data(), owner);
+}
+
+// A view of a vector owned by a shared graph (keeps the graph alive).
+template <class T>
+py::array_t<T> view_of(const std::shared_ptr<MeshGraph>& g, const std::vector<T>& v,
+                        std::vector<py::ssize_t> shape) {
+    auto* keep = new std::shared_ptr<MeshGraph>(g);
+    py::capsule owner(keep, [](void* p) { delete static_cast<std::shared_ptr<MeshGraph>*>(p); });
+    py::array_t<T> a(shape, v.data(), owner);
+    py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+    return a;
+}
+
+std::vector<int64_t> read_basepoints(const IndexArray& basepoints) {
+    if (basepoints.ndim() != 1)
+        throw std::invalid_argument("basepoints must be 1-D, got " +
+                                    std::to_string(basepoints.ndim()) + " dimensions");
+    auto r = basepoints.unchecked<1>();
+    std::vector<int64_t> out(static_cast<size_t>(r.shape(0)));
+    for (py::ssize_t i = 0; i < r.shape(0); ++i) out[i] = r(i);
+    return out;
+}
+
+gtda::Essential parse_essential(const std::string& s) {
+    if (s == "inf") return gtda::Essential::Inf;
+    if (s == "drop") return gtda::Essential::Drop;
+    if (s == "finite") return gtda::Essential::Finite;
+    throw std::invalid_argument("essential must be 'inf', 'drop' or 'finite', got '" + s + "'");
+}
+
+std::shared_ptr<MeshGraph> build(const DoubleArray& vertices, const IndexArray& faces,
+                                 bool reorder) {
+    if (vertices.ndim() != 2 || vertices.shape(1) != 3)
+        throw std::invalid_argument("vertices must have shape (n, 3)");
+    if (faces.ndim() != 2 || faces.shape(1) != 3)
+        throw std::invalid_argument("faces must have shape (m, 3)");
+    const double* v = vertices.data();
+    const int64_t* f = faces.data();
+    const int64_t n = vertices.shape(0), m = faces.shape(0);
+    py::gil_scoped_release release;
+    return std::make_shared<MeshGraph>(gtda::build_mesh_graph(v, n, f, m, reorder));
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+    m.doc() = "C++ core of geodesic_tda: mesh edge graph, Dijkstra, H0 persistence.";
+
+    py::class_<MeshGraph, std::shared_ptr<MeshGraph>>(m, "Graph",
+                                                      "Edge graph of a triangle mesh (C++).")
+        .def(py::init(&build), py::arg("vertices"), py::arg("faces"), py::arg("reorder") = true)
+        .def_property_readonly("n_vertices", [](const MeshGraph& g) { return g.n; })
+        .def_property_readonly("n_edges", [](const MeshGraph& g) { return g.n_edges; })
+        .def_property_readonly("n_components", [](const MeshGraph& g) { return g.n_components; })
+        .def_property_readonly(
+            "edges",
+            [](const std::shared_ptr<MeshGraph>& g) {
+                return view_of(g, g->edges, {static_cast<py::ssize_t>(g->n_edges), 2});
+            },
+            "(E, 2) int64 edges (i < j) in original vertex indices, sorted.")
+        .def_property_readonly(
+            "edge_lengths",
+            [](const std::shared_ptr<MeshGraph>& g) {
+                return view_of(g, g->edge_length, {static_cast<py::ssize_t>(g->n_edges)});
+            },
+            "(E,) float64 Euclidean edge lengths.")
+        .def_property_readonly(
+            "component",
+            [](const std::shared_ptr<MeshGraph>& g) {
+                return view_of(g, g->component, {static_cast<py::ssize_t>(g->n)});
+            },
+            "(n,) int32 component label of each vertex.")
+        .def_property_readonly(
+            "permutation",
+            [](const std::shared_ptr<MeshGraph>& g) {
+                return view_of(g, g->perm, {static_cast<py::ssize_t>(g->n)});
+            },
+            "(n,) int32 internal order: permutation[k] is the original index of internal vertex k.")
+        .def(
+            "distances",
+            [](const MeshGraph& g, const IndexArray& basepoints, int n_threads) {
+                std::vector<int64_t> bp = read_basepoints(basepoints);
+                const auto k = static_cast<py::ssize_t>(bp.size());
+                py::array_t<double> out({k, static_cast<py::ssize_t>(g.n)});
+                double* dst = out.mutable_data();
+                {
+                    py::gil_scoped_release release;
+                    gtda::compute_distances(g, bp, dst, n_threads);
+                }
+                return out;
+            },
+            py::arg("basepoints"), py::arg("n_threads") = 1,
+            "Geodesic distances, (k, n) float64, inf where unreachable.")
+        .def(
+            "diagrams",
+            [](const MeshGraph& g, const IndexArray& basepoints, int n_threads,
+               const std::string& essential, double min_persistence, int64_t max_pairs) {
+                std::vector<int64_t> bp = read_basepoints(basepoints);
+                gtda::DiagramOptions opt;
+                opt.essential = parse_essential(essential);
+                opt.min_persistence = min_persistence;
+                opt.max_pairs = max_pairs;
+                gtda::DiagramBatch batch;
+                {
+                    py::gil_scoped_release release;
+                    batch = gtda::compute_diagrams(g, bp, opt, n_threads);
+                }
+                const auto n_pairs = static_cast<py::ssize_t>(batch.pairs.size() / 2);
+                const auto k = static_cast<py::ssize_t>(batch.offsets.size());
+                return py::make_tuple(to_numpy(std::move(batch.pairs), {n_pairs, 2}),
+                                      to_numpy(std::move(batch.offsets), {k}));
+            },
+            py::arg("basepoints"), py::arg("n_threads") = 1, py::arg("essential") = "inf",
+            py::arg("min_persistence") = 0.0, py::arg("max_pairs") = -1,
+            "H0 diagrams of -d_x for each basepoint: (pairs (N, 2), offsets (k + 1,)).");
+}

@@ -1,0 +1,47 @@
+// Edge graph of a triangle mesh in compressed sparse row form.
+//
+// One undirected edge per distinct vertex pair of the faces (a face with a
+// repeated vertex contributes its distinct pairs only), weighted by the
+// Euclidean length of the edge. The graph is stored internally in a
+// locality-friendly vertex order (reverse Cuthill-McKee); `perm` maps internal
+// index -> original index and `inv` original -> internal.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace gtda {
+
+struct MeshGraph {
+    int32_t n = 0;                 // vertices
+    int64_t n_edges = 0;           // undirected edges
+    int32_t n_components = 0;      // connected components (isolated vertices count)
+
+    // CSR adjacency in internal order: neighbours of internal vertex v are
+    // col[row[v] .. row[v+1]) with weights w[...], sorted by internal index.
+    std::vector<int64_t> row;
+    std::vector<int32_t> col;
+    std::vector<double> w;
+
+    std::vector<int32_t> perm;     // internal -> original
+    std::vector<int32_t> inv;      // original -> internal
+    std::vector<int32_t> component;  // original vertex -> component id (0-based, by smallest vertex)
+
+    // Undirected edges in original indices, i < j, sorted lexicographically,
+    // with their lengths.
+    std::vector<int64_t> edges;    // 2 * n_edges, row-major (i, j)
+    std::vector<double> edge_length;
+};
+
+// Build the graph. `vertices` is n x 3 row-major, `faces` m x 3 row-major.
+// Throws std::invalid_argument / std::out_of_range on bad input.
+// `reorder`: apply reverse Cuthill-McKee (true) or keep the input order.
+MeshGraph build_mesh_graph(const double* vertices, int64_t n_vertices, const int64_t* faces,
+                           int64_t n_faces, bool reorder = true);
+
+// Reverse Cuthill-McKee order of a CSR graph (given in original indices).
+// Returns perm: new index -> old index.
+std::vector<int32_t> reverse_cuthill_mckee(int32_t n, const std::vector<int64_t>& row,
+                                           const std::vector<int32_t>& col);
+
+}  // namespace gtda

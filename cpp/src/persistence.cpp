@@ -1,0 +1,136 @@
+#include "geodesic_tda/persistence.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "geodesic_tda/dijkstra.hpp"
+#include "geodesic_tda/union_find.hpp"
+
+namespace gtda {
+
+namespace {
+
+constexpr int64_t kBlock = 16;  // basepoints per scheduling block
+
+struct Workspace {
+    DijkstraWorkspace dijkstra;
+    H0Workspace h0;
+    std::vector<double> finite;  // this basepoint's finite pairs
+    std::vector<int64_t> idx;
+    explicit Workspace(int32_t n) : dijkstra(n), h0(n) {}
+};
+
+void check_basepoints(const MeshGraph& g, const std::vector<int64_t>& basepoints) {
+    for (int64_t b : basepoints) {
+        if (b < 0 || b >= g.n)
+            throw std::out_of_range("basepoint " + std::to_string(b) + " is out of range for a mesh with " +
+                                    std::to_string(g.n) + " vertices");
+    }
+}
+
+// Orders the finite pairs of one diagram by birth then death, after keeping
+// the `keep` most persistent ones when keep >= 0 (ties: older birth first).
+void select_and_sort(std::vector<double>& pairs, std::vector<int64_t>& idx, int64_t keep) {
+    const int64_t m = static_cast<int64_t>(pairs.size() / 2);
+    idx.resize(static_cast<size_t>(m));
+    for (int64_t i = 0; i < m; ++i) idx[i] = i;
+    auto by_birth = [&](int64_t a, int64_t b) {
+        if (pairs[2 * a] != pairs[2 * b]) return pairs[2 * a] < pairs[2 * b];
+        return pairs[2 * a + 1] < pairs[2 * b + 1];
+    };
+    if (keep >= 0 && keep < m) {
+        auto by_persistence = [&](int64_t a, int64_t b) {
+            const double pa = pairs[2 * a + 1] - pairs[2 * a];
+            const double pb = pairs[2 * b + 1] - pairs[2 * b];
+            if (pa != pb) return pa > pb;
+            return by_birth(a, b);
+        };
+        std::nth_element(idx.begin(), idx.begin() + keep, idx.end(), by_persistence);
+        idx.resize(static_cast<size_t>(keep));
+    }
+    std::sort(idx.begin(), idx.end(), by_birth);
+    std::vector<double> sorted;
+    sorted.reserve(2 * idx.size());
+    for (int64_t i : idx) {
+        sorted.push_back(pairs[2 * i]);
+        sorted.push_back(pairs[2 * i + 1]);
+    }
+    pairs.swap(sorted);
+}
+
+}  // namespace
+
+DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& basepoints,
+                              const DiagramOptions& opt, int n_threads) {
+    check_basepoints(g, basepoints);
+    if (!(opt.min_persistence >= 0.0))
+        throw std::invalid_argument("min_persistence must be >= 0");
+    const int64_t k = static_cast<int64_t>(basepoints.size());
+    const int64_t n_blocks = (k + kBlock - 1) / kBlock;
+    std::vector<std::vector<double>> block_pairs(static_cast<size_t>(n_blocks));
+    std::vector<int64_t> counts(static_cast<size_t>(k), 0);
+    const double inf = std::numeric_limits<double>::infinity();
+
+    parallel_blocks<Workspace>(
+        k, kBlock, n_threads, [&]() { return Workspace(g.n); },
+        [&](Workspace& ws, int64_t i) {
+            const int32_t src = g.inv[static_cast<size_t>(basepoints[i])];
+            ws.dijkstra.run(g, src);
+            ws.finite.clear();
+            const double eb = ws.h0.run(g, ws.dijkstra.dist, ws.dijkstra.order,
+                                        opt.min_persistence, ws.finite);
+            ws.dijkstra.reset();
+            std::vector<double>& out = block_pairs[static_cast<size_t>(i / kBlock)];
+            const size_t before = out.size();
+            int64_t keep = opt.max_pairs;
+            bool with_essential = false;
+            double essential_death = inf;
+            if (opt.essential == Essential::Inf) {
+                with_essential = true;
+            } else if (opt.essential == Essential::Finite) {
+                essential_death = 0.0;
+                with_essential = 0.0 - eb > opt.min_persistence;
+            }
+            if (with_essential && keep != 0) {
+                out.push_back(eb);
+                out.push_back(essential_death);
+                if (keep > 0) --keep;
+            }
+            if (keep != 0) {
+                select_and_sort(ws.finite, ws.idx, keep);
+                out.insert(out.end(), ws.finite.begin(), ws.finite.end());
+            }
+            counts[static_cast<size_t>(i)] = static_cast<int64_t>((out.size() - before) / 2);
+        });
+
+    DiagramBatch result;
+    result.offsets.resize(static_cast<size_t>(k) + 1);
+    result.offsets[0] = 0;
+    for (int64_t i = 0; i < k; ++i) result.offsets[i + 1] = result.offsets[i] + counts[i];
+    result.pairs.resize(2 * static_cast<size_t>(result.offsets[k]));
+    double* dst = result.pairs.data();
+    for (auto& bp : block_pairs) {
+        dst = std::copy(bp.begin(), bp.end(), dst);
+        std::vector<double>().swap(bp);  // free as we go
+    }
+    return result;
+}
+
+void compute_distances(const MeshGraph& g, const std::vector<int64_t>& basepoints, double* out,
+                       int n_threads) {
+    check_basepoints(g, basepoints);
+    const int64_t k = static_cast<int64_t>(basepoints.size());
+    const int64_t n = g.n;
+    parallel_blocks<DijkstraWorkspace>(
+        k, kBlock, n_threads, [&]() { return DijkstraWorkspace(g.n); },
+        [&](DijkstraWorkspace& ws, int64_t i) {
+            ws.run(g, g.inv[static_cast<size_t>(basepoints[i])]);
+            double* row = out + i * n;
+            for (int32_t v = 0; v < g.n; ++v) row[g.perm[v]] = ws.dist[v];
+            ws.reset();
+        });
+}
+
+}  // namespace gtda

@@ -1,0 +1,242 @@
+// C++-level tests of the core, independent of Python.
+//
+// References: Floyd-Warshall distances, and a Kruskal-style H0 (every vertex
+// and edge sorted by filtration value, union-find with the elder rule): an
+// algorithm independent of the reverse-Dijkstra-order sweep of the core.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "geodesic_tda/dijkstra.hpp"
+#include "geodesic_tda/graph.hpp"
+#include "geodesic_tda/persistence.hpp"
+
+namespace {
+
+int failures = 0;
+int checks = 0;
+
+#define CHECK(cond, msg)                                                              \
+    do {                                                                              \
+        ++checks;                                                                     \
+        if (!(cond)) {                                                                \
+            ++failures;                                                               \
+            std::fprintf(stderr, "FAIL %s:%d: %s (%s)\n", __FILE__, __LINE__, #cond, \
+                         std::string(msg).c_str());                                   \
+        }                                                                             \
+    } while (0)
+
+const double kInf = std::numeric_limits<double>::infinity();
+
+struct Soup {
+    std::vector<double> v;
+    std::vector<int64_t> f;
+    int64_t n() const { return static_cast<int64_t>(v.size() / 3); }
+    int64_t m() const { return static_cast<int64_t>(f.size() / 3); }
+};
+
+Soup random_soup(std::mt19937_64& rng, int n, int m, bool degenerate) {
+    Soup s;
+    std::uniform_real_distribution<double> coord(-1.0, 1.0);
+    std::uniform_int_distribution<int> pick(0, n - 1);
+    for (int i = 0; i < 3 * n; ++i) s.v.push_back(coord(rng));
+    for (int j = 0; j < m; ++j) {
+        int a = pick(rng), b = pick(rng), c = pick(rng);
+        if (!degenerate) {
+            while (b == a) b = pick(rng);
+            while (c == a || c == b) c = pick(rng);
+        }
+        s.f.push_back(a);
+        s.f.push_back(b);
+        s.f.push_back(c);
+    }
+    return s;
+}
+
+// Floyd-Warshall over the distinct face edges, in original indices.
+std::vector<double> floyd(const Soup& s) {
+    const int64_t n = s.n();
+    std::vector<double> d(static_cast<size_t>(n * n), kInf);
+    for (int64_t i = 0; i < n; ++i) d[i * n + i] = 0.0;
+    for (int64_t j = 0; j < s.m(); ++j) {
+        for (int k = 0; k < 3; ++k) {
+            int64_t a = s.f[3 * j + k], b = s.f[3 * j + (k + 1) % 3];
+            if (a == b) continue;
+            double dx = s.v[3 * a] - s.v[3 * b], dy = s.v[3 * a + 1] - s.v[3 * b + 1],
+                   dz = s.v[3 * a + 2] - s.v[3 * b + 2];
+            double w = std::sqrt(dx * dx + dy * dy + dz * dz);
+            d[a * n + b] = std::min(d[a * n + b], w);
+            d[b * n + a] = std::min(d[b * n + a], w);
+        }
+    }
+    for (int64_t k = 0; k < n; ++k)
+        for (int64_t i = 0; i < n; ++i)
+            for (int64_t j = 0; j < n; ++j)
+                if (d[i * n + k] + d[k * n + j] < d[i * n + j]) d[i * n + j] = d[i * n + k] + d[k * n + j];
+    return d;
+}
+
+// Kruskal-style H0 of f = -dist over reachable vertices: finite pairs with
+// positive persistence, sorted, and the essential birth.
+std::vector<std::pair<double, double>> reference_h0(const Soup& s, const std::vector<double>& dist,
+                                                    double& essential_birth) {
+    const int64_t n = s.n();
+    struct Simplex {
+        double value;
+        int dim;
+        int64_t a, b;
+    };
+    std::vector<Simplex> simplices;
+    for (int64_t i = 0; i < n; ++i)
+        if (dist[i] < kInf) simplices.push_back({-dist[i], 0, i, i});
+    for (int64_t j = 0; j < s.m(); ++j)
+        for (int k = 0; k < 3; ++k) {
+            int64_t a = s.f[3 * j + k], b = s.f[3 * j + (k + 1) % 3];
+            if (a == b || dist[a] == kInf) continue;
+            simplices.push_back({std::max(-dist[a], -dist[b]), 1, a, b});
+        }
+    std::stable_sort(simplices.begin(), simplices.end(), [](const Simplex& x, const Simplex& y) {
+        return x.value != y.value ? x.value < y.value : x.dim < y.dim;
+    });
+    std::vector<int64_t> parent(static_cast<size_t>(n), -1);
+    std::vector<double> birth(static_cast<size_t>(n), 0.0);
+    auto find = [&](int64_t x) {
+        while (parent[x] != x) x = parent[x];
+        return x;
+    };
+    std::vector<std::pair<double, double>> pairs;
+    for (const auto& sx : simplices) {
+        if (sx.dim == 0) {
+            parent[sx.a] = sx.a;
+            birth[sx.a] = sx.value;
+            continue;
+        }
+        int64_t ra = find(sx.a), rb = find(sx.b);
+        if (ra == rb) continue;
+        if (birth[ra] > birth[rb]) std::swap(ra, rb);  // ra elder
+        if (sx.value - birth[rb] > 0) pairs.emplace_back(birth[rb], sx.value);
+        parent[rb] = ra;
+    }
+    essential_birth = kInf;
+    for (int64_t i = 0; i < n; ++i)
+        if (dist[i] < kInf) essential_birth = std::min(essential_birth, -dist[i]);
+    std::sort(pairs.begin(), pairs.end());
+    return pairs;
+}
+
+void test_random_soups() {
+    std::mt19937_64 rng(12345);
+    for (int trial = 0; trial < 300; ++trial) {
+        int n = 3 + static_cast<int>(rng() % 40);
+        int m = 1 + static_cast<int>(rng() % (3 * n));
+        Soup s = random_soup(rng, n, m, trial % 3 == 0);
+        for (bool reorder : {false, true}) {
+            gtda::MeshGraph g = gtda::build_mesh_graph(s.v.data(), s.n(), s.f.data(), s.m(), reorder);
+            std::vector<double> ref = floyd(s);
+            std::vector<int64_t> bps(static_cast<size_t>(n));
+            std::iota(bps.begin(), bps.end(), 0);
+            std::vector<double> dist(static_cast<size_t>(n) * n);
+            gtda::compute_distances(g, bps, dist.data(), 1 + trial % 3);
+            for (size_t i = 0; i < dist.size(); ++i) {
+                bool ok = (ref[i] == kInf) ? dist[i] == kInf : std::fabs(ref[i] - dist[i]) <= 1e-12;
+                CHECK(ok, "distance mismatch, trial " + std::to_string(trial));
+                if (!ok) break;
+            }
+            gtda::DiagramOptions opt;
+            gtda::DiagramBatch batch = gtda::compute_diagrams(g, bps, opt, 1 + trial % 4);
+            CHECK(batch.offsets.size() == bps.size() + 1, "offsets size");
+            for (int b = 0; b < n; ++b) {
+                std::vector<double> row(dist.begin() + static_cast<long>(b) * n,
+                                        dist.begin() + static_cast<long>(b + 1) * n);
+                double eb = 0;
+                auto expect = reference_h0(s, row, eb);
+                int64_t lo = batch.offsets[b], hi = batch.offsets[b + 1];
+                CHECK(hi - lo == static_cast<int64_t>(expect.size()) + 1,
+                      "pair count, trial " + std::to_string(trial) + " basepoint " + std::to_string(b));
+                if (hi - lo != static_cast<int64_t>(expect.size()) + 1) continue;
+                CHECK(batch.pairs[2 * lo] == eb && batch.pairs[2 * lo + 1] == kInf, "essential class first");
+                std::vector<std::pair<double, double>> got;
+                for (int64_t p = lo + 1; p < hi; ++p) got.emplace_back(batch.pairs[2 * p], batch.pairs[2 * p + 1]);
+                CHECK(std::is_sorted(got.begin(), got.end()), "sorted by birth");
+                for (size_t p = 0; p < got.size(); ++p) {
+                    CHECK(got[p].first == expect[p].first && got[p].second == expect[p].second,
+                          "pair mismatch, trial " + std::to_string(trial));
+                    CHECK(got[p].first < got[p].second && got[p].second <= 0.0, "birth < death <= 0");
+                }
+            }
+        }
+    }
+}
+
+void test_options_and_threads() {
+    std::mt19937_64 rng(7);
+    Soup s = random_soup(rng, 200, 500, false);
+    gtda::MeshGraph g = gtda::build_mesh_graph(s.v.data(), s.n(), s.f.data(), s.m(), true);
+    std::vector<int64_t> bps(200);
+    std::iota(bps.begin(), bps.end(), 0);
+    gtda::DiagramOptions opt;
+    auto one = gtda::compute_diagrams(g, bps, opt, 1);
+    for (int t : {2, 3, 4, 8}) {
+        auto many = gtda::compute_diagrams(g, bps, opt, t);
+        CHECK(many.pairs == one.pairs && many.offsets == one.offsets, "thread count changes results");
+    }
+    opt.essential = gtda::Essential::Drop;
+    auto dropped = gtda::compute_diagrams(g, bps, opt, 2);
+    CHECK(dropped.pairs.size() + 2 * bps.size() == one.pairs.size(), "drop removes one pair each");
+    opt.essential = gtda::Essential::Finite;
+    auto fin = gtda::compute_diagrams(g, bps, opt, 2);
+    for (size_t b = 0; b < bps.size(); ++b) {
+        if (fin.offsets[b + 1] > fin.offsets[b]) {
+            double d = fin.pairs[2 * fin.offsets[b] + 1];
+            CHECK(d == 0.0 || one.pairs[2 * one.offsets[b]] == 0.0, "finite essential closes at 0");
+        }
+    }
+    opt.essential = gtda::Essential::Inf;
+    opt.max_pairs = 3;
+    auto top = gtda::compute_diagrams(g, bps, opt, 2);
+    for (size_t b = 0; b < bps.size(); ++b) CHECK(top.offsets[b + 1] - top.offsets[b] <= 3, "max_pairs");
+    opt.max_pairs = -1;
+    opt.min_persistence = 0.05;
+    auto filt = gtda::compute_diagrams(g, bps, opt, 2);
+    for (size_t p = 0; p < filt.pairs.size() / 2; ++p)
+        CHECK(filt.pairs[2 * p + 1] - filt.pairs[2 * p] > 0.05, "min_persistence");
+}
+
+void test_errors() {
+    std::vector<double> v = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    std::vector<int64_t> f = {0, 1, 3};
+    bool threw = false;
+    try {
+        gtda::build_mesh_graph(v.data(), 3, f.data(), 1, true);
+    } catch (const std::out_of_range&) {
+        threw = true;
+    }
+    CHECK(threw, "face out of range must throw");
+    f = {0, 1, 2};
+    gtda::MeshGraph g = gtda::build_mesh_graph(v.data(), 3, f.data(), 1, true);
+    threw = false;
+    try {
+        gtda::compute_diagrams(g, {5}, gtda::DiagramOptions{}, 1);
+    } catch (const std::out_of_range&) {
+        threw = true;
+    }
+    CHECK(threw, "basepoint out of range must throw");
+    CHECK(g.n_edges == 3 && g.n_components == 1, "triangle graph");
+}
+
+}  // namespace
+
+int main() {
+    test_random_soups();
+    test_options_and_threads();
+    test_errors();
+    std::printf("%d passed, %d failed\n", checks - failures, failures);
+    return failures == 0 ? 0 : 1;
+}

@@ -1,0 +1,154 @@
+"""Independent references for the engine, written from the definitions.
+
+* The edge graph and its lengths, in plain numpy.
+* Geodesic (graph) distances: ``scipy.sparse.csgraph.dijkstra``.
+* H0 diagrams of the lower-star filtration of ``f = -d`` restricted to the
+  reachable vertices: ``gudhi.SimplexTree`` (vertices at ``-d``, edges at the max
+  of their ends, ``compute_persistence``) and, as a second reference on small
+  meshes, a brute-force union-find written plainly in Python.
+
+Nothing here imports the engine, so agreement with it means something.
+"""
+
+from __future__ import annotations
+
+import gudhi
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components, dijkstra
+
+__all__ = [
+    "edge_graph",
+    "adjacency",
+    "reference_distances",
+    "reference_n_components",
+    "gudhi_diagram",
+    "union_find_diagram",
+    "sort_pairs",
+    "assert_same_diagram",
+]
+
+
+def edge_graph(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
+    """One undirected edge ``(i, j)``, ``i < j``, per distinct vertex pair of the
+    faces (pairs of a repeated vertex are not edges), sorted lexicographically,
+    with its Euclidean length."""
+    vertices = np.asarray(vertices, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    pairs = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    pairs = np.sort(pairs, axis=1)
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    edges = np.unique(pairs, axis=0).reshape(-1, 2)
+    lengths = np.linalg.norm(vertices[edges[:, 0]] - vertices[edges[:, 1]], axis=1)
+    return edges, lengths
+
+
+def adjacency(vertices, faces) -> sp.csr_matrix:
+    """The symmetric weighted adjacency matrix (explicit zeros are edges for csgraph)."""
+    n = len(vertices)
+    edges, lengths = edge_graph(vertices, faces)
+    return sp.csr_matrix((lengths, (edges[:, 0], edges[:, 1])), shape=(n, n))
+
+
+def reference_distances(vertices, faces, basepoints) -> np.ndarray:
+    """``(k, n)`` graph distances from each basepoint, ``inf`` when unreachable."""
+    return dijkstra(adjacency(vertices, faces), directed=False, indices=np.asarray(basepoints))
+
+
+def reference_n_components(vertices, faces) -> int:
+    """Connected components of the edge graph on all vertices (an unused vertex is
+    a component of its own)."""
+    return int(connected_components(adjacency(vertices, faces), directed=False)[0])
+
+
+def sort_pairs(diagram) -> np.ndarray:
+    """Pairs sorted by birth, then death (a canonical order to compare diagrams)."""
+    d = np.asarray(diagram, dtype=np.float64).reshape(-1, 2)
+    return d[np.lexsort((d[:, 1], d[:, 0]))]
+
+
+def _close_essential(diagram: np.ndarray, essential: str) -> np.ndarray:
+    infinite = np.isinf(diagram[:, 1])
+    if essential == "drop":
+        return diagram[~infinite]
+    if essential == "finite":
+        diagram = diagram.copy()
+        diagram[infinite, 1] = 0.0
+    return diagram
+
+
+def gudhi_diagram(
+    edges, distances, essential: str = "inf", min_persistence: float = 0.0
+) -> np.ndarray:
+    """The H0 diagram GUDHI computes for the lower-star filtration of ``-distances``
+    on the vertices with finite distance (and the edges between them).
+
+    ``min_persistence`` is GUDHI's: finite pairs with ``death - birth <=
+    min_persistence`` are not reported. Returns sorted pairs.
+    """
+    d = np.asarray(distances, dtype=np.float64)
+    edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    reach = np.flatnonzero(np.isfinite(d))
+    f = -d
+    st = gudhi.SimplexTree()
+    st.insert_batch(reach[None, :], f[reach])
+    inside = np.isfinite(d[edges[:, 0]]) & np.isfinite(d[edges[:, 1]])
+    e = edges[inside]
+    if e.size:
+        st.insert_batch(e.T, np.maximum(f[e[:, 0]], f[e[:, 1]]))
+    st.compute_persistence(min_persistence=min_persistence, persistence_dim_max=False)
+    diagram = np.asarray(st.persistence_intervals_in_dimension(0), dtype=np.float64).reshape(-1, 2)
+    return sort_pairs(_close_essential(diagram, essential))
+
+
+def union_find_diagram(
+    edges, distances, essential: str = "inf", min_persistence: float = 0.0
+) -> np.ndarray:
+    """The same diagram by a deliberately plain union-find (no rank, no path
+    compression, no numpy tricks): add every reachable vertex at ``-d``, then the
+    edges by increasing value; when two components meet, the younger (larger
+    birth) dies. Meant for small meshes."""
+    value = {}
+    for v, dv in enumerate(distances):
+        if dv != float("inf"):
+            value[v] = -float(dv)
+    parent = {v: v for v in value}
+    birth = dict(value)
+
+    def root(v):
+        while parent[v] != v:
+            v = parent[v]
+        return v
+
+    timed_edges = []
+    for i, j in edges:
+        i, j = int(i), int(j)
+        if i in value and j in value:
+            timed_edges.append((max(value[i], value[j]), i, j))
+    timed_edges.sort()
+    pairs = []
+    for t, i, j in timed_edges:
+        ri, rj = root(i), root(j)
+        if ri == rj:
+            continue
+        young, old = (ri, rj) if birth[ri] > birth[rj] else (rj, ri)
+        if t - birth[young] > min_persistence:
+            pairs.append((birth[young], t))
+        parent[young] = old
+    roots = {root(v) for v in value}
+    for r in roots:
+        pairs.append((birth[r], float("inf")))
+    diagram = np.array(pairs, dtype=np.float64).reshape(-1, 2)
+    return sort_pairs(_close_essential(diagram, essential))
+
+
+def assert_same_diagram(got, expected, atol: float = 1e-9, rtol: float = 0.0, what: str = ""):
+    """Equal as multisets of pairs: same size, and sorted pairs equal to ``atol``
+    (``inf`` must match ``inf``)."""
+    got, expected = sort_pairs(got), sort_pairs(expected)
+    label = f" ({what})" if what else ""
+    assert got.shape == expected.shape, (
+        f"diagram sizes differ{label}: got {got.shape[0]} pairs, expected "
+        f"{expected.shape[0]}\n got={got.tolist()}\n expected={expected.tolist()}"
+    )
+    np.testing.assert_allclose(got, expected, atol=atol, rtol=rtol, err_msg=f"diagram{label}")

@@ -304,20 +304,22 @@ class DiagramSet(Sequence):
         if not path.exists():
             raise FileNotFoundError(f"no such diagram file: {str(path)!r}")
         try:
-            z = np.load(path, allow_pickle=False)
-            if not isinstance(z, np.lib.npyio.NpzFile):  # a bare .npy array
-                raise ValueError(f"{str(path)!r} is not a geodesic_tda DiagramSet file")
-            with z:
-                if "format" not in z.files or str(z["format"]) != _FORMAT:
+            # open the file ourselves: np.load leaks its handle on a truncated zip
+            with open(path, "rb") as fh:
+                z = np.load(fh, allow_pickle=False)
+                if not isinstance(z, np.lib.npyio.NpzFile):  # a bare .npy array
                     raise ValueError(f"{str(path)!r} is not a geodesic_tda DiagramSet file")
-                version = int(z["format_version"])
-                if version > _FORMAT_VERSION:
-                    raise ValueError(
-                        f"{str(path)!r} has format version {version}; this geodesic_tda reads "
-                        f"up to {_FORMAT_VERSION}: upgrade the package"
-                    )
-                pairs, offsets, basepoints = z["pairs"], z["offsets"], z["basepoints"]
-                metadata = json.loads(str(z["metadata"])) if "metadata" in z.files else {}
+                with z:
+                    if "format" not in z.files or str(z["format"]) != _FORMAT:
+                        raise ValueError(f"{str(path)!r} is not a geodesic_tda DiagramSet file")
+                    version = int(z["format_version"])
+                    if version > _FORMAT_VERSION:
+                        raise ValueError(
+                            f"{str(path)!r} has format version {version}; this geodesic_tda "
+                            f"reads up to {_FORMAT_VERSION}: upgrade the package"
+                        )
+                    pairs, offsets, basepoints = z["pairs"], z["offsets"], z["basepoints"]
+                    metadata = json.loads(str(z["metadata"])) if "metadata" in z.files else {}
         except ValueError as exc:
             if "geodesic_tda" in str(exc) or "format version" in str(exc):
                 raise

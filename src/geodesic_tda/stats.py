@@ -315,7 +315,7 @@ def sliced_wasserstein_distances(
     >>> from geodesic_tda.stats import sliced_wasserstein_distances
     >>> D = [np.array([[-2.0, -1.0]]), np.array([[-2.0, -1.0], [-0.5, -0.25]])]
     >>> S = sliced_wasserstein_distances(D)
-    >>> S.shape, S[0, 0], bool(S[0, 1] > 0)
+    >>> S.shape, float(S[0, 0]), bool(S[0, 1] > 0)
     ((2, 2), 0.0, True)
     """
     num_directions = as_positive_int(num_directions, "num_directions")

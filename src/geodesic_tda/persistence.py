@@ -1,0 +1,221 @@
+"""Geodesic H0 persistence of every vertex of a mesh (the C++ engine).
+
+Conventions
+-----------
+* The edge graph has one undirected edge per distinct vertex pair of the
+  faces (a face with a repeated vertex contributes its distinct pairs only),
+  weighted by the Euclidean length of the edge. Geodesic distances are graph
+  distances on it.
+* The diagram of a basepoint ``x`` is the 0-dimensional persistence diagram
+  of the sublevel-set filtration of ``f = -d_x`` (vertex value ``-d_x(v)``,
+  edge value the larger of its two ends), with the elder rule. Components are
+  born at the far extremities and merge at saddles, so every finite point has
+  ``birth < death <= 0``.
+* The basepoint's component never dies: it is the essential class
+  ``(-max d_x, inf)``. ``essential="inf"`` keeps it so, ``"drop"`` drops it,
+  ``"finite"`` closes it at ``0.0`` (the filtration's last value).
+* Pairs with ``death - birth <= min_persistence`` are dropped (at 0.0 this is
+  GUDHI's rule: zero-persistence pairs are not reported).
+* Vertices not reachable from the basepoint are outside its filtration.
+* Within a diagram the essential class comes first, then the finite pairs by
+  increasing birth, then death.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._validation import (
+    as_basepoints,
+    as_choice,
+    as_n_threads,
+    as_nonnegative_float,
+    as_positive_int,
+)
+from .diagrams import DiagramSet
+from .mesh import Mesh, as_mesh
+
+__all__ = ["MeshGraph", "geodesic_diagrams", "SeveralComponentsWarning"]
+
+_ESSENTIAL = ("inf", "drop", "finite")
+
+
+class SeveralComponentsWarning(UserWarning):
+    """The mesh has more than one connected component."""
+
+
+class MeshGraph:
+    """The edge graph of a triangle mesh, built once and queried many times.
+
+    Parameters
+    ----------
+    mesh : Mesh, trimesh.Trimesh, (vertices, faces) or array
+        The mesh, or its ``(n, 3)`` vertices when ``faces`` is given.
+    faces : array_like, shape (m, 3), optional
+        Triangles, when ``mesh`` is the vertex array.
+    reorder : bool, default True
+        Reorder vertices internally (reverse Cuthill-McKee) for memory
+        locality; results are mapped back and do not depend on it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import geodesic_tda as gt
+    >>> v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+    >>> f = np.array([[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]])
+    >>> g = gt.MeshGraph(v, f)
+    >>> g.n_vertices, g.n_edges, g.n_components
+    (4, 6, 1)
+    >>> g.distances([0])
+    array([[0., 1., 1., 1.]])
+    >>> g.diagrams([1])[0]  # vertices 2 and 3 are born together and merge at once
+    array([[-1.41421356,         inf]])
+    """
+
+    def __init__(self, mesh: Any, faces: Any = None, *, reorder: bool = True):
+        self.mesh: Mesh = as_mesh(mesh, faces)
+        if not isinstance(reorder, (bool, np.bool_)):
+            raise TypeError(f"reorder must be True or False, got {reorder!r}")
+        self._graph = _core.Graph(self.mesh.vertices, self.mesh.faces, bool(reorder))
+        if self._graph.n_components > 1:
+            warnings.warn(
+                f"the mesh has {self._graph.n_components} connected components: each "
+                "basepoint's diagram covers only the vertices of its own component",
+                SeveralComponentsWarning,
+                stacklevel=2,
+            )
+
+    # -- structure ---------------------------------------------------------------
+    @property
+    def n_vertices(self) -> int:
+        return int(self._graph.n_vertices)
+
+    @property
+    def n_edges(self) -> int:
+        return int(self._graph.n_edges)
+
+    @property
+    def n_components(self) -> int:
+        return int(self._graph.n_components)
+
+    @property
+    def edges(self) -> np.ndarray:
+        """``(E, 2)`` int64 edges ``(i, j)`` with ``i < j``, sorted (read-only view)."""
+        return self._graph.edges
+
+    @property
+    def edge_lengths(self) -> np.ndarray:
+        """``(E,)`` float64 Euclidean length of each edge (read-only view)."""
+        return self._graph.edge_lengths
+
+    @property
+    def components(self) -> np.ndarray:
+        """``(n,)`` component label of each vertex, numbered by smallest vertex."""
+        return self._graph.component.astype(np.int64)
+
+    def to_scipy(self):
+        """The symmetric weighted adjacency as a ``scipy.sparse.csr_matrix``.
+
+        Zero-length edges are stored explicitly (SciPy's csgraph treats an
+        explicit zero as an edge of weight 0 in csr input)."""
+        from scipy.sparse import csr_matrix
+
+        e, w = self.edges, self.edge_lengths
+        n = self.n_vertices
+        rows = np.concatenate([e[:, 0], e[:, 1]])
+        cols = np.concatenate([e[:, 1], e[:, 0]])
+        return csr_matrix((np.concatenate([w, w]), (rows, cols)), shape=(n, n))
+
+    def __repr__(self) -> str:
+        return (
+            f"MeshGraph({self.n_vertices} vertices, {self.n_edges} edges, "
+            f"{self.n_components} component{'s' if self.n_components != 1 else ''})"
+        )
+
+    # -- queries -----------------------------------------------------------------
+    def distances(self, basepoints: Any = None, *, n_threads: int | None = None) -> np.ndarray:
+        """Geodesic (edge-graph) distances from each basepoint.
+
+        Returns a ``(k, n_vertices)`` float64 array, ``np.inf`` where a vertex
+        is unreachable. ``basepoints=None`` means every vertex (beware: that is
+        ``n_vertices**2`` numbers).
+        """
+        bp = as_basepoints(basepoints, self.n_vertices)
+        return self._graph.distances(bp, as_n_threads(n_threads))
+
+    def diagrams(
+        self,
+        basepoints: Any = None,
+        *,
+        n_threads: int | None = None,
+        essential: str = "inf",
+        min_persistence: float = 0.0,
+        max_pairs: int | None = None,
+    ) -> DiagramSet:
+        """H0 persistence diagrams of ``-d_x`` for each basepoint ``x``.
+
+        Parameters
+        ----------
+        basepoints : int or array_like of int, optional
+            Vertex indices; ``None`` (default) means every vertex.
+        n_threads : int, optional
+            Threads to spread basepoints over; default all cores. Results are
+            bit-identical for every thread count.
+        essential : {"inf", "drop", "finite"}
+            Keep the essential class as ``(-max d_x, inf)``, drop it, or close
+            it at 0.0.
+        min_persistence : float, default 0.0
+            Drop pairs with ``death - birth <= min_persistence``.
+        max_pairs : int, optional
+            Keep at most this many points per diagram, the most persistent
+            (the essential class counts, and is kept first).
+
+        Returns
+        -------
+        DiagramSet
+        """
+        bp = as_basepoints(basepoints, self.n_vertices)
+        essential = as_choice(essential, _ESSENTIAL, "essential")
+        min_persistence = as_nonnegative_float(min_persistence, "min_persistence")
+        max_pairs_c = -1 if max_pairs is None else as_positive_int(max_pairs, "max_pairs")
+        pairs, offsets = self._graph.diagrams(
+            bp, as_n_threads(n_threads), essential, min_persistence, max_pairs_c
+        )
+        meta = {"essential": essential, "min_persistence": min_persistence}
+        if max_pairs is not None:
+            meta["max_pairs"] = max_pairs_c
+        return DiagramSet(pairs, offsets, bp, meta)
+
+    def iter_diagrams(
+        self, basepoints: Any = None, *, chunk_size: int = 4096, **options: Any
+    ) -> Iterator[DiagramSet]:
+        """Yield the diagrams of ``basepoints`` chunk by chunk (bounded memory).
+
+        Each item is the :class:`DiagramSet` of up to ``chunk_size``
+        consecutive basepoints; ``options`` are those of :meth:`diagrams`.
+        """
+        bp = as_basepoints(basepoints, self.n_vertices)
+        chunk_size = as_positive_int(chunk_size, "chunk_size")
+        for lo in range(0, bp.size, chunk_size):
+            yield self.diagrams(bp[lo : lo + chunk_size], **options)
+
+
+def geodesic_diagrams(
+    vertices: Any, faces: Any = None, basepoints: Any = None, **options: Any
+) -> DiagramSet:
+    """One-shot convenience: ``MeshGraph(vertices, faces).diagrams(basepoints, **options)``.
+
+    Examples
+    --------
+    >>> import geodesic_tda as gt
+    >>> v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    >>> f = [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]
+    >>> gt.geodesic_diagrams(v, f, basepoints=[0, 1]).sizes
+    array([1, 2])
+    """
+    return MeshGraph(vertices, faces).diagrams(basepoints, **options)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,17 @@ if str(_HERE) not in sys.path:
     sys.path.insert(0, str(_HERE))
 
 import geodesic_tda as gt  # noqa: E402
+
+# When a hypothesis test fails, its pytest plugin imports libcst to suggest a patch;
+# in this environment that import emits a DeprecationWarning (mypy_extensions), which
+# filterwarnings=error turns into an INTERNALERROR hiding the real failure. Import it
+# once here with warnings silenced so the later import is a no-op.
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    try:
+        import hypothesis.extra._patching  # noqa: F401
+    except Exception:  # libcst missing or broken: the plugin then skips the patch
+        pass
 
 settings.register_profile(
     "default",

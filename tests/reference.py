@@ -67,13 +67,18 @@ def sort_pairs(diagram) -> np.ndarray:
     return d[np.lexsort((d[:, 1], d[:, 0]))]
 
 
-def _close_essential(diagram: np.ndarray, essential: str) -> np.ndarray:
+def _close_essential(diagram: np.ndarray, essential: str, min_persistence: float) -> np.ndarray:
+    """``"inf"`` keeps the essential class, ``"drop"`` drops it, ``"finite"`` closes it
+    at 0.0, after which it is a finite pair like the others: dropped when its
+    persistence is <= ``min_persistence`` (e.g. the basepoint of an isolated vertex)."""
     infinite = np.isinf(diagram[:, 1])
     if essential == "drop":
         return diagram[~infinite]
     if essential == "finite":
         diagram = diagram.copy()
         diagram[infinite, 1] = 0.0
+        keep = ~infinite | (diagram[:, 1] - diagram[:, 0] > min_persistence)
+        return diagram[keep]
     return diagram
 
 
@@ -98,7 +103,7 @@ def gudhi_diagram(
         st.insert_batch(e.T, np.maximum(f[e[:, 0]], f[e[:, 1]]))
     st.compute_persistence(min_persistence=min_persistence, persistence_dim_max=False)
     diagram = np.asarray(st.persistence_intervals_in_dimension(0), dtype=np.float64).reshape(-1, 2)
-    return sort_pairs(_close_essential(diagram, essential))
+    return sort_pairs(_close_essential(diagram, essential, min_persistence))
 
 
 def union_find_diagram(
@@ -139,7 +144,7 @@ def union_find_diagram(
     for r in roots:
         pairs.append((birth[r], float("inf")))
     diagram = np.array(pairs, dtype=np.float64).reshape(-1, 2)
-    return sort_pairs(_close_essential(diagram, essential))
+    return sort_pairs(_close_essential(diagram, essential, min_persistence))
 
 
 def assert_same_diagram(got, expected, atol: float = 1e-9, rtol: float = 0.0, what: str = ""):

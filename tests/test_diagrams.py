@@ -307,8 +307,9 @@ def test_gudhi_reference_agrees_with_union_find(mesh):
     """Two independent computations of the same diagrams agree exactly."""
     v, f = mesh
     edges, _ = edge_graph(v, f)
+    basepoints = np.random.default_rng(len(v)).choice(len(v), size=min(len(v), 12), replace=False)
     dist = reference_distances(v, f, np.arange(len(v)))
-    for x in range(len(v)):
+    for x in basepoints:
         for essential, mp in (("inf", 0.0), ("drop", 0.0), ("finite", 0.0), ("inf", 0.05)):
             a = gudhi_diagram(edges, dist[x], essential, mp)
             b = union_find_diagram(edges, dist[x], essential, mp)

@@ -201,7 +201,12 @@ def _parse_off(raw: bytes, path: Path) -> tuple[np.ndarray, np.ndarray]:
             idx = [int(x) for x in parts[1 : 1 + k]]
         except (ValueError, IndexError):
             raise ValueError(f"mesh file {str(path)!r}: bad face line {body[n_v + j]!r}") from None
-        if k != 3 or len(idx) != 3:
+        if len(idx) != k:
+            raise ValueError(
+                f"mesh file {str(path)!r}: bad face line {body[n_v + j]!r} "
+                f"(says {k} vertices, lists {len(idx)})"
+            )
+        if k != 3:
             raise ValueError(
                 f"mesh file {str(path)!r}: face {j} has {k} vertices; only triangle meshes are "
                 "supported (triangulate it first, e.g. trimesh with process=True)"

@@ -180,9 +180,9 @@ class MeshGraph:
         DiagramSet
         """
         bp = as_basepoints(basepoints, self.n_vertices)
-        essential = as_choice(essential, _ESSENTIAL, "essential")
-        min_persistence = as_nonnegative_float(min_persistence, "min_persistence")
-        max_pairs_c = -1 if max_pairs is None else as_positive_int(max_pairs, "max_pairs")
+        essential, min_persistence, max_pairs_c = _diagram_options(
+            essential=essential, min_persistence=min_persistence, max_pairs=max_pairs
+        )
         pairs, offsets = self._graph.diagrams(
             bp, as_n_threads(n_threads), essential, min_persistence, max_pairs_c
         )
@@ -198,11 +198,31 @@ class MeshGraph:
 
         Each item is the :class:`DiagramSet` of up to ``chunk_size``
         consecutive basepoints; ``options`` are those of :meth:`diagrams`.
+        Arguments are checked at the call, not at the first ``next()``.
         """
         bp = as_basepoints(basepoints, self.n_vertices)
         chunk_size = as_positive_int(chunk_size, "chunk_size")
+        # fail now on a bad option, not at the first next()
+        unknown = set(options) - {"n_threads", "essential", "min_persistence", "max_pairs"}
+        if unknown:
+            raise TypeError(f"iter_diagrams got unexpected option(s) {sorted(unknown)}")
+        as_n_threads(options.get("n_threads"))
+        _diagram_options(**{k: v for k, v in options.items() if k != "n_threads"})
+        return self._chunks(bp, chunk_size, options)
+
+    def _chunks(self, bp: np.ndarray, chunk_size: int, options: dict) -> Iterator[DiagramSet]:
         for lo in range(0, bp.size, chunk_size):
             yield self.diagrams(bp[lo : lo + chunk_size], **options)
+
+
+def _diagram_options(
+    essential: str = "inf", min_persistence: float = 0.0, max_pairs: int | None = None
+) -> tuple[str, float, int]:
+    """Validated ``(essential, min_persistence, max_pairs)``; max_pairs -1 means all."""
+    essential = as_choice(essential, _ESSENTIAL, "essential")
+    min_persistence = as_nonnegative_float(min_persistence, "min_persistence")
+    max_pairs_c = -1 if max_pairs is None else as_positive_int(max_pairs, "max_pairs")
+    return essential, min_persistence, max_pairs_c
 
 
 def geodesic_diagrams(

@@ -1,0 +1,281 @@
+"""Mesh, as_mesh and load_mesh: conversions, file round trips (written by trimesh),
+file order, and every unreadable-file error naming the file."""
+
+from __future__ import annotations
+
+import gzip
+
+import numpy as np
+import pytest
+import trimesh
+from conftest import PSB_ROOT, psb_mesh_path
+
+import geodesic_tda as gt
+
+# -- the container ---------------------------------------------------------------------
+TRI_V = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+TRI_F = [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]
+
+
+def _check_converted(mesh, v, f):
+    assert mesh.vertices.dtype == np.float64 and mesh.faces.dtype == np.int64
+    assert mesh.vertices.flags.c_contiguous and mesh.faces.flags.c_contiguous
+    np.testing.assert_array_equal(mesh.vertices, np.asarray(v, dtype=np.float64))
+    np.testing.assert_array_equal(mesh.faces, np.asarray(f, dtype=np.int64))
+
+
+@pytest.mark.parametrize(
+    "convert_v, convert_f",
+    [
+        (lambda v: v, lambda f: f),  # lists
+        (lambda v: np.asarray(v, dtype=np.float32), lambda f: np.asarray(f, dtype=np.int32)),
+        (lambda v: np.asarray(v, dtype=np.int64), lambda f: np.asarray(f, dtype=np.uint16)),
+        (lambda v: np.asfortranarray(v), lambda f: np.asfortranarray(f)),
+        (lambda v: np.asarray(v, dtype=np.float64)[:, ::-1][:, ::-1], lambda f: np.asarray(f)[::1]),
+        (lambda v: np.repeat(np.asarray(v), 2, axis=0)[::2], lambda f: np.repeat(np.asarray(f), 2, axis=1)[:, ::2]),
+        (lambda v: tuple(map(tuple, v)), lambda f: np.asarray(f, dtype=np.float64)),  # integral floats
+    ],
+    ids=["lists", "float32-int32", "int-uint16", "fortran", "reversed-views", "strided", "tuples-floatfaces"],
+)
+def test_mesh_accepts_and_converts(convert_v, convert_f):
+    v, f = convert_v(TRI_V), convert_f(TRI_F)
+    _check_converted(gt.Mesh(v, f), TRI_V, TRI_F)
+
+
+def test_mesh_float32_values_survive():
+    v = np.random.default_rng(0).normal(size=(4, 3)).astype(np.float32)
+    mesh = gt.Mesh(v, TRI_F)
+    np.testing.assert_array_equal(mesh.vertices, v.astype(np.float64))
+
+
+def test_mesh_is_read_only_and_copies_views():
+    v = np.array(TRI_V)
+    mesh = gt.Mesh(v, TRI_F)
+    with pytest.raises(ValueError, match="read-only"):
+        mesh.vertices[0, 0] = 5.0
+    with pytest.raises(ValueError, match="read-only"):
+        mesh.faces[0, 0] = 1
+    assert mesh.n_vertices == 4 and mesh.n_faces == 4
+    assert "4 vertices, 4 faces" in repr(mesh)
+
+
+def test_mesh_keeps_degenerate_faces(degenerate_mesh):
+    assert degenerate_mesh.n_faces == 7
+    assert degenerate_mesh.faces[4].tolist() == [0, 0, 1]
+
+
+def test_areas_match_trimesh(icosphere):
+    mesh = gt.as_mesh(icosphere)
+    np.testing.assert_allclose(mesh.face_areas(), icosphere.area_faces, rtol=1e-12)
+    np.testing.assert_allclose(mesh.area(), icosphere.area, rtol=1e-12)
+    assert gt.Mesh(TRI_V, [[0, 0, 1]]).face_areas().tolist() == [0.0]
+
+
+def test_as_mesh_accepts_every_form(tmp_path, icosphere):
+    v, f = np.asarray(icosphere.vertices), np.asarray(icosphere.faces)
+    from_trimesh = gt.as_mesh(icosphere)
+    _check_converted(from_trimesh, v, f)
+    assert gt.as_mesh(from_trimesh) is from_trimesh
+    _check_converted(gt.as_mesh((v, f)), v, f)
+    _check_converted(gt.as_mesh([v, f]), v, f)
+    _check_converted(gt.as_mesh(v, f), v, f)
+    path = tmp_path / "ico.ply"
+    icosphere.export(path)
+    np.testing.assert_allclose(gt.as_mesh(path).vertices, v, atol=1e-6)
+    np.testing.assert_allclose(gt.as_mesh(str(path)).vertices, v, atol=1e-6)
+
+
+def test_as_mesh_rejects_other_things():
+    with pytest.raises(TypeError, match="mesh must be a geodesic_tda.Mesh.*got int"):
+        gt.as_mesh(3)
+    with pytest.raises(TypeError, match="got dict"):
+        gt.as_mesh({"vertices": TRI_V})
+
+
+def test_to_trimesh_keeps_order():
+    rng = np.random.default_rng(1)
+    mesh = gt.Mesh(rng.normal(size=(4, 3)), [[3, 1, 0], [2, 3, 0], [1, 2, 0], [1, 3, 2]])
+    t = mesh.to_trimesh()
+    assert isinstance(t, trimesh.Trimesh)
+    np.testing.assert_array_equal(t.vertices, mesh.vertices)
+    np.testing.assert_array_equal(t.faces, mesh.faces)
+
+
+# -- files -----------------------------------------------------------------------------
+@pytest.fixture
+def shuffled_mesh(icosphere):
+    """An icosphere with vertices and faces in random order (trimesh would reorder
+    them if asked to process)."""
+    rng = np.random.default_rng(7)
+    perm = rng.permutation(len(icosphere.vertices))
+    inverse = np.argsort(perm)
+    v = np.asarray(icosphere.vertices)[perm]
+    f = inverse[np.asarray(icosphere.faces)][rng.permutation(len(icosphere.faces))]
+    f = np.roll(f, 1, axis=1)
+    return trimesh.Trimesh(v, f, process=False)
+
+
+def _write(t, path):
+    ftype = path.name.split(".")[-2] if path.name.endswith(".gz") else path.suffix[1:]
+    data = trimesh.exchange.export.export_mesh(t, file_obj=None, file_type=ftype)
+    if isinstance(data, str):
+        data = data.encode("ascii")
+    path.write_bytes(gzip.compress(data) if path.name.endswith(".gz") else data)
+
+
+# trimesh writes OFF/OBJ with limited digits and PLY in float32
+@pytest.mark.parametrize(
+    "name, atol",
+    [("m.off", 1e-9), ("m.off.gz", 1e-9), ("m.obj", 1e-7), ("m.obj.gz", 1e-7), ("m.ply", 1e-6), ("m.ply.gz", 1e-6)],
+)
+def test_round_trip_keeps_file_order(tmp_path, shuffled_mesh, name, atol):
+    path = tmp_path / name
+    _write(shuffled_mesh, path)
+    mesh = gt.load_mesh(path)
+    assert isinstance(mesh, gt.Mesh)
+    assert mesh.vertices.dtype == np.float64 and mesh.faces.dtype == np.int64
+    assert mesh.vertices.shape == shuffled_mesh.vertices.shape
+    np.testing.assert_allclose(mesh.vertices, shuffled_mesh.vertices, atol=atol, rtol=0)
+    np.testing.assert_array_equal(mesh.faces, shuffled_mesh.faces)
+    assert mesh.name == "m"
+    assert gt.load_mesh(str(path)).n_vertices == mesh.n_vertices  # str paths too
+
+
+def test_off_reader_details(tmp_path):
+    """Comments, counts on the header line, colours after the coordinates and after
+    the face indices, a repeated vertex in a face: all kept as written."""
+    path = tmp_path / "detail.off"
+    path.write_text(
+        "OFF 4 3 0\n# a comment\n"
+        "0 0 0 255 0 0\n1 0 0\n0 1 0  # trailing comment\n0 0 1\n\n"
+        "3 0 1 2 0.5 0.5 0.5\n3 3 2 1\n3 0 0 3\n"
+    )
+    mesh = gt.load_mesh(path)
+    assert mesh.vertices.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    assert mesh.faces.tolist() == [[0, 1, 2], [3, 2, 1], [0, 0, 3]]
+
+
+def test_file_type_override(tmp_path, shuffled_mesh):
+    path = tmp_path / "noext"
+    _write(shuffled_mesh, tmp_path / "tmp.off")
+    path.write_bytes((tmp_path / "tmp.off").read_bytes())
+    assert gt.load_mesh(path, file_type="off").n_vertices == len(shuffled_mesh.vertices)
+    with pytest.raises(ValueError, match="cannot tell the format of .*noext.*file_type"):
+        gt.load_mesh(path)
+
+
+def test_sample_mesh_keeps_file_order():
+    path = psb_mesh_path("Hand", 185)
+    lines = [ln for ln in gzip.decompress(path.read_bytes()).decode().splitlines() if ln.strip()]
+    n_v, n_f = map(int, lines[1].split()[:2])
+    mesh = gt.load_mesh(path)
+    assert (mesh.n_vertices, mesh.n_faces) == (n_v, n_f)
+    np.testing.assert_array_equal(mesh.vertices[0], [float(x) for x in lines[2].split()])
+    np.testing.assert_array_equal(mesh.vertices[-1], [float(x) for x in lines[1 + n_v].split()])
+    assert mesh.faces[0].tolist() == [int(x) for x in lines[2 + n_v].split()[1:4]]
+    assert mesh.faces[-1].tolist() == [int(x) for x in lines[-1].split()[1:4]]
+    assert PSB_ROOT.is_dir()
+
+
+# -- unreadable files: each message names the file ------------------------------------
+GOOD_OFF = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n"
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(FileNotFoundError, match="mesh file not found.*nothere.off"):
+        gt.load_mesh(tmp_path / "nothere.off")
+
+
+def test_directory_is_not_a_mesh(tmp_path):
+    (tmp_path / "dir.off").mkdir()
+    with pytest.raises(FileNotFoundError, match="dir.off"):
+        gt.load_mesh(tmp_path / "dir.off")
+
+
+@pytest.mark.parametrize(
+    "name, content, match",
+    [
+        ("empty.off", "", "empty.off.*is empty"),
+        ("blank.off", "\n  \n# only a comment\n", "blank.off.*is empty"),
+        ("header.off", "PLY\n4 4 0\n", r"header.off.*does not start with 'OFF'"),
+        ("nocounts.off", "OFF\n", "nocounts.off.*truncated: no counts line"),
+        ("counts.off", "OFF\nfour four 0\n0 0 0\n", "counts.off.*bad counts line"),
+        ("negative.off", "OFF\n-4 4 0\n", "negative.off.*negative counts"),
+        ("truncated.off", GOOD_OFF[: GOOD_OFF.index("3 0 2 3")], "truncated.off.*is truncated.*4 vertices and 4 faces"),
+        ("vertexline.off", GOOD_OFF.replace("1 0 0\n", "1 zero 0\n"), "vertexline.off.*bad vertex line"),
+        ("shortvertex.off", GOOD_OFF.replace("1 0 0\n", "1 0\n"), "shortvertex.off"),
+        ("faceline.off", GOOD_OFF.replace("3 0 1 3", "3 0 x 3"), "faceline.off.*bad face line"),
+        ("shortface.off", GOOD_OFF.replace("3 0 1 3", "3 0 1"), "shortface.off.*bad face line.*says 3 vertices, lists 2"),
+        ("quad.off", GOOD_OFF.replace("3 0 1 3", "4 0 1 3 2"), "quad.off.*face 1 has 4 vertices.*triangle"),
+        ("range.off", GOOD_OFF.replace("3 1 2 3", "3 1 2 4"), "range.off.*refer to vertex 4 but the mesh has 4 vertices"),
+        ("minus.off", GOOD_OFF.replace("3 1 2 3", "3 1 -2 3"), "minus.off.*vertex indices >= 0"),
+        ("nan.off", GOOD_OFF.replace("1 0 0\n", "1 nan 0\n"), "nan.off.*finite"),
+        ("nofaces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", "nofaces.off.*has no faces"),
+        ("novertices.off", "OFF\n0 0 0\n", "novertices.off.*has no vertices"),
+    ],
+)
+def test_bad_off_file(tmp_path, name, content, match):
+    path = tmp_path / name
+    path.write_text(content)
+    with pytest.raises(ValueError, match=match):
+        gt.load_mesh(path)
+
+
+def test_binary_off_file(tmp_path):
+    path = tmp_path / "binary.off"
+    path.write_bytes(b"OFF BINARY\n\xff\xfe\x00\x01")
+    with pytest.raises(ValueError, match="binary.off.*not an ASCII OFF file"):
+        gt.load_mesh(path)
+
+
+def test_not_gzip(tmp_path):
+    path = tmp_path / "plain.off.gz"
+    path.write_text(GOOD_OFF)  # not compressed at all
+    with pytest.raises(ValueError, match="cannot read mesh file.*plain.off.gz"):
+        gt.load_mesh(path)
+
+
+def test_truncated_gzip(tmp_path):
+    path = tmp_path / "cut.off.gz"
+    path.write_bytes(gzip.compress(GOOD_OFF.encode() * 20)[:-12])
+    with pytest.raises(ValueError, match="cannot read mesh file.*cut.off.gz"):
+        gt.load_mesh(path)
+
+
+def test_corrupt_gzip_stream(tmp_path):
+    raw = gzip.compress(GOOD_OFF.encode() * 20)
+    body = bytes(b ^ 0x5A for b in raw[12:-8])  # valid header, scrambled deflate stream
+    path = tmp_path / "scrambled.off.gz"
+    path.write_bytes(raw[:12] + body + raw[-8:])
+    with pytest.raises(ValueError, match="cannot read mesh file.*scrambled.off.gz"):
+        gt.load_mesh(path)
+
+
+def test_empty_gzip_content(tmp_path):
+    path = tmp_path / "hollow.off.gz"
+    path.write_bytes(gzip.compress(b""))
+    with pytest.raises(ValueError, match="hollow.off.gz.*is empty"):
+        gt.load_mesh(path)
+
+
+@pytest.mark.parametrize(
+    "name, content",
+    [
+        ("empty.obj", b""),
+        ("points.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n"),
+        ("garbage.ply", b"ply\nformat nonsense 9.9\nend_header\n\x00\x01\x02"),
+        ("empty.ply", b""),
+    ],
+)
+def test_unreadable_trimesh_formats(tmp_path, name, content):
+    path = tmp_path / name
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match=name.replace(".", r"\.")):
+        gt.load_mesh(path)
+
+
+def test_obj_face_out_of_range(tmp_path):
+    path = tmp_path / "range.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n")
+    with pytest.raises((ValueError, IndexError), match="range.obj"):
+        gt.load_mesh(path)

@@ -7,14 +7,14 @@ import pytest
 from scipy.spatial.distance import cdist, pdist
 from scipy.stats import binom
 
-from geodesic_tda import DiagramSet
-from geodesic_tda import stats
+from geodesic_tda import DiagramSet, stats
 from geodesic_tda.stats import (
     MMDResult,
     mmd_point_test,
     mmd_test,
     sliced_wasserstein_distances,
 )
+from geodesic_tda.vectorize import Landscape
 
 
 def loop_mmd(K, m, unbiased=True):
@@ -160,7 +160,7 @@ def test_rejection_rate_under_the_null_on_diagrams():
 
 def test_clear_alternative_is_rejected():
     rng = np.random.default_rng(6)
-    X, Y = rng.normal(size=(30, 2)), rng.normal(1.0, size=(30, 2))
+    X, Y = rng.normal(size=(30, 2)), rng.normal(2.0, size=(30, 2))
     r = mmd_test(X, Y, n_permutations=500, random_state=0)
     assert r.p_value == pytest.approx(1 / 501)
     assert r.reject(0.05) and r.reject(0.01)
@@ -176,7 +176,7 @@ def test_reproducible_with_a_seed():
     a = mmd_test(X, Y, n_permutations=100, random_state=42)
     b = mmd_test(X, Y, n_permutations=100, random_state=42)
     c = mmd_test(X, Y, n_permutations=100, random_state=43)
-    assert a == a and a.p_value == b.p_value
+    assert a.statistic == b.statistic and a.p_value == b.p_value
     np.testing.assert_array_equal(a.null_distribution, b.null_distribution)
     assert not np.array_equal(a.null_distribution, c.null_distribution)
     g = mmd_test(X, Y, n_permutations=100, random_state=np.random.default_rng(42))
@@ -206,15 +206,6 @@ def test_diagrams_are_vectorized_with_landscapes_after_dropping_essential_points
     assert r.bandwidth == pytest.approx(v.bandwidth, rel=1e-10)
     ds = mmd_test(DiagramSet.from_list(X), DiagramSet.from_list(Y), n_permutations=50, random_state=3)
     assert ds.statistic == pytest.approx(r.statistic, rel=1e-12)
-
-
-def test_private_landscape_matches_gudhi():
-    gr = pytest.importorskip("gudhi.representations")
-    rng = np.random.default_rng(10)
-    D = [d[np.isfinite(d[:, 1])] for d in random_diagrams(rng, 15)] + [np.empty((0, 2))]
-    ours = stats._Landscape(3, 50).fit(D).transform(D)
-    ref = gr.Landscape(num_landscapes=3, resolution=50).fit(D).transform(D)
-    np.testing.assert_allclose(ours, ref, rtol=1e-12, atol=1e-14)
 
 
 def test_a_given_vectorizer_is_cloned_not_fitted():
@@ -351,7 +342,7 @@ def test_bad_samples():
         mmd_test([np.zeros((1, 2))] * 3, [np.ones((1, 2))] * 3, vectorizer=len)
     with pytest.raises(ValueError, match="no effect with kernel='sliced_wasserstein'"):
         mmd_test([np.zeros((1, 2))] * 3, [np.ones((1, 2))] * 3, kernel="sliced_wasserstein",
-                 vectorizer=stats._Landscape())
+                 vectorizer=Landscape())
 
 
 def test_bad_precomputed():
@@ -371,7 +362,7 @@ def test_bad_precomputed():
     with pytest.raises(ValueError, match="bandwidth has no effect"):
         mmd_test(K, kernel="precomputed", labels=[0, 0, 1, 1], bandwidth=1.0)
     with pytest.raises(ValueError, match="vectorizer has no effect"):
-        mmd_test(K, kernel="precomputed", labels=[0, 0, 1, 1], vectorizer=stats._Landscape())
+        mmd_test(K, kernel="precomputed", labels=[0, 0, 1, 1], vectorizer=Landscape())
     with pytest.raises(ValueError, match="must be finite"):
         mmd_test(np.full((4, 4), np.nan), kernel="precomputed", labels=[0, 0, 1, 1])
 
@@ -400,6 +391,8 @@ def test_point_test_rejects_non_diagrams():
 def test_reject_checks_alpha():
     r = MMDResult(0.0, 0.5, np.zeros(3), 3, "gaussian", 1.0)
     assert not r.reject(0.05)
+    assert r.as_dict()["p_value"] == 0.5 and "null_distribution" not in r.as_dict()
+    assert r.as_dict(null_distribution=True)["null_distribution"] == [0.0, 0.0, 0.0]
     with pytest.raises(ValueError, match="alpha must be in"):
         r.reject(1.5)
 

@@ -51,7 +51,7 @@ _KERNELS = ("gaussian", "sliced_wasserstein", "precomputed")
 _CHUNK_ENTRIES = 1 << 21
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MMDResult:
     """The outcome of an MMD permutation test.
 
@@ -91,6 +91,21 @@ class MMDResult:
         if not 0.0 < float(alpha) < 1.0:
             raise ValueError(f"alpha must be in (0, 1), got {alpha!r}")
         return bool(self.p_value <= alpha)
+
+    def as_dict(self, null_distribution: bool = False) -> dict:
+        """Plain Python values (JSON-ready); the null distribution only if asked."""
+        out = {
+            "statistic": float(self.statistic),
+            "p_value": float(self.p_value),
+            "n_permutations": int(self.n_permutations),
+            "kernel": self.kernel,
+            "bandwidth": None if self.bandwidth is None else float(self.bandwidth),
+            "unbiased": bool(self.unbiased),
+            "sizes": [int(s) for s in self.sizes],
+        }
+        if null_distribution:
+            out["null_distribution"] = self.null_distribution.tolist()
+        return out
 
 
 # -- inputs ------------------------------------------------------------------------
@@ -204,43 +219,9 @@ def _median_heuristic(distances: np.ndarray) -> float:
 
 def _default_landscape():
     """Persistence landscapes, 5 functions sampled at 100 points (fit on the pooled sample)."""
-    try:
-        from .vectorize import Landscape
-    except ImportError:  # pragma: no cover - vectorize.py not there yet
-        return _Landscape()
+    from .vectorize import Landscape
+
     return Landscape(num_landscapes=5, resolution=100)
-
-
-class _Landscape:
-    """A minimal persistence landscape (same values as
-    ``gudhi.representations.Landscape(num_landscapes, resolution)``), used only
-    when :mod:`geodesic_tda.vectorize` is not available."""
-
-    def __init__(self, num_landscapes: int = 5, resolution: int = 100):
-        self.num_landscapes = num_landscapes
-        self.resolution = resolution
-
-    def fit(self, X, y=None):
-        pts = [d for d in X if len(d)]
-        if pts:
-            allp = np.concatenate(pts)
-            lo, hi = float(allp[:, 0].min()), float(allp[:, 1].max())
-        else:
-            lo = hi = 0.0
-        self.grid_ = np.linspace(lo, hi, self.resolution + 2)[1:-1]
-        return self
-
-    def transform(self, X):
-        k, g = self.num_landscapes, self.grid_
-        out = np.zeros((len(X), k, g.size))
-        for i, d in enumerate(X):
-            if len(d) == 0:
-                continue
-            mid, half = (d[:, 0] + d[:, 1]) / 2.0, (d[:, 1] - d[:, 0]) / 2.0
-            tents = np.maximum(half[None, :] - np.abs(g[:, None] - mid[None, :]), 0.0)
-            tents = -np.sort(-tents, axis=1)[:, :k]
-            out[i, : tents.shape[1]] = tents.T
-        return np.sqrt(2.0) * out.reshape(len(X), -1)
 
 
 def _vectorize(vectorizer: Any, pooled: list[np.ndarray]) -> np.ndarray:
@@ -337,8 +318,9 @@ def sliced_wasserstein_distances(
         dy, same = _finite(dy), False
     theta = np.linspace(-np.pi / 2, np.pi / 2, num=num_directions, endpoint=False)[:-1]
     lines = np.stack([np.cos(theta), np.sin(theta)])  # (2, M)
-    px, qx = _projections(dx, lines)
-    py, qy = (px, qx) if same else _projections(dy, lines)
+    P = max([1] + [d.shape[0] for d in dx] + [d.shape[0] for d in dy])
+    px, qx = _projections(dx, lines, P)
+    py, qy = (px, qx) if same else _projections(dy, lines, P)
     out = np.zeros((len(dx), len(dy)))
     for i in range(len(dx)):
         start = i + 1 if same else 0
@@ -354,9 +336,11 @@ def sliced_wasserstein_distances(
     return out
 
 
-def _projections(diagrams: list[np.ndarray], lines: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Padded projections ``(k, P, M)`` of the points and of their diagonal projections."""
-    P = max([1] + [d.shape[0] for d in diagrams])
+def _projections(
+    diagrams: list[np.ndarray], lines: np.ndarray, P: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Projections ``(k, P, M)`` of the points, padded to ``P``, and of their
+    diagonal projections."""
     pts = np.zeros((len(diagrams), P, 2))  # padding: the point (0, 0) of the diagonal
     for i, d in enumerate(diagrams):
         pts[i, : d.shape[0]] = d

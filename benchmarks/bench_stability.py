@@ -1,0 +1,189 @@
+"""How tight is the stability bound for geodesic diagrams?
+
+On a few meshes (Labeled PSB Human 1, Ant 81, Hand 181, Airplane 61 when the
+data is present; two procedural "creatures" otherwise, or in addition):
+
+* **nearby basepoints**: ``--pairs`` random mesh-edge neighbours, and
+  ``--pairs`` pairs at random geodesic distances up to a quarter of the largest
+  distance from a random vertex: the bottleneck distance ``d_B(D_x, D_y)``
+  against the bound ``d(x, y)`` (and the intermediate ``||d_x - d_y||_inf``);
+* **nearby shapes**: the same ``--pairs`` basepoints on a copy of the mesh with
+  its vertices moved (white noise of 0.05 and 0.2 mean edge lengths, and a
+  smooth deformation of 0.5 mean edge lengths): ``d_B(D_x, D'_x)`` against
+  ``||d_x - d'_x||_inf``. (Two poses of one body would need a vertex
+  correspondence between remeshed surfaces: not done yet.)
+
+Reported per experiment: the number of violations (must be 0: a theorem), the
+distribution of the ratio ``d_B / bound`` (quantiles, share of pairs with ratio
+> 0.99) and the wall time. Distances in the figure are divided by
+``sqrt(surface area)`` so the meshes share one scale.
+
+Writes ``benchmarks/results/bench_stability.json`` and ``bench_stability.png``.
+
+Usage::
+
+    python benchmarks/bench_stability.py           # well under a minute
+    python benchmarks/bench_stability.py --pairs 100
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from _meshes import creature, psb_root  # noqa: E402
+
+import geodesic_tda as gt  # noqa: E402
+from geodesic_tda.diagrams import atomic_write  # noqa: E402
+from geodesic_tda.stability import (  # noqa: E402
+    basepoint_pairs,
+    nearby_basepoints,
+    nearby_shapes,
+    perturb_vertices,
+    plot_diagram_overlay,
+)
+
+PSB = {"Human 1": ("Human", 1), "Ant 81": ("Ant", 81), "Hand 181": ("Hand", 181), "Airplane 61": ("Airplane", 61)}
+PERTURBATIONS = (("noise 0.05", 0.05, False), ("noise 0.2", 0.2, False), ("smooth 0.5", 0.5, True))
+
+
+def meshes() -> dict[str, gt.Mesh]:
+    out = {}
+    root = psb_root()
+    if root is None:
+        print("bench_stability: Labeled PSB data not found; using procedural meshes only")
+    else:
+        for name, (cat, i) in PSB.items():
+            for fn in (f"{i}.off.gz", f"{i}.off"):
+                if (root / cat / fn).is_file():
+                    out[name] = gt.load_mesh(root / cat / fn)
+                    break
+    for f in (14, 22):
+        v, faces = creature(f)
+        out[f"creature {len(v)}"] = gt.Mesh(v, faces)
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--pairs", type=int, default=300)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=HERE / "results" / "bench_stability.json")
+    args = ap.parse_args(argv)
+
+    results, reports = {}, {}
+    for name, mesh in meshes().items():
+        rng = np.random.default_rng(args.seed)
+        g = gt.MeshGraph(mesh)
+        scale = float(np.sqrt(mesh.area()))
+        entry = {"n_vertices": mesh.n_vertices, "n_edges": g.n_edges, "sqrt_area": scale}
+        t = time.perf_counter()
+        rep_edges = nearby_basepoints(g, basepoint_pairs(g, args.pairs, seed=rng))
+        entry["neighbours"] = {**rep_edges.summary(), "wall_s": time.perf_counter() - t}
+        d0 = g.distances([int(rng.integers(mesh.n_vertices))])[0]
+        far = 0.25 * float(d0[np.isfinite(d0)].max())
+        t = time.perf_counter()
+        rep_far = nearby_basepoints(g, basepoint_pairs(g, args.pairs, at=rng.uniform(0, far, args.pairs), seed=rng))
+        entry["distances"] = {**rep_far.summary(), "max_target": far, "wall_s": time.perf_counter() - t}
+        entry["shapes"] = {}
+        shape_reports = {}
+        for label, noise, smooth in PERTURBATIONS:
+            t = time.perf_counter()
+            other = perturb_vertices(mesh, noise, seed=rng, smooth=smooth)
+            rep = nearby_shapes(mesh, other, n_basepoints=args.pairs, seed=rng)
+            entry["shapes"][label] = {**rep.summary(), "wall_s": time.perf_counter() - t}
+            shape_reports[label] = rep
+        results[name] = entry
+        reports[name] = (g, scale, rep_edges, rep_far, shape_reports)
+        viol = entry["neighbours"]["n_violations"] + entry["distances"]["n_violations"] + sum(
+            s["n_violations"] for s in entry["shapes"].values())
+        print(
+            f"{name:>16} ({mesh.n_vertices} v): violations {viol}; d_B/d(x,y) median "
+            f"neighbours {entry['neighbours']['ratio_median']:.3f} "
+            f"(tight {100 * entry['neighbours']['fraction_tight']:.0f}%), "
+            f"spread {entry['distances']['ratio_median']:.3f}; d_B/||d_x-d'_x|| median "
+            + ", ".join(f"{k} {v['ratio_median']:.3f}" for k, v in entry["shapes"].items())
+        )
+
+    out = {
+        "benchmark": "bench_stability",
+        "n_pairs": args.pairs,
+        "seed": args.seed,
+        "bound": "d_B(D_x, D_y) <= ||d_x - d_y||_inf <= d(x, y); d_B(D_x, D'_x) <= ||d_x - d'_x||_inf",
+        "diagrams": "essential class kept (essential='inf'); bottleneck with essential births matched",
+        "perturbations": {k: {"noise_in_mean_edge_lengths": n, "smooth": s} for k, n, s in PERTURBATIONS},
+        "not_done": "poses of one body through a remeshing correspondence",
+        "results": results,
+        "machine": {"python": platform.python_version(), "platform": platform.platform()},
+    }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(args.out, lambda fh: fh.write(json.dumps(out, indent=2).encode()))
+    figure(reports, args.out.with_suffix(".png"))
+    print(f"wrote {args.out} and {args.out.with_suffix('.png')}")
+    return 0
+
+
+def _scaled(rep, scale):
+    from dataclasses import replace
+
+    return replace(rep, distance=rep.distance / scale, bound=rep.bound / scale, sup_norm=rep.sup_norm / scale)
+
+
+def figure(reports: dict, path: Path) -> None:
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(15.0, 5.0), layout="constrained")
+    a0, a1, a2 = fig.subplots(1, 3)
+    # one pair of diagrams: the farthest-apart pair of the first mesh
+    name = next(iter(reports))
+    g, scale, _, rep_far, _ = reports[name]
+    i = int(np.argmax(rep_far.bound))
+    x, y = rep_far.pairs[i]
+    ds = g.diagrams([x, y])
+    plot_diagram_overlay(ds[0], ds[1], ax=a0, labels=(f"$D_{{{x}}}$", f"$D_{{{y}}}$"),
+                         title=f"{name}: two basepoints at d(x, y) = {rep_far.bound[i]:.3f}, "
+                               f"$d_B$ = {rep_far.distance[i]:.3f}")
+    for nm, (_, s, _, far, _) in reports.items():
+        sc = _scaled(far, s)
+        a1.scatter(sc.bound, sc.distance, s=8, alpha=0.5, label=f"{nm} (median ratio {sc.summary()['ratio_median']:.2f})")
+    top = max(a1.get_xlim()[1], a1.get_ylim()[1])
+    a1.plot([0, top], [0, top], color="k", lw=1, label="$y = x$")
+    a1.set_xlim(0, top)
+    a1.set_ylim(0, top)
+    a1.set_aspect("equal")
+    a1.set_xlabel("d(x, y) / sqrt(area)")
+    a1.set_ylabel("$d_B(D_x, D_y)$ / sqrt(area)")
+    a1.set_title("nearby basepoints: bottleneck distance against the bound", fontsize=10)
+    a1.legend(fontsize=7, loc="upper left")
+    # nearby shapes on the first mesh, every perturbation
+    shapes = reports[name][4]
+    top = max(float(max(r.bound.max(), r.distance.max())) / scale for r in shapes.values()) * 1.05
+    a2.plot([0, top], [0, top], color="k", lw=1, label="$y = x$ (the bound)")
+    for label, rep in shapes.items():
+        sc = _scaled(rep, scale)
+        a2.scatter(sc.bound, sc.distance, s=8, alpha=0.5,
+                   label=f"{label} (median ratio {sc.summary()['ratio_median']:.2f})")
+    a2.legend(fontsize=8, loc="upper left")
+    a2.set_aspect("equal")
+    a2.set_xlim(0, top)
+    a2.set_ylim(0, top)
+    a2.set_xlabel("$\\|d_x - d'_x\\|_\\infty$ / sqrt(area)")
+    a2.set_ylabel("$d_B(D_x, D'_x)$ / sqrt(area)")
+    a2.set_title(f"{name}, perturbed copies (noise in mean edge lengths)", fontsize=10)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    atomic_write(path, lambda fh: fh.write(buf.getvalue()))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,688 @@
+"""Stability of geodesic persistence diagrams, measured.
+
+The stability theorem for sublevel-set persistence (Cohen-Steiner, Edelsbrunner,
+Harer 2007; Chazal et al. 2009) gives, for two functions ``f`` and ``g`` on the
+vertices of one graph, ``d_B(D(f), D(g)) <= ||f - g||_inf``. With ``f = -d_x``
+this yields two experiments:
+
+* **nearby basepoints**: for vertices ``x`` and ``y`` of one mesh,
+  ``d_B(D_x, D_y) <= ||d_x - d_y||_inf <= d(x, y)`` (triangle inequality), see
+  :func:`nearby_basepoints`;
+* **nearby shapes**: the same basepoint ``x`` on a mesh and on a copy with the
+  same faces and moved vertices, ``d_B(D_x, D'_x) <= ||d_x - d'_x||_inf``, see
+  :func:`nearby_shapes`. (Remeshed copies need a vertex correspondence and are
+  not handled yet.)
+
+Both return a :class:`StabilityReport` saying how tight the bound is (the
+distribution of ``d_B / bound``). The figures are drawn with matplotlib's
+object API (no pyplot, no global backend change) and written atomically.
+
+Distances between diagrams (:func:`diagram_distance`) delegate the finite parts
+to ``gudhi.bottleneck_distance`` and ``gudhi.wasserstein.wasserstein_distance``.
+Essential classes (death ``+inf``) can only be matched with each other: if the
+two diagrams have different numbers of them the distance is ``inf``; otherwise
+their births are matched in sorted order (optimal on a line), and the bottleneck
+distance is the larger of the finite part's distance and the largest birth gap,
+the ``q``-Wasserstein distance is ``(W_q(finite)^q + sum gap^q)^(1/q)``.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ._validation import as_choice, as_positive_int
+from .diagrams import atomic_write
+
+__all__ = [
+    "diagram_distance",
+    "StabilityReport",
+    "basepoint_pairs",
+    "nearby_basepoints",
+    "nearby_shapes",
+    "perturb_vertices",
+    "plot_diagram_overlay",
+    "plot_bound_scatter",
+    "stability_figure",
+    "save_figure",
+    "run_stability_cli",
+]
+
+_METRICS = ("bottleneck", "wasserstein")
+# a diagram distance above its bound by more than this is a bug (the bound is a theorem)
+_TOLERANCE = 1e-9
+# up to this many finite points in the two diagrams, the bottleneck distance is exact
+_EXACT_BOTTLENECK = 400
+
+
+def _describe(x: Any) -> str:
+    if isinstance(x, np.ndarray):
+        return f"an array of shape {x.shape}"
+    return type(x).__name__
+
+
+def _as_diagram(d: Any, name: str) -> np.ndarray:
+    try:
+        a = np.asarray(d, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a (p, 2) array of (birth, death) pairs, got {_describe(d)}") from None
+    if a.size == 0:
+        a = a.reshape(0, 2)
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise ValueError(f"{name} must be a (p, 2) array of (birth, death) pairs, got shape {a.shape}")
+    if np.isnan(a).any():
+        raise ValueError(f"{name} contains NaN")
+    if not np.isfinite(a[:, 0]).all():
+        raise ValueError(f"{name} has an infinite birth: only deaths may be +inf (essential classes)")
+    if (a[:, 1] == -np.inf).any():
+        raise ValueError(f"{name} has a death at -inf: only deaths may be +inf (essential classes)")
+    return a
+
+
+def diagram_distance(
+    diagram_1: Any,
+    diagram_2: Any,
+    metric: str = "bottleneck",
+    *,
+    order: float = 1.0,
+    internal_p: float = np.inf,
+) -> float:
+    """Bottleneck or Wasserstein distance between two diagrams with essential classes.
+
+    Parameters
+    ----------
+    diagram_1, diagram_2 : (p, 2) array_like
+        Persistence diagrams; deaths may be ``+inf`` (essential classes).
+    metric : {"bottleneck", "wasserstein"}
+    order : float, default 1.0
+        ``q`` of the ``q``-Wasserstein distance (``wasserstein`` only).
+    internal_p : float, default inf
+        Ground metric ``l_p`` between points (``wasserstein`` only; the
+        bottleneck distance always uses ``l_inf``).
+
+    Returns
+    -------
+    float
+        ``inf`` when the numbers of essential classes differ. Finite parts are
+        computed by ``gudhi.bottleneck_distance`` (its exact algorithm for up to
+        400 points in all, else its default, exact up to the last bits of the
+        mantissa) or ``gudhi.wasserstein.wasserstein_distance``; the
+        essential classes add their sorted birth gaps (see the module notes).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.stability import diagram_distance
+    >>> a = np.array([[-3.0, np.inf], [-2.0, -1.0]])
+    >>> b = np.array([[-3.5, np.inf], [-2.0, -1.2]])
+    >>> diagram_distance(a, b)
+    0.5
+    >>> diagram_distance(a, b[1:])
+    inf
+    """
+    a = _as_diagram(diagram_1, "diagram_1")
+    b = _as_diagram(diagram_2, "diagram_2")
+    as_choice(metric, _METRICS, "metric")
+    ea, eb = np.isinf(a[:, 1]), np.isinf(b[:, 1])
+    if ea.sum() != eb.sum():
+        return float("inf")
+    gaps = np.abs(np.sort(a[ea, 0]) - np.sort(b[eb, 0]))
+    fa, fb = a[~ea], b[~eb]
+    if metric == "bottleneck":
+        import gudhi
+
+        # exact algorithm (e=0) for small diagrams, where it is also the faster one;
+        # beyond that gudhi's default, exact but for the last bits of the mantissa
+        e = 0.0 if fa.shape[0] + fb.shape[0] <= _EXACT_BOTTLENECK else None
+        finite = float(gudhi.bottleneck_distance(fa, fb, e)) if (fa.size or fb.size) else 0.0
+        return max(finite, float(gaps.max())) if gaps.size else finite
+    q = _as_order(order)
+    p = _as_internal_p(internal_p)
+    from gudhi.wasserstein import wasserstein_distance
+
+    finite = float(wasserstein_distance(fa, fb, order=q, internal_p=p)) if (fa.size or fb.size) else 0.0
+    if not gaps.size:
+        return finite
+    return float((finite**q + np.sum(gaps**q)) ** (1.0 / q))
+
+
+def _as_order(order: Any) -> float:
+    if isinstance(order, bool) or not isinstance(order, numbers.Real) or not (1.0 <= float(order) < np.inf):
+        raise ValueError(f"order must be a finite number >= 1, got {order!r}")
+    return float(order)
+
+
+def _as_internal_p(p: Any) -> float:
+    if isinstance(p, bool) or not isinstance(p, numbers.Real) or not float(p) >= 1.0:
+        raise ValueError(f"internal_p must be a number >= 1 or np.inf, got {p!r}")
+    return float(p)
+
+
+# -- reports ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class StabilityReport:
+    """Diagram distances against the stability bound, pair by pair.
+
+    Attributes
+    ----------
+    kind : str
+        ``"basepoints"`` (pairs ``(x, y)`` of one mesh) or ``"shapes"`` (the
+        same vertex ``x`` on two meshes, so ``pairs[:, 0] == pairs[:, 1]``).
+    pairs : ndarray, shape (P, 2), int64
+    distance : ndarray, shape (P,)
+        ``d_B`` between the two diagrams of each pair.
+    bound : ndarray, shape (P,)
+        The bound of the experiment: ``d(x, y)`` for basepoints,
+        ``||d_x - d'_x||_inf`` for shapes.
+    sup_norm : ndarray, shape (P,)
+        ``||f - g||_inf`` for the two filtration functions (for basepoints it
+        is ``||d_x - d_y||_inf``, between ``distance`` and ``bound``; for shapes
+        it equals ``bound``).
+    """
+
+    kind: str
+    pairs: np.ndarray = field(repr=False)
+    distance: np.ndarray = field(repr=False)
+    bound: np.ndarray = field(repr=False)
+    sup_norm: np.ndarray = field(repr=False)
+    metadata: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def ratio(self) -> np.ndarray:
+        """``distance / bound`` (NaN where the bound is 0)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(self.bound > 0, self.distance / np.where(self.bound > 0, self.bound, 1.0), np.nan)
+
+    @property
+    def excess(self) -> np.ndarray:
+        """``distance - bound``: never above ``1e-9`` unless something is wrong."""
+        return self.distance - self.bound
+
+    @property
+    def n_violations(self) -> int:
+        """Pairs where ``distance > bound + 1e-9 * max(1, bound)``."""
+        return int(np.count_nonzero(self.excess > _TOLERANCE * np.maximum(1.0, self.bound)))
+
+    def summary(self) -> dict:
+        """Counts and ratio quantiles, as plain Python numbers (JSON-ready)."""
+        r = self.ratio
+        r = r[np.isfinite(r)]
+        q = np.quantile(r, [0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 1.0]).tolist() if r.size else [float("nan")] * 7
+        s = self.sup_norm / np.where(self.bound > 0, self.bound, 1.0)
+        return {
+            "kind": self.kind,
+            "n_pairs": int(self.pairs.shape[0]),
+            "n_violations": self.n_violations,
+            "max_excess": float(self.excess.max()) if self.excess.size else 0.0,
+            "ratio_min": q[0],
+            "ratio_q10": q[1],
+            "ratio_q25": q[2],
+            "ratio_median": q[3],
+            "ratio_q75": q[4],
+            "ratio_q90": q[5],
+            "ratio_max": q[6],
+            "ratio_mean": float(r.mean()) if r.size else float("nan"),
+            "fraction_tight": float(np.mean(r > 0.99)) if r.size else float("nan"),
+            "sup_norm_over_bound_median": float(np.median(s)) if s.size else float("nan"),
+            "mean_distance": float(self.distance.mean()) if self.distance.size else float("nan"),
+            "mean_bound": float(self.bound.mean()) if self.bound.size else float("nan"),
+        }
+
+    def to_text(self) -> str:
+        """A short, human-readable account of :meth:`summary`."""
+        s = self.summary()
+        what = "d(x, y)" if self.kind == "basepoints" else "||d_x - d'_x||_inf"
+        lines = [
+            f"stability ({self.kind}): {s['n_pairs']} pairs, bound {what}",
+            f"  bound violated: {s['n_violations']} times (largest distance - bound: {s['max_excess']:.3g})",
+            f"  d_B / bound: median {s['ratio_median']:.3f}, 10%-90% "
+            f"[{s['ratio_q10']:.3f}, {s['ratio_q90']:.3f}], max {s['ratio_max']:.3f}, "
+            f"tight (> 0.99) for {100 * s['fraction_tight']:.1f}% of pairs",
+        ]
+        if self.kind == "basepoints":
+            lines.append(
+                f"  ||d_x - d_y||_inf / d(x, y): median {s['sup_norm_over_bound_median']:.3f}"
+            )
+        return "\n".join(lines)
+
+
+def _as_graph(mesh: Any, graph: Any):
+    from .persistence import MeshGraph
+
+    if graph is not None:
+        if not isinstance(graph, MeshGraph):
+            raise TypeError(f"graph must be a MeshGraph, got {type(graph).__name__}")
+        return graph
+    if isinstance(mesh, MeshGraph):
+        return mesh
+    return MeshGraph(mesh)
+
+
+def _as_rng(seed: Any) -> np.random.Generator:
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if seed is None or (isinstance(seed, numbers.Integral) and not isinstance(seed, bool)):
+        return np.random.default_rng(seed)
+    raise TypeError(f"seed must be None, an int or a numpy Generator, got {_describe(seed)}")
+
+
+def basepoint_pairs(
+    mesh: Any, n_pairs: int = 200, *, at: Any = None, seed: Any = None, graph: Any = None
+) -> np.ndarray:
+    """Random pairs of vertices: mesh-edge neighbours, or pairs at chosen distances.
+
+    Parameters
+    ----------
+    mesh : Mesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    n_pairs : int, default 200
+    at : sequence of float, optional
+        Target geodesic distances. If given, pair ``i`` is a random vertex ``x``
+        and the vertex ``y`` whose distance from ``x`` is closest to
+        ``at[i % len(at)]``; otherwise, pair ``i`` is a random edge of the mesh
+        (distinct edges, at most all of them).
+    seed : None, int or numpy Generator
+    graph : MeshGraph, optional
+        A graph already built for ``mesh``.
+
+    Returns
+    -------
+    ndarray, shape (P, 2), int64
+    """
+    g = _as_graph(mesh, graph)
+    k = as_positive_int(n_pairs, "n_pairs")
+    rng = _as_rng(seed)
+    if at is None:
+        edges = np.asarray(g.edges, dtype=np.int64)
+        if edges.shape[0] == 0:
+            raise ValueError("the mesh has no edges to draw neighbour pairs from")
+        pick = rng.choice(edges.shape[0], size=min(k, edges.shape[0]), replace=False)
+        return edges[np.sort(pick)].copy()
+    targets = np.atleast_1d(np.asarray(at, dtype=np.float64))
+    if targets.ndim != 1 or targets.size == 0 or not np.isfinite(targets).all() or (targets < 0).any():
+        raise ValueError(f"at must be a non-empty sequence of finite distances >= 0, got {at!r}")
+    xs = rng.integers(0, g.n_vertices, size=k)
+    out = np.empty((k, 2), dtype=np.int64)
+    ux, inverse = np.unique(xs, return_inverse=True)
+    D = g.distances(ux)
+    for i in range(k):
+        d = D[inverse[i]]
+        out[i] = xs[i], int(np.argmin(np.where(np.isfinite(d), np.abs(d - targets[i % targets.size]), np.inf)))
+    return out
+
+
+def nearby_basepoints(
+    mesh: Any,
+    pairs: Any = None,
+    *,
+    n_pairs: int = 200,
+    seed: Any = None,
+    graph: Any = None,
+    essential: str = "inf",
+) -> StabilityReport:
+    """Bottleneck distance of the diagrams of two basepoints against ``d(x, y)``.
+
+    Parameters
+    ----------
+    mesh : Mesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    pairs : (P, 2) array_like of int, optional
+        The vertex pairs; default ``basepoint_pairs(mesh, n_pairs, seed=seed)``
+        (random mesh-edge neighbours).
+    n_pairs, seed
+        Used only when ``pairs`` is None.
+    graph : MeshGraph, optional
+    essential : {"inf", "finite", "drop"}
+        How the engine reports the basepoint's class (the bound holds for all
+        three; ``"inf"`` compares the essential births, i.e. eccentricities).
+
+    Returns
+    -------
+    StabilityReport
+        ``bound = d(x, y)`` (graph distance), ``sup_norm = ||d_x - d_y||_inf``.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from geodesic_tda.stability import nearby_basepoints
+    >>> rep = nearby_basepoints(trimesh.creation.icosphere(subdivisions=2), n_pairs=20, seed=0)
+    >>> rep.n_violations, rep.pairs.shape
+    (0, (20, 2))
+    """
+    g = _as_graph(mesh, graph)
+    if pairs is None:
+        pairs = basepoint_pairs(g, n_pairs, seed=seed)
+    pairs = _as_pairs(pairs, g.n_vertices)
+    verts, inverse = np.unique(pairs.ravel(), return_inverse=True)
+    inverse = inverse.reshape(-1, 2)
+    D = g.distances(verts)
+    ds = g.diagrams(verts, essential=essential)
+    P = pairs.shape[0]
+    dist, bound, sup = np.empty(P), np.empty(P), np.empty(P)
+    for i in range(P):
+        a, b = inverse[i]
+        dist[i] = diagram_distance(ds[a], ds[b])
+        bound[i] = D[a, pairs[i, 1]]
+        dx, dy = D[a], D[b]
+        both = np.isfinite(dx) & np.isfinite(dy)
+        sup[i] = float(np.max(np.abs(dx[both] - dy[both]))) if both.any() else 0.0
+        if not np.isfinite(bound[i]):
+            raise ValueError(f"pair {i} ({pairs[i, 0]}, {pairs[i, 1]}) joins two connected components")
+    return StabilityReport("basepoints", pairs, dist, bound, sup, {"essential": essential})
+
+
+def _as_pairs(pairs: Any, n_vertices: int) -> np.ndarray:
+    try:
+        arr = np.asarray(pairs)
+    except Exception:
+        raise TypeError(f"pairs must be a (P, 2) array of vertex indices, got {_describe(pairs)}") from None
+    if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
+        raise TypeError(f"pairs must be a (P, 2) array of integer vertex indices, got dtype {arr.dtype}")
+    if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] == 0:
+        raise ValueError(f"pairs must have shape (P, 2) with P >= 1, got shape {arr.shape}")
+    if arr.min() < 0 or arr.max() >= n_vertices:
+        raise IndexError(
+            f"pairs must hold vertex indices in 0..{n_vertices - 1}, got values from "
+            f"{int(arr.min())} to {int(arr.max())}"
+        )
+    return arr.astype(np.int64)
+
+
+def nearby_shapes(
+    mesh: Any,
+    other: Any,
+    basepoints: Any = None,
+    *,
+    n_basepoints: int = 100,
+    seed: Any = None,
+    essential: str = "inf",
+) -> StabilityReport:
+    """The same basepoint on two meshes with the same faces: ``d_B`` against
+    ``||d_x - d'_x||_inf``.
+
+    Parameters
+    ----------
+    mesh, other : Mesh, trimesh.Trimesh or (vertices, faces)
+        Two embeddings of one triangulation (same vertex count, same faces),
+        e.g. ``other = perturb_vertices(mesh, 0.05)``. Vertex ``i`` of one
+        corresponds to vertex ``i`` of the other.
+    basepoints : array_like of int, optional
+        Default: ``n_basepoints`` distinct random vertices.
+    n_basepoints, seed
+        Used only when ``basepoints`` is None.
+    essential : {"inf", "finite", "drop"}
+
+    Returns
+    -------
+    StabilityReport
+        ``pairs[:, 0] == pairs[:, 1]`` is the basepoint; ``bound == sup_norm``.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from geodesic_tda.stability import nearby_shapes, perturb_vertices
+    >>> m = trimesh.creation.icosphere(subdivisions=2)
+    >>> rep = nearby_shapes(m, perturb_vertices(m, 0.1, seed=0), n_basepoints=10, seed=0)
+    >>> rep.n_violations
+    0
+    """
+    from ._validation import as_basepoints
+    from .mesh import as_mesh
+    from .persistence import MeshGraph
+
+    m1, m2 = as_mesh(mesh), as_mesh(other, name="other")
+    if m1.n_vertices != m2.n_vertices or not np.array_equal(m1.faces, m2.faces):
+        raise ValueError(
+            "mesh and other must share one triangulation (same vertex count and faces), got "
+            f"{m1.n_vertices} and {m2.n_vertices} vertices, {m1.n_faces} and {m2.n_faces} faces; "
+            "comparing remeshed shapes needs a vertex correspondence, which is not supported yet"
+        )
+    if basepoints is None:
+        k = min(as_positive_int(n_basepoints, "n_basepoints"), m1.n_vertices)
+        basepoints = np.sort(_as_rng(seed).choice(m1.n_vertices, size=k, replace=False))
+    bp = as_basepoints(basepoints, m1.n_vertices)
+    g1, g2 = MeshGraph(m1), MeshGraph(m2)
+    D1, D2 = g1.distances(bp), g2.distances(bp)
+    ds1, ds2 = g1.diagrams(bp, essential=essential), g2.diagrams(bp, essential=essential)
+    dist = np.array([diagram_distance(ds1[i], ds2[i]) for i in range(bp.size)])
+    both = np.isfinite(D1) & np.isfinite(D2)
+    sup = np.where(both, np.abs(D1 - D2), 0.0).max(axis=1)
+    return StabilityReport("shapes", np.column_stack([bp, bp]), dist, sup, sup.copy(), {"essential": essential})
+
+
+def perturb_vertices(mesh: Any, noise: float = 0.05, *, seed: Any = None, smooth: bool = False):
+    """A copy of ``mesh`` with moved vertices and the same faces.
+
+    Parameters
+    ----------
+    mesh : Mesh, trimesh.Trimesh or (vertices, faces)
+    noise : float, default 0.05
+        Standard deviation of the displacement, in units of the mean edge length.
+    seed : None, int or numpy Generator
+    smooth : bool, default False
+        If False, independent Gaussian noise on every vertex coordinate; if
+        True, a smooth deformation (a sum of eight random Gaussian bumps whose
+        width is a quarter of the bounding-box diagonal) of the same size.
+
+    Returns
+    -------
+    Mesh
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from geodesic_tda.stability import perturb_vertices
+    >>> m = trimesh.creation.icosphere(subdivisions=1)
+    >>> p = perturb_vertices(m, 0.1, seed=0)
+    >>> p.n_vertices == len(m.vertices), bool((p.faces == m.faces).all())
+    (True, True)
+    """
+    from .mesh import Mesh, as_mesh
+
+    m = as_mesh(mesh)
+    if isinstance(noise, bool) or not isinstance(noise, numbers.Real) or not (np.isfinite(noise) and noise >= 0):
+        raise ValueError(f"noise must be a finite number >= 0, got {noise!r}")
+    if not isinstance(smooth, (bool, np.bool_)):
+        raise TypeError(f"smooth must be True or False, got {_describe(smooth)}")
+    rng = _as_rng(seed)
+    v, f = m.vertices, m.faces
+    e = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    e = e[e[:, 0] != e[:, 1]]
+    scale = float(noise) * float(np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1).mean()) if e.size else 0.0
+    if not smooth:
+        disp = rng.normal(scale=scale, size=v.shape)
+    else:
+        width = 0.25 * float(np.linalg.norm(v.max(axis=0) - v.min(axis=0))) or 1.0
+        centres = v[rng.integers(0, v.shape[0], size=8)]
+        amps = rng.normal(size=(8, 3))
+        w = np.exp(-np.sum((v[:, None, :] - centres[None]) ** 2, axis=2) / (2 * width**2))
+        disp = w @ amps
+        rms = float(np.sqrt(np.mean(disp**2))) or 1.0
+        disp *= scale / rms
+    return Mesh(v + disp, f, name=m.name)
+
+
+# -- pictures ---------------------------------------------------------------------------------
+
+
+def _new_axes(ax, figsize=(5.0, 5.0)):
+    if ax is not None:
+        return ax
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize, layout="constrained").add_subplot()
+
+
+def plot_diagram_overlay(
+    diagram_1: Any, diagram_2: Any, *, labels: tuple[str, str] = ("$D_x$", "$D_y$"), ax=None, title=None
+):
+    """Two diagrams on one set of axes, with the diagonal; essential classes
+    (death ``inf``) are drawn on a dashed line above the finite points.
+
+    Returns the matplotlib ``Axes`` (of a new ``Figure`` when ``ax`` is None).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.stability import plot_diagram_overlay
+    >>> ax = plot_diagram_overlay(np.array([[-2.0, np.inf], [-1.0, -0.5]]), np.array([[-2.1, np.inf]]))
+    >>> len(ax.collections)
+    2
+    """
+    a, b = _as_diagram(diagram_1, "diagram_1"), _as_diagram(diagram_2, "diagram_2")
+    ax = _new_axes(ax)
+    both = np.vstack([a, b])
+    fin = both[np.isfinite(both)]
+    lo, hi = (float(fin.min()), float(fin.max())) if fin.size else (-1.0, 0.0)
+    if hi <= lo:
+        hi = lo + 1.0
+    pad = 0.05 * (hi - lo)
+    top = hi + 4 * pad
+    ax.plot([lo - pad, top], [lo - pad, top], color="0.6", lw=1, zorder=0)
+    if np.isinf(both[:, 1]).any():
+        ax.axhline(top, color="0.6", ls="--", lw=1, zorder=0)
+        ax.text(1.01, top, "inf", transform=ax.get_yaxis_transform(), va="center", ha="left",
+                color="0.4", fontsize=8)
+    for d, lab, marker, colour in ((a, labels[0], "o", "tab:blue"), (b, labels[1], "x", "tab:red")):
+        y = np.where(np.isinf(d[:, 1]), top, d[:, 1])
+        style = {"facecolors": "none", "edgecolors": colour} if marker == "o" else {"c": colour}
+        ax.scatter(d[:, 0], y, marker=marker, s=28, label=f"{lab} ({len(d)} points)", **style)
+    ax.set_xlim(lo - pad, top + pad)
+    ax.set_ylim(lo - pad, top + 2 * pad)
+    ax.set_xlabel("birth")
+    ax.set_ylabel("death")
+    ax.set_aspect("equal")
+    ax.legend(loc="lower right", fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+def plot_bound_scatter(report: StabilityReport, *, ax=None, title=None, label=None):
+    """Scatter of ``d_B`` against the bound, with the line ``y = x``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.stability import StabilityReport, plot_bound_scatter
+    >>> r = StabilityReport("basepoints", np.array([[0, 1]]), np.array([0.5]), np.array([1.0]), np.array([0.7]))
+    >>> ax = plot_bound_scatter(r)
+    >>> ax.get_xlabel()
+    'bound d(x, y)'
+    """
+    if not isinstance(report, StabilityReport):
+        raise TypeError(f"report must be a StabilityReport, got {type(report).__name__}")
+    ax = _new_axes(ax)
+    top = float(max(report.bound.max(initial=0.0), report.distance.max(initial=0.0))) or 1.0
+    ax.plot([0, 1.05 * top], [0, 1.05 * top], color="k", lw=1, label="$y = x$ (the bound)")
+    s = report.summary()
+    lab = label or f"{s['n_pairs']} pairs, median ratio {s['ratio_median']:.2f}"
+    ax.scatter(report.bound, report.distance, s=12, alpha=0.6, label=lab)
+    ax.set_xlim(0, 1.05 * top)
+    ax.set_ylim(0, 1.05 * top)
+    what = "d(x, y)" if report.kind == "basepoints" else "$\\|d_x - d'_x\\|_\\infty$"
+    ax.set_xlabel(f"bound {what}")
+    ax.set_ylabel("bottleneck distance $d_B$")
+    ax.set_aspect("equal")
+    ax.legend(loc="upper left", fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+def stability_figure(report: StabilityReport, diagram_1: Any, diagram_2: Any, *, title=None, labels=("$D_x$", "$D_y$")):
+    """A two-panel ``Figure``: the two diagrams of one pair overlaid, and the scatter."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10.0, 5.0), layout="constrained")
+    left, right = fig.subplots(1, 2)
+    plot_diagram_overlay(diagram_1, diagram_2, ax=left, labels=labels, title="one pair of diagrams")
+    plot_bound_scatter(report, ax=right, title="bottleneck distance against the bound")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def save_figure(fig, path: Any, *, dpi: int = 120):
+    """Write a matplotlib figure to ``path`` (PNG unless the suffix says otherwise),
+    atomically. Returns the path."""
+    from pathlib import Path
+
+    p = Path(path)
+    fmt = p.suffix.lstrip(".").lower() or "png"
+    return atomic_write(p, lambda fh: fig.savefig(fh, format=fmt, dpi=dpi))
+
+
+# -- command line ---------------------------------------------------------------------------------
+
+
+def run_stability_cli(
+    mesh: Any,
+    *,
+    n_pairs: int = 200,
+    noise: float = 0.05,
+    seed: int | None = 0,
+    figure: Any = None,
+) -> tuple[dict, str]:
+    """What ``geodesic-tda stability MESH`` does: the three experiments below,
+    as a dict of summaries and a report text, and optionally a PNG figure (one
+    pair's diagrams overlaid, and the scatter). Nothing is printed.
+
+    The experiments: ``n_pairs`` random mesh-edge neighbours; ``n_pairs`` pairs
+    at random distances up to a quarter of the largest distance from a random
+    vertex; ``n_pairs`` basepoints on ``perturb_vertices(mesh, noise)``.
+
+    Returns
+    -------
+    (dict, str)
+        ``{"neighbours": summary, "distances": summary, "noise": summary}``
+        and the text.
+    """
+    from pathlib import Path
+
+    from .mesh import as_mesh, load_mesh
+    from .persistence import MeshGraph
+
+    name = Path(mesh).name if isinstance(mesh, (str, Path)) else "mesh"
+    m = load_mesh(mesh) if isinstance(mesh, (str, Path)) else as_mesh(mesh)
+    k = as_positive_int(n_pairs, "n_pairs")
+    rng = _as_rng(seed)
+    g = MeshGraph(m)
+    neighbours = nearby_basepoints(g, basepoint_pairs(g, k, seed=rng))
+    d0 = g.distances([int(rng.integers(m.n_vertices))])[0]
+    far = float(d0[np.isfinite(d0)].max())
+    targets = rng.uniform(0.0, 0.25 * far, size=k)
+    spread = nearby_basepoints(g, basepoint_pairs(g, k, at=targets, seed=rng))
+    shaped = nearby_shapes(m, perturb_vertices(m, noise, seed=rng), n_basepoints=k, seed=rng)
+    out = {
+        "neighbours": neighbours.summary(),
+        "distances": spread.summary(),
+        "noise": {**shaped.summary(), "noise": float(noise)},
+    }
+    text = "\n".join(
+        [
+            f"{name}: {m.n_vertices} vertices, {g.n_edges} edges",
+            "mesh-edge neighbours:",
+            _indent(neighbours.to_text()),
+            f"pairs at distances up to {0.25 * far:.4g}:",
+            _indent(spread.to_text()),
+            f"same basepoints on a copy with vertex noise {noise:g} x mean edge length:",
+            _indent(shaped.to_text()),
+        ]
+    )
+    if figure is not None:
+        i = int(np.argmax(spread.distance))
+        x, y = spread.pairs[i]
+        ds = g.diagrams([x, y])
+        fig = stability_figure(spread, ds[0], ds[1], title=name,
+                               labels=(f"$D_{{{x}}}$", f"$D_{{{y}}}$"))
+        save_figure(fig, figure)
+        text += f"\nfigure written to {figure}"
+    return out, text
+
+
+def _indent(text: str) -> str:
+    return "\n".join("  " + line for line in text.splitlines())

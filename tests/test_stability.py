@@ -1,0 +1,328 @@
+"""Stability: diagram distances against gudhi, the stability bound on random
+meshes and perturbations (a theorem: any violation beyond 1e-9 is a bug), closer
+basepoints giving closer diagrams, the pictures and the CLI helper."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+from strategies import sphere_meshes, torus_meshes
+
+import geodesic_tda as gt
+from geodesic_tda.stability import (
+    StabilityReport,
+    basepoint_pairs,
+    diagram_distance,
+    nearby_basepoints,
+    nearby_shapes,
+    perturb_vertices,
+    plot_bound_scatter,
+    plot_diagram_overlay,
+    run_stability_cli,
+    save_figure,
+    stability_figure,
+)
+
+gudhi = pytest.importorskip("gudhi")
+TOL = 1e-9
+
+
+# independent references, written here from the definitions: scipy for distances,
+# a gudhi SimplexTree lower-star filtration of -d for the diagrams
+def edge_graph(vertices, faces):
+    f = np.asarray(faces)
+    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    e = np.unique(e[e[:, 0] != e[:, 1]], axis=0)
+    return e, np.linalg.norm(vertices[e[:, 0]] - vertices[e[:, 1]], axis=1)
+
+
+def reference_distances(vertices, faces, sources):
+    e, w = edge_graph(np.asarray(vertices), faces)
+    n = len(vertices)
+    A = csr_matrix((w, (e[:, 0], e[:, 1])), shape=(n, n))
+    return dijkstra(A, directed=False, indices=np.asarray(sources))
+
+
+def gudhi_diagram(edges, d):
+    st_ = gudhi.SimplexTree()
+    st_.insert_batch(np.arange(len(d))[None, :], -d)
+    st_.insert_batch(edges.T, np.maximum(-d[edges[:, 0]], -d[edges[:, 1]]))
+    st_.compute_persistence(persistence_dim_max=False)
+    return np.asarray(st_.persistence_intervals_in_dimension(0)).reshape(-1, 2)
+
+
+def random_diagram(rng, n_essential=1, p=None):
+    p = int(rng.integers(0, 9)) if p is None else p
+    b = -rng.uniform(0.1, 3.0, size=p)
+    d = b + rng.uniform(0.0, 1.0, size=p) * (-b)
+    ess = np.column_stack([-rng.uniform(1.0, 4.0, size=n_essential), np.full(n_essential, np.inf)])
+    return np.vstack([ess, np.column_stack([b, d])])
+
+
+# -- distances ----------------------------------------------------------------------------
+
+
+def test_bottleneck_matches_gudhi_with_essential_classes():
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        k = int(rng.integers(0, 3))
+        a, b = random_diagram(rng, k), random_diagram(rng, k)
+        assert diagram_distance(a, b) == pytest.approx(gudhi.bottleneck_distance(a, b, 0), rel=1e-12, abs=1e-15)
+    a, b = random_diagram(rng, 1), random_diagram(rng, 2)
+    assert diagram_distance(a, b) == np.inf == gudhi.bottleneck_distance(a, b)
+
+
+@pytest.mark.parametrize("order, internal_p", [(1.0, np.inf), (2.0, 2.0), (1.5, 1.0)])
+def test_wasserstein_matches_gudhi_with_essential_classes(order, internal_p):
+    pytest.importorskip("ot")
+    from gudhi.wasserstein import wasserstein_distance
+
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        k = int(rng.integers(0, 3))
+        a, b = random_diagram(rng, k), random_diagram(rng, k)
+        ref = wasserstein_distance(a, b, order=order, internal_p=internal_p, keep_essential_parts=True)
+        got = diagram_distance(a, b, "wasserstein", order=order, internal_p=internal_p)
+        assert got == pytest.approx(ref, rel=1e-9, abs=1e-12)
+    assert diagram_distance(random_diagram(rng, 1), random_diagram(rng, 0), "wasserstein") == np.inf
+
+
+def test_distance_of_the_essential_part_is_the_sorted_birth_gap():
+    a = np.array([[-1.0, np.inf], [-5.0, np.inf]])
+    b = np.array([[-4.0, np.inf], [-1.5, np.inf]])
+    assert diagram_distance(a, b) == 1.0  # |-5 - -4| and |-1 - -1.5|
+    assert diagram_distance(a, b, "wasserstein") == 1.5
+    assert diagram_distance(np.empty((0, 2)), []) == 0.0
+    assert diagram_distance(np.array([[-1.0, -0.2]]), np.empty((0, 2))) == pytest.approx(0.4)
+
+
+@pytest.mark.parametrize(
+    "args, kwargs, exc, match",
+    [
+        ((np.zeros((2, 3)), np.zeros((1, 2))), {}, ValueError, "diagram_1 must be a \\(p, 2\\)"),
+        ((np.zeros((1, 2)), [[np.nan, 0.0]]), {}, ValueError, "diagram_2 contains NaN"),
+        ((np.zeros((1, 2)), [[-np.inf, 0.0]]), {}, ValueError, "infinite birth"),
+        ((np.zeros((1, 2)), [[0.0, -np.inf]]), {}, ValueError, "death at -inf"),
+        ((np.zeros((1, 2)), "diagram"), {}, TypeError, "diagram_2 must be a \\(p, 2\\)"),
+        ((np.zeros((1, 2)), np.zeros((1, 2)), "hausdorff"), {}, ValueError, "metric must be one of"),
+        ((np.zeros((1, 2)), np.zeros((1, 2)), "wasserstein"), {"order": 0.5}, ValueError, "order must be"),
+        ((np.zeros((1, 2)), np.zeros((1, 2)), "wasserstein"), {"internal_p": 0}, ValueError, "internal_p must be"),
+    ],
+)
+def test_distance_errors(args, kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        diagram_distance(*args, **kwargs)
+
+
+# -- the bound on random meshes ---------------------------------------------------------------
+
+
+def close(diagram, essential):
+    """The engine's treatment of the essential class: keep it, drop it, or end it at 0."""
+    inf = np.isinf(diagram[:, 1])
+    if essential == "drop":
+        return diagram[~inf]
+    if essential == "finite":
+        diagram = diagram.copy()
+        diagram[inf, 1] = 0.0
+    return diagram
+
+
+def _check_basepoint_report(rep, vertices, faces):
+    assert rep.n_violations == 0, rep.summary()
+    assert np.all(rep.distance <= rep.sup_norm + TOL)
+    assert np.all(rep.sup_norm <= rep.bound + TOL)
+    # the plumbing, against independent references: scipy dijkstra and gudhi
+    D = reference_distances(vertices, faces, rep.pairs[:, 0])
+    np.testing.assert_allclose(rep.bound, D[np.arange(len(D)), rep.pairs[:, 1]], rtol=1e-12, atol=1e-12)
+    edges, _ = edge_graph(vertices, faces)
+    for (x, y), dist in list(zip(rep.pairs, rep.distance))[:4]:
+        dx, dy = reference_distances(vertices, faces, [x, y])
+        ess = rep.metadata["essential"]
+        ref = gudhi.bottleneck_distance(
+            close(gudhi_diagram(edges, dx), ess), close(gudhi_diagram(edges, dy), ess), 0
+        )
+        assert dist == pytest.approx(ref, abs=1e-9)
+
+
+@settings(max_examples=15)
+@given(mesh=st.one_of(sphere_meshes(max_vertices=40), torus_meshes(max_grid=7)), seed=st.integers(0, 2**16))
+def test_bound_holds_for_neighbours_and_far_pairs(mesh, seed):
+    vertices, faces = mesh
+    g = gt.MeshGraph(vertices, faces)
+    rep = nearby_basepoints(g, n_pairs=15, seed=seed)
+    _check_basepoint_report(rep, vertices, faces)
+    far = basepoint_pairs(g, 10, at=[0.1, 0.5, 1.0, 3.0], seed=seed)
+    for essential in ("inf", "finite", "drop"):
+        _check_basepoint_report(nearby_basepoints(g, far, essential=essential), vertices, faces)
+
+
+@settings(max_examples=15)
+@given(
+    mesh=sphere_meshes(max_vertices=40),
+    noise=st.floats(0.0, 0.5),
+    smooth=st.booleans(),
+    seed=st.integers(0, 2**16),
+)
+def test_bound_holds_for_perturbed_shapes(mesh, noise, smooth, seed):
+    vertices, faces = mesh
+    m = gt.Mesh(vertices, faces)
+    other = perturb_vertices(m, noise, seed=seed, smooth=smooth)
+    rep = nearby_shapes(m, other, n_basepoints=12, seed=seed)
+    assert rep.n_violations == 0, rep.summary()
+    assert np.all(rep.distance <= rep.bound + TOL)
+    bp = rep.pairs[:, 0]
+    D1 = reference_distances(vertices, faces, bp)
+    D2 = reference_distances(other.vertices, faces, bp)
+    np.testing.assert_allclose(rep.bound, np.abs(D1 - D2).max(axis=1), rtol=1e-12, atol=1e-12)
+    if noise == 0.0:
+        assert np.all(rep.distance == 0.0)
+
+
+def bumpy_sphere():
+    """An icosphere with a few long bumps: distinct, non-symmetric diagrams."""
+    trimesh = pytest.importorskip("trimesh")
+    s = trimesh.creation.icosphere(subdivisions=3)
+    v = np.asarray(s.vertices)
+    r = np.ones(len(v))
+    for direction, h, w in (((0, 0, 1), 1.2, 0.2), ((1, 0, 0.2), 0.8, 0.15), ((-0.5, 0.7, -0.4), 1.5, 0.1)):
+        u = np.asarray(direction, float) / np.linalg.norm(direction)
+        r += h * np.exp(-(1 - v @ u) / w)
+    return gt.Mesh(v * r[:, None], np.asarray(s.faces))
+
+
+def _closer_is_closer(mesh):
+    g = gt.MeshGraph(mesh)
+    far = float(g.distances([0]).max())
+    near = nearby_basepoints(g, basepoint_pairs(g, 60, at=[0.02 * far], seed=1))
+    mid = nearby_basepoints(g, basepoint_pairs(g, 60, at=[0.15 * far], seed=1))
+    away = nearby_basepoints(g, basepoint_pairs(g, 60, at=[0.5 * far], seed=1))
+    means = [r.distance.mean() for r in (near, mid, away)]
+    assert means[0] < means[1] < means[2], means
+
+
+def test_closer_basepoints_give_closer_diagrams_on_a_bumpy_sphere():
+    _closer_is_closer(bumpy_sphere())
+
+
+def test_closer_basepoints_give_closer_diagrams_on_sample_meshes(psb_mesh):
+    _closer_is_closer(psb_mesh)
+
+
+# -- pairs, perturbations, inputs --------------------------------------------------------------------
+
+
+def test_basepoint_pairs():
+    m = bumpy_sphere()
+    g = gt.MeshGraph(m)
+    e = basepoint_pairs(g, 50, seed=0)
+    edges = {tuple(x) for x in np.asarray(g.edges)}
+    assert e.shape == (50, 2) and all(tuple(p) in edges for p in e)
+    assert len({tuple(p) for p in e}) == 50
+    assert np.array_equal(e, basepoint_pairs(m, 50, seed=0))
+    tiny = gt.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    assert basepoint_pairs(tiny, 10).shape == (3, 2)  # at most every edge
+    pairs = basepoint_pairs(g, 20, at=[0.3, 1.0], seed=2)
+    D = g.distances(pairs[:, 0])
+    got = D[np.arange(20), pairs[:, 1]]
+    targets = np.array([0.3, 1.0] * 10)
+    best = np.abs(D - targets[:, None]).min(axis=1)
+    np.testing.assert_allclose(np.abs(got - targets), best)
+
+
+def test_pair_and_shape_errors():
+    m = bumpy_sphere()
+    g = gt.MeshGraph(m)
+    with pytest.raises(ValueError, match="at must be a non-empty"):
+        basepoint_pairs(g, 5, at=[])
+    with pytest.raises(ValueError, match="at must be a non-empty"):
+        basepoint_pairs(g, 5, at=[-1.0])
+    with pytest.raises(ValueError, match="n_pairs must be >= 1"):
+        basepoint_pairs(g, 0)
+    with pytest.raises(TypeError, match="seed must be"):
+        basepoint_pairs(g, 5, seed="x")
+    with pytest.raises(TypeError, match="graph must be a MeshGraph"):
+        nearby_basepoints(m, graph=object())
+    with pytest.raises(IndexError, match="pairs must hold vertex indices in"):
+        nearby_basepoints(g, [[0, g.n_vertices]])
+    with pytest.raises(ValueError, match="pairs must have shape"):
+        nearby_basepoints(g, [0, 1])
+    with pytest.raises(TypeError, match="integer vertex indices"):
+        nearby_basepoints(g, [[0.0, 1.0]])
+    with pytest.raises(ValueError, match="joins two connected components"):
+        two = gt.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 0, 0], [6, 0, 0], [5, 1, 0]],
+                      [[0, 1, 2], [3, 4, 5]])
+        with pytest.warns(gt.SeveralComponentsWarning):
+            g2 = gt.MeshGraph(two)
+        nearby_basepoints(g2, [[0, 4]])
+    sub = gt.Mesh(m.vertices, m.faces[1:])
+    with pytest.raises(ValueError, match="share one triangulation"):
+        nearby_shapes(m, sub)
+    with pytest.raises(ValueError, match="noise must be a finite number"):
+        perturb_vertices(m, -1.0)
+    with pytest.raises(TypeError, match="smooth must be True or False"):
+        perturb_vertices(m, 0.1, smooth="yes")
+
+
+def test_perturb_vertices_scale():
+    m = bumpy_sphere()
+    e, lengths = edge_graph(m.vertices, m.faces)
+    for smooth in (False, True):
+        p = perturb_vertices(m, 0.2, seed=0, smooth=smooth)
+        assert np.array_equal(p.faces, m.faces)
+        rms = np.sqrt(np.mean((p.vertices - m.vertices) ** 2))
+        assert rms == pytest.approx(0.2 * lengths.mean(), rel=0.1)
+    assert np.array_equal(perturb_vertices(m, 0.0).vertices, m.vertices)
+    a, b = perturb_vertices(m, 0.1, seed=3), perturb_vertices(m, 0.1, seed=3)
+    assert np.array_equal(a.vertices, b.vertices)
+
+
+def test_report_summary_and_text():
+    rep = StabilityReport(
+        "basepoints", np.array([[0, 1], [1, 2], [2, 3]]), np.array([0.5, 1.0, 0.0]),
+        np.array([1.0, 1.0, 0.0]), np.array([0.8, 1.0, 0.0]),
+    )
+    s = rep.summary()
+    assert s["n_pairs"] == 3 and s["n_violations"] == 0
+    assert s["ratio_median"] == 0.75 and s["fraction_tight"] == 0.5  # the 0/0 pair is left out
+    assert np.isnan(rep.ratio[2])
+    assert "3 pairs" in rep.to_text() and "violated: 0 times" in rep.to_text()
+    bad = StabilityReport("shapes", np.array([[0, 0]]), np.array([1.0 + 1e-6]), np.array([1.0]), np.array([1.0]))
+    assert bad.n_violations == 1
+
+
+# -- pictures and the CLI helper -----------------------------------------------------------------------
+
+
+def test_pictures(tmp_path):
+    a = np.array([[-2.0, np.inf], [-1.0, -0.5], [-1.5, -1.4]])
+    b = np.array([[-2.2, np.inf], [-1.1, -0.4]])
+    ax = plot_diagram_overlay(a, b)
+    offsets = [c.get_offsets() for c in ax.collections]
+    assert [len(o) for o in offsets] == [3, 2]
+    assert np.isfinite(np.asarray(offsets[0])).all()  # inf drawn on the top line
+    rep = StabilityReport("shapes", np.array([[0, 0], [1, 1]]), np.array([0.1, 0.2]), np.array([0.2, 0.2]),
+                          np.array([0.2, 0.2]))
+    ax = plot_bound_scatter(rep)
+    assert len(ax.lines) == 1 and np.array_equal(ax.lines[0].get_xdata(), ax.lines[0].get_ydata())
+    fig = stability_figure(rep, a, b, title="t")
+    path = save_figure(fig, tmp_path / "f.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["f.png"]  # no temporary left behind
+    with pytest.raises(TypeError, match="report must be a StabilityReport"):
+        plot_bound_scatter({"distance": []})
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        save_figure(fig, tmp_path / "missing" / "f.png")
+
+
+def test_run_stability_cli(tmp_path):
+    m = bumpy_sphere()
+    out, text = run_stability_cli(m, n_pairs=30, seed=0, figure=tmp_path / "s.png")
+    assert set(out) == {"neighbours", "distances", "noise"}
+    assert all(v["n_violations"] == 0 for v in out.values())
+    assert out["neighbours"]["n_pairs"] == 30 and "mesh-edge neighbours" in text
+    assert (tmp_path / "s.png").is_file()
+    again, _ = run_stability_cli(m, n_pairs=30, seed=0)
+    assert again == out

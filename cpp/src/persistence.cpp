@@ -13,9 +13,10 @@ namespace gtda {
 namespace {
 
 constexpr int64_t kBlock = 16;  // basepoints per scheduling block
+using Dijkstra = DijkstraWorkspace;
 
 struct Workspace {
-    DijkstraWorkspace dijkstra;
+    Dijkstra dijkstra;
     H0Workspace h0;
     std::vector<double> finite;  // this basepoint's finite pairs
     std::vector<int64_t> idx;
@@ -77,10 +78,9 @@ DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& ba
         k, kBlock, n_threads, [&]() { return Workspace(g.n); },
         [&](Workspace& ws, int64_t i) {
             const int32_t src = g.inv[static_cast<size_t>(basepoints[i])];
-            ws.dijkstra.run(g, src);
+            ws.dijkstra.run<true>(g, src);
             ws.finite.clear();
-            const double eb = ws.h0.run(g, ws.dijkstra.dist, ws.dijkstra.order,
-                                        opt.min_persistence, ws.finite);
+            const double eb = ws.h0.run(g, ws.dijkstra, opt.min_persistence, ws.finite);
             ws.dijkstra.reset();
             std::vector<double>& out = block_pairs[static_cast<size_t>(i / kBlock)];
             const size_t before = out.size();
@@ -123,12 +123,12 @@ void compute_distances(const MeshGraph& g, const std::vector<int64_t>& basepoint
     check_basepoints(g, basepoints);
     const int64_t k = static_cast<int64_t>(basepoints.size());
     const int64_t n = g.n;
-    parallel_blocks<DijkstraWorkspace>(
-        k, kBlock, n_threads, [&]() { return DijkstraWorkspace(g.n); },
-        [&](DijkstraWorkspace& ws, int64_t i) {
+    parallel_blocks<Dijkstra>(
+        k, kBlock, n_threads, [&]() { return Dijkstra(g.n); },
+        [&](Dijkstra& ws, int64_t i) {
             ws.run(g, g.inv[static_cast<size_t>(basepoints[i])]);
             double* row = out + i * n;
-            for (int32_t v = 0; v < g.n; ++v) row[g.perm[v]] = ws.dist[v];
+            for (int32_t v = 0; v < g.n; ++v) row[g.perm[v]] = ws.nodes[v].d;
             ws.reset();
         });
 }

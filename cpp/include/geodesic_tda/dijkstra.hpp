@@ -1,9 +1,11 @@
 // Single-source Dijkstra over a MeshGraph with an indexed 4-ary heap.
 //
-// A workspace holds O(V) buffers and is reused across sources; after run()
-// `dist` holds the distances of the reached vertices (internal order, inf
-// elsewhere) and `order` the vertices in pop order (non-decreasing distance).
-// reset() restores the buffers in O(reached) time.
+// A workspace holds O(V) buffers reused across sources. Per vertex it keeps
+// one 16-byte Node (distance, heap tag, auxiliary word) so that relaxing an edge
+// touches a single cache line; after run(), `order` lists the reached
+// vertices in pop order (non-decreasing distance) and node(v).d their
+// distances (internal order; inf elsewhere). The H0 sweep (union_find.hpp)
+// then reuses the same nodes. reset() restores them in O(reached) time.
 #pragma once
 
 #include <cstdint>
@@ -14,56 +16,68 @@
 
 namespace gtda {
 
+struct Node {
+    double d;      // tentative / final distance
+    int32_t tag;   // Dijkstra: heap position, kAbsent or kDone; H0: union-find parent
+    int32_t aux;   // Dijkstra: mask of later-popped neighbours; H0: a root's eldest vertex
+};
+
 class DijkstraWorkspace {
   public:
+    static constexpr int32_t kAbsent = -1;
+    static constexpr int32_t kDone = -2;
+
     explicit DijkstraWorkspace(int32_t n)
-        : dist(static_cast<size_t>(n), std::numeric_limits<double>::infinity()),
-          pos_(static_cast<size_t>(n), kAbsent) {
+        : nodes(static_cast<size_t>(n), Node{std::numeric_limits<double>::infinity(), kAbsent, 0}) {
         order.reserve(static_cast<size_t>(n));
-        heap_.reserve(64);
+        heap_.reserve(256);
     }
 
-    std::vector<double> dist;     // internal order
+    std::vector<Node> nodes;      // internal order
     std::vector<int32_t> order;   // pop order (internal indices)
 
     // Runs from internal vertex `source`; call reset() before the next run.
+    // With RecordUpper, each popped vertex of degree <= 32 gets in aux a bit
+    // mask of its adjacency slots whose neighbour was not finished yet (the
+    // neighbours popped after it, which the H0 sweep meets before it); bit
+    // (deg - 1 - slot) stands for slot, as the mask is built by shifting.
+    template <bool RecordUpper = false>
     void run(const MeshGraph& g, int32_t source) {
         const int64_t* row = g.row.data();
         const int32_t* col = g.col.data();
         const double* w = g.w.data();
-        double* d = dist.data();
-        int32_t* pos = pos_.data();
-        d[source] = 0.0;
-        push(source, 0.0, pos);
+        Node* nd = nodes.data();
+        nd[source].d = 0.0;
+        push(source, 0.0, nd);
         while (!heap_.empty()) {
-            const Entry top = heap_[0];
-            pop_top(pos);
-            const int32_t v = top.v;
-            const double dv = top.key;
-            pos[v] = kDone;
+            const int32_t v = heap_[0].v;
+            const double dv = heap_[0].key;
+            pop_top(nd);
+            nd[v].tag = kDone;
             order.push_back(v);
+            uint32_t upper = 0;
             for (int64_t e = row[v], end = row[v + 1]; e < end; ++e) {
+                // A finished vertex u has d(u) <= dv <= dv + w: never relaxed.
                 const int32_t u = col[e];
-                const int32_t pu = pos[u];
-                if (pu == kDone) continue;
-                const double nd = dv + w[e];
-                if (nd < d[u]) {
-                    d[u] = nd;
-                    if (pu == kAbsent)
-                        push(u, nd, pos);
+                const double alt = dv + w[e];
+                Node& nu = nd[u];
+                if (RecordUpper) upper = (upper << 1) | static_cast<uint32_t>(nu.tag != kDone);
+                if (alt < nu.d) {
+                    nu.d = alt;
+                    if (nu.tag == kAbsent)
+                        push(u, alt, nd);
                     else
-                        sift_up(static_cast<size_t>(pu), Entry{nd, u}, pos);
+                        sift_up(static_cast<size_t>(nu.tag), Entry{alt, u}, nd);
                 }
             }
+            if (RecordUpper) nd[v].aux = static_cast<int32_t>(upper);
         }
     }
 
     void reset() {
-        const double inf = std::numeric_limits<double>::infinity();
-        for (int32_t v : order) {
-            dist[v] = inf;
-            pos_[v] = kAbsent;
-        }
+        const Node fresh{std::numeric_limits<double>::infinity(), kAbsent, 0};
+        Node* nd = nodes.data();
+        for (int32_t v : order) nd[v] = fresh;
         order.clear();
     }
 
@@ -72,31 +86,31 @@ class DijkstraWorkspace {
         double key;
         int32_t v;
     };
-    static constexpr int32_t kAbsent = -1;
-    static constexpr int32_t kDone = -2;
 
-    std::vector<int32_t> pos_;   // heap position, kAbsent or kDone
     std::vector<Entry> heap_;
 
-    void push(int32_t v, double key, int32_t* pos) {
+    void push(int32_t v, double key, Node* nd) {
         heap_.push_back(Entry{key, v});
-        sift_up(heap_.size() - 1, Entry{key, v}, pos);
+        sift_up(heap_.size() - 1, Entry{key, v}, nd);
     }
 
-    void sift_up(size_t i, Entry x, int32_t* pos) {
+    void sift_up(size_t i, Entry x, Node* nd) {
         Entry* h = heap_.data();
         while (i > 0) {
-            size_t p = (i - 1) >> 2;
+            const size_t p = (i - 1) >> 2;
             if (!(x.key < h[p].key)) break;
             h[i] = h[p];
-            pos[h[i].v] = static_cast<int32_t>(i);
+            nd[h[i].v].tag = static_cast<int32_t>(i);
             i = p;
         }
         h[i] = x;
-        pos[x.v] = static_cast<int32_t>(i);
+        nd[x.v].tag = static_cast<int32_t>(i);
     }
 
-    void pop_top(int32_t* pos) {
+    // Removes the root: the hole walks down to a leaf along the smallest
+    // children (a branch-free choice among four), then the last entry is
+    // sifted up from there ("bottom-up" deletion: fewer comparisons).
+    void pop_top(Node* nd) {
         const Entry last = heap_.back();
         heap_.pop_back();
         const size_t n = heap_.size();
@@ -104,25 +118,27 @@ class DijkstraWorkspace {
         Entry* h = heap_.data();
         size_t i = 0;
         for (;;) {
-            size_t c = 4 * i + 1;
-            if (c >= n) break;
-            size_t best = c;
-            double bk = h[c].key;
-            const size_t cend = c + 4 < n ? c + 4 : n;
-            for (size_t k = c + 1; k < cend; ++k) {
-                if (h[k].key < bk) {
-                    bk = h[k].key;
-                    best = k;
-                }
+            const size_t c = 4 * i + 1;
+            size_t best;
+            if (c + 3 < n) {
+                // index arithmetic on comparison results: no branches to mispredict
+                const size_t a = c + static_cast<size_t>(h[c + 1].key < h[c].key);
+                const size_t b = c + 2 + static_cast<size_t>(h[c + 3].key < h[c + 2].key);
+                const size_t pick = static_cast<size_t>(h[b].key < h[a].key);
+                best = a + pick * (b - a);
+            } else {
+                if (c >= n) break;
+                best = c;
+                for (size_t k = c + 1; k < n; ++k)
+                    if (h[k].key < h[best].key) best = k;
             }
-            if (!(bk < last.key)) break;
             h[i] = h[best];
-            pos[h[i].v] = static_cast<int32_t>(i);
+            nd[h[i].v].tag = static_cast<int32_t>(i);
             i = best;
         }
-        h[i] = last;
-        pos[last.v] = static_cast<int32_t>(i);
+        sift_up(i, last, nd);
     }
 };
+
 
 }  // namespace gtda

@@ -85,9 +85,9 @@ def geodesic_sphere(frequency: int) -> tuple[np.ndarray, np.ndarray]:
     local = -np.ones((f + 1, f + 1), dtype=np.int64)
     local[gi, gj] = np.arange(npts)
     # local triangles of the grid, oriented like (A, B, C)
-    up_i, up_j = np.nonzero((ii + jj <= f - 1))
+    up_i, up_j = np.nonzero(ii + jj <= f - 1)
     up = np.stack([local[up_i, up_j], local[up_i + 1, up_j], local[up_i, up_j + 1]], axis=1)
-    dn_i, dn_j = np.nonzero((ii + jj <= f - 2))
+    dn_i, dn_j = np.nonzero(ii + jj <= f - 2)
     dn = np.stack(
         [local[dn_i + 1, dn_j], local[dn_i + 1, dn_j + 1], local[dn_i, dn_j + 1]], axis=1
     )
@@ -129,13 +129,37 @@ def _radius(u: np.ndarray) -> np.ndarray:
     return r
 
 
-def creature(frequency: int) -> tuple[np.ndarray, np.ndarray]:
+def _hash_uniform(n: int, stream: int) -> np.ndarray:
+    """``n`` deterministic uniforms in [-1, 1) from a splitmix64 hash of
+    ``(index, stream)`` (bit-exact on every platform, unlike library RNG streams)."""
+    x = np.arange(n, dtype=np.uint64) * np.uint64(3) + np.uint64(stream)
+    x = x + np.uint64(0x9E3779B97F4A7C15)
+    x = (x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    x = (x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    x = x ^ (x >> np.uint64(31))
+    return (x >> np.uint64(11)).astype(np.float64) / 2.0**52 - 1.0
+
+
+def creature(frequency: int, jitter: float = 0.4) -> tuple[np.ndarray, np.ndarray]:
     """A closed genus-0 "creature" mesh with ``10 f^2 + 2`` vertices.
 
-    Returns float64 ``(n, 3)`` vertices and int64 ``(m, 3)`` faces.
+    ``jitter`` moves every vertex by up to that fraction of its mean incident
+    edge length along each axis (deterministic hash noise): a regular
+    subdivision has unusually few local maxima of the graph distance, a
+    jittered one gives diagrams about as large as scanned meshes' (tens of
+    points). Returns float64 ``(n, 3)`` vertices and int64 ``(m, 3)`` faces.
     """
     u, faces = geodesic_sphere(frequency)
-    return u * _radius(u)[:, None], faces
+    v = u * _radius(u)[:, None]
+    if jitter:
+        e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]], axis=0)
+        length = np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1)
+        n = v.shape[0]
+        # every edge appears once in each direction in a closed oriented mesh
+        mean_len = np.bincount(e[:, 0], weights=length, minlength=n) / np.bincount(e[:, 0], minlength=n)
+        noise = np.stack([_hash_uniform(n, k) for k in range(3)], axis=1)
+        v = v + jitter * mean_len[:, None] * noise
+    return v, faces
 
 
 def creature_of_size(size: str | int) -> tuple[np.ndarray, np.ndarray]:

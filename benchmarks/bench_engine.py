@@ -132,6 +132,22 @@ def _sample(n: int, k: int, seed: int) -> np.ndarray:
     return np.sort(rng.choice(n, size=min(k, n), replace=False)).astype(np.int64)
 
 
+def _cpu_s() -> float:
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def _busy_cpu_s() -> float:
+    """CPU seconds spent busy by the whole machine since boot (from /proc/stat)."""
+    try:
+        with open("/proc/stat") as fh:
+            fields = [int(x) for x in fh.readline().split()[1:]]
+    except (OSError, ValueError):
+        return float("nan")
+    idle = fields[3] + (fields[4] if len(fields) > 4 else 0)  # idle + iowait
+    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK")
+
+
 def _median(xs) -> float:
     return float(np.median(np.asarray(xs, dtype=np.float64)))
 
@@ -252,6 +268,7 @@ def case_b(spec, v, f):
     # calibration on a few other basepoints: Dijkstra one at a time vs batched,
     # and the two filtration recipes
     cal = _sample(n, min(16, n), spec["seed"] + 1)
+    base.persistence(base.distances(int(cal[0])))  # warm-up (first calls pay set-up costs)
     t0 = time.perf_counter()
     for bp in cal:
         base.distances(int(bp))
@@ -335,13 +352,16 @@ def case_c(spec, v, f):
     k = n if bps is None else len(bps)
     graph.diagrams(_sample(n, 8, spec["seed"] + 2), n_threads=n_threads)  # warm-up
     times, n_pairs = [], None
+    cpu0 = _cpu_s()
     for _ in range(spec["repeats"]):
         t0 = time.perf_counter()
         ds = graph.diagrams(bps, n_threads=n_threads)
         times.append(time.perf_counter() - t0)
         n_pairs = ds.n_pairs
         del ds
+    cpu = _cpu_s() - cpu0
     out = {
+        "cores_used": cpu / sum(times),
         "build_s": build,
         "basepoints": k,
         "all_vertices": bps is None,
@@ -362,6 +382,7 @@ def case_d(spec, v, f):
     chunk = max(1, int(spec.get("chunk_bytes", 32e6) // (8 * n)))
     graph.distances(bps[:8], n_threads=1)  # warm-up
     times = []
+    cpu0 = _cpu_s()
     for _ in range(spec["repeats"]):
         t0 = time.perf_counter()
         for s in range(0, len(bps), chunk):
@@ -369,6 +390,7 @@ def case_d(spec, v, f):
             del d
         times.append(time.perf_counter() - t0)
     return {
+        "cores_used": (_cpu_s() - cpu0) / sum(times),
         "build_s": build,
         "basepoints": int(len(bps)),
         "all_vertices": bool(spec["all"]),
@@ -412,6 +434,7 @@ def case_big_all(spec, v, f):
     bps = np.arange(min(n, limit), dtype=np.int64)
     n_pairs = 0
     biggest = 0
+    cpu0 = _cpu_s()
     t0 = time.perf_counter()
     for ds in graph.iter_diagrams(bps, chunk_size=chunk, n_threads=spec["n_threads"],
                                   min_persistence=spec["min_persistence"]):
@@ -420,6 +443,7 @@ def case_big_all(spec, v, f):
         del ds
     elapsed = time.perf_counter() - t0
     return {
+        "cores_used": (_cpu_s() - cpu0) / elapsed,
         "build_s": [build[0]],
         "basepoints": int(len(bps)),
         "chunk": chunk,
@@ -475,7 +499,13 @@ def worker_main(spec_json: str) -> None:
     spec = json.loads(spec_json)
     v, f = _load_cached(spec)
     rss0 = _current_rss_mb()
+    load0 = os.getloadavg()[0]
+    busy0, own0, wall0 = _busy_cpu_s(), _cpu_s(), time.perf_counter()
     out = CASES[spec["case"]](spec, v, f)
+    busy1, own1, wall1 = _busy_cpu_s(), _cpu_s(), time.perf_counter()
+    out["loadavg_1min_at_start"] = load0
+    # cores kept busy by other processes while this case ran (noise indicator)
+    out["other_cores_busy"] = max(0.0, ((busy1 - busy0) - (own1 - own0)) / (wall1 - wall0))
     out["peak_rss_MB"] = _peak_rss_mb()
     out["rss_before_case_MB"] = rss0
     sys.stdout.write(RESULT_TAG + json.dumps(out) + "\n")
@@ -549,12 +579,12 @@ class Plan:
             return self.repeats
         if self.quick:
             return 1
-        return 5 if n <= 6000 else (3 if n <= 25000 else 1)
+        return 5 if n <= 6000 else (3 if n <= 12000 else 1)
 
     def sample_a(self, n: int) -> int:
         if self.quick:
             return 5
-        return 40 if n <= 6000 else (20 if n <= 25000 else 5)
+        return 40 if n <= 6000 else (20 if n <= 25000 else 3)
 
     def sample_b(self, n: int) -> int:
         if self.quick:
@@ -565,7 +595,7 @@ class Plan:
         return n <= 25000
 
     def sample_engine(self, n: int) -> int:
-        return 200 if self.quick else 2000
+        return 200 if self.quick else 1000
 
 
 def bench_mesh(name, mesh_file, n, n_edges, plan, args, has_engine, log):
@@ -583,6 +613,9 @@ def bench_mesh(name, mesh_file, n, n_edges, plan, args, has_engine, log):
             + (f"  ERROR {out['error']}" if "error" in out else ""))
         return out
 
+    if n <= 25000:
+        res["check"] = go("check (a) == (b) == engine, distances == scipy", case="check",
+                          sample=3 if plan.quick else 4)
     res["a"] = go("(a) networkx + SimplexTree per basepoint", case="a", sample=plan.sample_a(n))
     res["b"] = go("(b) scipy + one reused SimplexTree", case="b", sample=plan.sample_b(n))
     if has_engine:
@@ -592,9 +625,12 @@ def bench_mesh(name, mesh_file, n, n_edges, plan, args, has_engine, log):
         res["c2"] = go(f"(c2) engine, {ncpu} threads", case="c", n_threads=ncpu, latency=20, **common)
         res["d"] = go("(d) engine distances only, 1 thread", case="d", **common)
         if name == args.shuffle_mesh:
-            res["shuffle"] = go("(c1) file order vs shuffled", case="shuffle", repeats=max(reps, 3))
+            res["shuffle"] = go("(c1) file order vs shuffled", case="shuffle",
+                                repeats=1 if plan.quick else 3)
         if not all_v and args.big_all != "skip":
-            limit = None if args.big_all == "full" else max(1, int(n * args.big_all_fraction))
+            limit = None if args.big_all == "full" else max(1, args.big_all_basepoints)
+            if plan.quick:
+                limit = min(limit or n, 500)
             res["big_all"] = go(
                 f"all vertices streamed, {ncpu} threads", case="big_all", n_threads=ncpu,
                 chunk=args.big_chunk, min_persistence=args.big_min_persistence, limit=limit,
@@ -619,6 +655,7 @@ def summarize(res: dict) -> dict:
                 "build_s": r["build_s"],
                 "peak_MB": r["peak_rss_MB"],
             }
+            s[key]["other_cores_busy"] = r.get("other_cores_busy")
             if key == "b":
                 s[key]["config"] = f"{r['dijkstra_mode']} dijkstra, '{r['recipe']}' recipe"
     for key in ("c1", "c2", "d"):
@@ -639,6 +676,8 @@ def summarize(res: dict) -> dict:
                 s[key]["latency_ms"] = _median(r["latency_s"]) * 1e3
             if "n_pairs" in r:
                 s[key]["pairs_per_diagram"] = r["n_pairs"] / r["basepoints"]
+            s[key]["cores_used"] = r.get("cores_used")
+            s[key]["other_cores_busy"] = r.get("other_cores_busy")
 
     def ratio(x, y):
         if x in s and y in s:
@@ -655,6 +694,13 @@ def summarize(res: dict) -> dict:
         s["all_vertex_speedup"] = {
             k: s[k]["all_vertices_s"] / s["c1"]["all_vertices_s"] for k in ("a", "b") if k in s
         }
+    chk = res.get("check", {})
+    if chk and "error" not in chk:
+        keys = [k for k in chk if k.startswith(("a_eq_", "distances_eq"))]
+        s["check"] = {"all_equal": all(bool(chk[k]) for k in keys), "basepoints": len(chk["basepoints"]),
+                      **{k: chk[k] for k in keys}}
+    elif chk:
+        s["check"] = {"all_equal": False, "error": chk["error"]}
     sh = res.get("shuffle", {})
     if "file_runs_s" in sh:
         s["shuffle"] = {
@@ -692,7 +738,7 @@ def targets(summaries: list[dict], ncpu: int) -> list[dict]:
         add("5k all-vertex: >= 80x faster than (a), 1 thread", sp.get("a"),
             sp.get("a", 0) >= 80, "{:.0f}x")
         add("5k all-vertex: >= 18x faster than (b), 1 thread", sp.get("b"),
-            sp.get("b", 0) >= 18, "{:.1f}x")
+            sp.get("b", 0) >= 18, "{:.2f}x")
         c2 = s5.get("c2", {}).get("all_vertices_s")
         add(f"5k all-vertex with {ncpu} threads < 0.8 s", c2, c2 is not None and c2 < 0.8, "{:.2f} s")
         sh = s5.get("shuffle", {}).get("ratio")
@@ -763,9 +809,9 @@ def markdown(report: dict) -> str:
                 row.append(cell)
         lines.append("| " + " | ".join(row) + " |")
     lines.append("")
-    lines.append("| mesh | a/c1 | b/c1 | c1/c2 | c1/d | 1-bp latency c1 ms | pairs/diagram "
-                 "| peak MB (a / b / c1 / c2 / d) |")
-    lines.append("|---|---:|---:|---:|---:|---:|---:|---|")
+    lines.append("| mesh | a/c1 | b/c1 | c1/c2 | cores busy in (c2) | other load in (c1) / (c2), cores "
+                 "| c1/d | 1-bp latency c1 ms | pairs/diagram | peak MB (a / b / c1 / c2 / d) |")
+    lines.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for s in sums:
         r = s["ratios"]
         c1 = s.get("c1", {})
@@ -775,6 +821,8 @@ def markdown(report: dict) -> str:
             _fmt(r["a/c1"], 0) + ("x" if r["a/c1"] else ""),
             _fmt(r["b/c1"], 1) + ("x" if r["b/c1"] else ""),
             _fmt(r["c1/c2"], 2) + ("x" if r["c1/c2"] else ""),
+            _fmt(s.get("c2", {}).get("cores_used"), 2),
+            " / ".join(_fmt(s.get(k, {}).get("other_cores_busy"), 2) for k in ("c1", "c2")),
             _fmt(r["c1/d"], 2),
             _fmt(c1.get("latency_ms"), 2),
             _fmt(c1.get("pairs_per_diagram"), 1),
@@ -798,6 +846,15 @@ def markdown(report: dict) -> str:
                 f"{b['elapsed_s']:.1f} s, peak memory {b['peak_MB']:.0f} MB; keeping every "
                 f"diagram would take ~{b['pairs_MB_if_kept']:.0f} MB of pairs."
             )
+    checked = [s for s in sums if "check" in s]
+    if checked:
+        ok = all(s["check"]["all_equal"] for s in checked)
+        extra.append(
+            "- Cross-check on " + ", ".join(f"{s['name']} ({s['check'].get('basepoints', 0)} basepoints)" for s in checked)
+            + ": (a), (b) and this library (1 and 2 threads) give "
+            + ("identical diagrams (sorted pairs, 1e-9) and distances equal to SciPy's (1e-12)." if ok
+               else "DIFFERENT results: see `check` in the JSON.")
+        )
     if extra:
         lines.append("")
         lines += extra
@@ -818,17 +875,17 @@ def main(argv=None) -> int:
                    help="comma-separated meshes: 2k,5k,20k,100k and/or psb (the Labeled PSB "
                         "meshes, when present); default all (quick: 2k,5k)")
     p.add_argument("--repeats", type=int, default=None,
-                   help="repeats per timed case (default 5 for small meshes, 3 for ~20k, 1 above)")
+                   help="repeats per timed case (default 5 up to 6k vertices, 3 up to 12k, 1 above)")
     p.add_argument("--quick", action="store_true", help="smoke run in under a minute")
     p.add_argument("--out", default=str(DEFAULT_OUT),
                    help="JSON output (a .md table is written next to it)")
     p.add_argument("--seed", type=int, default=2015)
     p.add_argument("--shuffle-mesh", default="5k", help="mesh for the vertex-order test")
-    p.add_argument("--big-all", choices=("full", "fraction", "skip"), default="full",
-                   help="all-vertex run on meshes above 25k vertices: every vertex, a leading "
-                        "fraction of them (extrapolated), or none")
-    p.add_argument("--big-all-fraction", type=float, default=0.25)
-    p.add_argument("--big-chunk", type=int, default=4096, help="basepoints per streamed chunk")
+    p.add_argument("--big-all", choices=("full", "sample", "skip"), default="sample",
+                   help="streamed all-vertex run on meshes above 25k vertices: every vertex "
+                        "(100k: many minutes), the first --big-all-basepoints (extrapolated), or none")
+    p.add_argument("--big-all-basepoints", type=int, default=2048)
+    p.add_argument("--big-chunk", type=int, default=1024, help="basepoints per streamed chunk")
     p.add_argument("--big-min-persistence", type=float, default=0.0)
     p.add_argument("--timeout", type=float, default=1200.0, help="seconds per case")
     p.add_argument("--worker", help=argparse.SUPPRESS)
@@ -876,14 +933,6 @@ def main(argv=None) -> int:
             v, f = _meshes.load(name)
             files[name] = Path(tmp) / f"{name}.npz"
             np.savez(files[name], vertices=v, faces=f)
-        first = meshes[0] if meshes else None
-        if first is not None:
-            log(f"checking (a) == (b){' == engine' if has_engine else ''} on {first} ...")
-            chk = run_case({"case": "check", "mesh_file": str(files[first]), "seed": args.seed,
-                            "sample": 3 if args.quick else 6}, args.timeout)
-            chk["mesh"] = first
-            report["check"] = chk
-            log(f"  check: {json.dumps({k: v for k, v in chk.items() if k != 'basepoints'})}")
         for name in meshes:
             v, f = _meshes.load(name)
             n_edges = int(_mesh_edges(v, f)[0].shape[0])

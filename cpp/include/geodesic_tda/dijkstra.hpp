@@ -55,20 +55,32 @@ class DijkstraWorkspace {
             pop_top(nd);
             nd[v].tag = kDone;
             order.push_back(v);
+            // Pass 1, branch-free: lower tentative distances, note the
+            // improved neighbours (and, for H0, the unfinished ones). A
+            // finished vertex u has d(u) <= dv <= dv + w, so it never improves.
             uint32_t upper = 0;
-            for (int64_t e = row[v], end = row[v + 1]; e < end; ++e) {
-                // A finished vertex u has d(u) <= dv <= dv + w: never relaxed.
+            int32_t n_improved = 0;
+            const int64_t begin = row[v], end = row[v + 1];
+            if (end - begin > static_cast<int64_t>(improved_.size())) improved_.resize(end - begin);
+            int32_t* improved = improved_.data();
+            for (int64_t e = begin; e < end; ++e) {
                 const int32_t u = col[e];
                 const double alt = dv + w[e];
                 Node& nu = nd[u];
                 if (RecordUpper) upper = (upper << 1) | static_cast<uint32_t>(nu.tag != kDone);
-                if (alt < nu.d) {
-                    nu.d = alt;
-                    if (nu.tag == kAbsent)
-                        push(u, alt, nd);
-                    else
-                        sift_up(static_cast<size_t>(nu.tag), Entry{alt, u}, nd);
-                }
+                const bool better = alt < nu.d;
+                nu.d = better ? alt : nu.d;
+                improved[n_improved] = u;
+                n_improved += better;
+            }
+            // Pass 2: heap updates for the (few) improved neighbours.
+            for (int32_t i = 0; i < n_improved; ++i) {
+                const int32_t u = improved[i];
+                const int32_t tag = nd[u].tag;
+                if (tag == kAbsent)
+                    push(u, nd[u].d, nd);
+                else
+                    sift_up(static_cast<size_t>(tag), Entry{nd[u].d, u}, nd);
             }
             if (RecordUpper) nd[v].aux = static_cast<int32_t>(upper);
         }
@@ -88,6 +100,7 @@ class DijkstraWorkspace {
     };
 
     std::vector<Entry> heap_;
+    std::vector<int32_t> improved_ = std::vector<int32_t>(64);
 
     void push(int32_t v, double key, Node* nd) {
         heap_.push_back(Entry{key, v});

@@ -9,7 +9,10 @@ finite points with birth < death <= 0 each). As a GUDHI user would, the finite
 parts are taken with ``DiagramSelector(use=True)`` (GUDHI's on the list of
 arrays, ours on the DiagramSet), then each vectorizer runs ``fit_transform``
 at GUDHI's default parameters. GUDHI and geodesic_tda alternate within each
-repeat, so both see the same machine load; the table shows medians.
+repeat, so both see the same machine load; the table shows medians. For the
+vectorizers with C++ kernels (Landscape, Silhouette, PersistenceImage) the
+numpy stand-ins that run without the compiled extension are timed too, in the
+same alternation (column "numpy").
 
     python benchmarks/bench_vectorize.py [--repeats 3] [--synthetic] [--quick]
 
@@ -117,8 +120,10 @@ def main(argv=None) -> int:
     rows = [{"name": "DiagramSelector", "gudhi_s": t_g, "ours_s": t_o, "ratio": t_g / t_o, "max_abs_diff": 0.0}]
 
     cases = ["Landscape", "Silhouette", "PersistenceImage", "BettiCurve", "TopologicalVector"]
+    kernels = V._KERNELS
+    with_cpp = {"Landscape", "Silhouette", "PersistenceImage"} if kernels is not None else set()
     for name in cases:
-        g_times, o_times = [], []
+        g_times, o_times, n_times = [], [], []
         for _ in range(args.repeats):  # alternate, so both see the same load
             with contextlib.redirect_stdout(io.StringIO()):  # gudhi prints in some cases
                 t = time.perf_counter()
@@ -127,17 +132,34 @@ def main(argv=None) -> int:
             t = time.perf_counter()
             o_out = getattr(V, name)().fit_transform(o_finite)
             o_times.append(time.perf_counter() - t)
+            if name in with_cpp:
+                V._KERNELS = None
+                try:
+                    t = time.perf_counter()
+                    n_out = getattr(V, name)().fit_transform(o_finite)
+                    n_times.append(time.perf_counter() - t)
+                finally:
+                    V._KERNELS = kernels
         diff = float(np.max(np.abs(np.asarray(g_out, float) - o_out))) if o_out.size else 0.0
         note = "" if name != "TopologicalVector" else "gudhi's is order dependent; ours follows the definition"
         tg, to = float(np.median(g_times)), float(np.median(o_times))
-        rows.append({"name": name, "gudhi_s": tg, "ours_s": to, "ratio": tg / to,
-                     "gudhi_times": g_times, "ours_times": o_times, "max_abs_diff": diff,
-                     "output_shape": list(o_out.shape), "note": note})
+        row = {"name": name, "kernel": "C++" if name in with_cpp else "numpy",
+               "gudhi_s": tg, "ours_s": to, "ratio": tg / to,
+               "gudhi_times": g_times, "ours_times": o_times, "max_abs_diff": diff,
+               "output_shape": list(o_out.shape), "note": note}
+        if n_times:
+            tn = float(np.median(n_times))
+            n_diff = float(np.max(np.abs(np.asarray(g_out, float) - n_out))) if n_out.size else 0.0
+            row.update({"numpy_s": tn, "numpy_ratio": tg / tn, "numpy_times": n_times,
+                        "numpy_max_abs_diff": n_diff})
+        rows.append(row)
 
-    print(f"\n{'vectorizer':<18} {'gudhi (s)':>10} {'ours (s)':>10} {'ratio':>8} {'max |diff|':>11}")
+    print(f"\n{'vectorizer':<18} {'gudhi (s)':>10} {'ours (s)':>10} {'ratio':>8} {'max |diff|':>11}"
+          f" {'numpy (s)':>10} {'ratio':>8}")
     for r in rows:
+        extra = f" {r['numpy_s']:>10.4f} {r['numpy_ratio']:>7.1f}x" if "numpy_s" in r else ""
         print(f"{r['name']:<18} {r['gudhi_s']:>10.4f} {r['ours_s']:>10.4f} {r['ratio']:>7.1f}x "
-              f"{r['max_abs_diff']:>11.2e}")
+              f"{r['max_abs_diff']:>11.2e}{extra}")
     print("(TopologicalVector differs on purpose: see the class docstring)")
 
     result = {
@@ -147,6 +169,8 @@ def main(argv=None) -> int:
                      "n_finite_pairs": o_finite.n_pairs,
                      "engine_seconds": ds.metadata.get("engine_seconds")},
         "parameters": "gudhi.representations defaults for every vectorizer",
+        "kernels": (f"C++ geodesic_tda._core for {sorted(with_cpp)}, "
+                    f"{V._n_threads(len(o_finite))} threads" if with_cpp else "numpy only"),
         "repeats": args.repeats,
         "machine": {"python": platform.python_version(), "numpy": np.__version__,
                     "gudhi": gudhi.__version__, "cpus": os.cpu_count(),

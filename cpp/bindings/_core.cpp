@@ -13,6 +13,7 @@
 
 #include "geodesic_tda/graph.hpp"
 #include "geodesic_tda/persistence.hpp"
+#include "geodesic_tda/vectorize.hpp"
 
 namespace py = pybind11;
 using gtda::MeshGraph;
@@ -143,4 +144,92 @@ PYBIND11_MODULE(_core, m) {
             py::arg("basepoints"), py::arg("n_threads") = 1, py::arg("essential") = "inf",
             py::arg("min_persistence") = 0.0, py::arg("max_pairs") = -1,
             "H0 diagrams of -d_x for each basepoint: (pairs (N, 2), offsets (k + 1,)).");
+
+    // --- vectorizers ---
+    // Diagrams travel as flat pairs (N, 2) and offsets (k + 1,); outputs are allocated here,
+    // filled with the GIL released.
+    auto check_diagrams = [](const DoubleArray& pairs, const IndexArray& offsets) {
+        if (pairs.ndim() != 2 || pairs.shape(1) != 2)
+            throw std::invalid_argument(
+                "pairs must have shape (N, 2), got " + std::to_string(pairs.ndim()) +
+                " dimensions" +
+                (pairs.ndim() == 2 ? " of shape (" + std::to_string(pairs.shape(0)) + ", " +
+                                         std::to_string(pairs.shape(1)) + ")"
+                                   : std::string()));
+        if (offsets.ndim() != 1 || offsets.shape(0) < 1)
+            throw std::invalid_argument("offsets must have shape (k + 1,) with k >= 0");
+        const int64_t k = static_cast<int64_t>(offsets.shape(0)) - 1;
+        gtda::check_offsets(offsets.data(), k, static_cast<int64_t>(pairs.shape(0)));
+        return k;
+    };
+    auto check_vector = [](const DoubleArray& a, const char* name) {
+        if (a.ndim() != 1)
+            throw std::invalid_argument(std::string(name) + " must be 1-D, got " +
+                                        std::to_string(a.ndim()) + " dimensions");
+        return static_cast<int64_t>(a.shape(0));
+    };
+    m.def(
+        "landscapes",
+        [=](const DoubleArray& pairs, const IndexArray& offsets, const DoubleArray& grid,
+            int64_t num_landscapes, int n_threads) {
+            const int64_t k = check_diagrams(pairs, offsets);
+            const int64_t R = check_vector(grid, "grid");
+            if (num_landscapes < 1)
+                throw std::invalid_argument("num_landscapes must be >= 1, got " +
+                                            std::to_string(num_landscapes));
+            py::array_t<double> out({static_cast<py::ssize_t>(k),
+                                     static_cast<py::ssize_t>(num_landscapes * R)});
+            double* dst = out.mutable_data();
+            {
+                py::gil_scoped_release release;
+                gtda::landscapes(pairs.data(), offsets.data(), k, grid.data(), R, num_landscapes,
+                                 dst, n_threads);
+            }
+            return out;
+        },
+        py::arg("pairs"), py::arg("offsets"), py::arg("grid"), py::arg("num_landscapes"),
+        py::arg("n_threads") = 1,
+        "Landscapes (times sqrt 2) on a non-decreasing grid: (k, num_landscapes * R) float64.");
+    m.def(
+        "silhouettes",
+        [=](const DoubleArray& pairs, const IndexArray& offsets, const DoubleArray& weights,
+            const DoubleArray& grid, int n_threads) {
+            const int64_t k = check_diagrams(pairs, offsets);
+            const int64_t R = check_vector(grid, "grid");
+            if (check_vector(weights, "weights") != static_cast<int64_t>(pairs.shape(0)))
+                throw std::invalid_argument("weights must have one entry per pair");
+            py::array_t<double> out({static_cast<py::ssize_t>(k), static_cast<py::ssize_t>(R)});
+            double* dst = out.mutable_data();
+            {
+                py::gil_scoped_release release;
+                gtda::silhouettes(pairs.data(), offsets.data(), k, weights.data(), grid.data(), R,
+                                  dst, n_threads);
+            }
+            return out;
+        },
+        py::arg("pairs"), py::arg("offsets"), py::arg("weights"), py::arg("grid"),
+        py::arg("n_threads") = 1,
+        "Weighted silhouettes (times sqrt 2) on a non-decreasing grid: (k, R) float64.");
+    m.def(
+        "persistence_images",
+        [=](const DoubleArray& pairs, const IndexArray& offsets, const DoubleArray& weights,
+            const DoubleArray& xs, const DoubleArray& ys, double bandwidth, int n_threads) {
+            const int64_t k = check_diagrams(pairs, offsets);
+            const int64_t nx = check_vector(xs, "xs"), ny = check_vector(ys, "ys");
+            if (check_vector(weights, "weights") != static_cast<int64_t>(pairs.shape(0)))
+                throw std::invalid_argument("weights must have one entry per pair");
+            py::array_t<double> out(
+                {static_cast<py::ssize_t>(k), static_cast<py::ssize_t>(ny * nx)});
+            double* dst = out.mutable_data();
+            {
+                py::gil_scoped_release release;
+                gtda::persistence_images(pairs.data(), offsets.data(), k, weights.data(),
+                                         xs.data(), nx, ys.data(), ny, bandwidth, dst, n_threads);
+            }
+            return out;
+        },
+        py::arg("pairs"), py::arg("offsets"), py::arg("weights"), py::arg("xs"), py::arg("ys"),
+        py::arg("bandwidth"), py::arg("n_threads") = 1,
+        "Gaussian persistence images in (birth, persistence) coordinates: (k, ny * nx) float64,"
+        " rows of persistence ys, columns of birth xs.");
 }

@@ -8,9 +8,13 @@ pipeline switches by changing the import. :class:`DiagramSelector`,
 literature puts in front of them (drop or clamp the points at infinite death).
 
 Every transformer takes a :class:`~geodesic_tda.DiagramSet` or a list of
-``(m, 2)`` arrays. A whole set is computed in one batch: vectorized numpy over
-the flat pairs and offsets, with no Python loop over diagrams (only loops over
-chunks of diagrams, to bound memory, and over the few output levels).
+``(m, 2)`` arrays. A whole set is computed in one batch over the flat pairs
+and offsets, with no Python loop over diagrams: landscapes, silhouettes and
+persistence images by the C++ kernels of ``geodesic_tda._core`` (over all
+cores; the result does not depend on the thread count), the others in
+vectorized numpy (only loops over chunks of diagrams, to bound memory, and
+over the few output levels). Without the compiled extension, numpy versions
+of the three C++ kernels stand in.
 
 Points at infinite death
 ------------------------
@@ -55,6 +59,7 @@ Examples
 from __future__ import annotations
 
 import numbers
+import os
 from typing import Any
 
 import numpy as np
@@ -62,6 +67,11 @@ from sklearn.base import BaseEstimator, TransformerMixin, clone
 from sklearn.utils.validation import check_is_fitted
 
 from .diagrams import DiagramSet
+
+try:  # the compiled ground floor; the numpy kernels below stand in for a source tree
+    from . import _core
+except ImportError:  # pragma: no cover - depends on the build
+    _core = None
 
 __all__ = [
     "Landscape",
@@ -77,6 +87,15 @@ __all__ = [
 _SQRT2 = np.sqrt(2.0)
 # working arrays of the batch kernels hold about this many float64 values
 _CHUNK_ELEMENTS = 1 << 16
+# the C++ kernels (landscapes, silhouettes, persistence_images), or None: numpy kernels
+_KERNELS = _core if hasattr(_core, "landscapes") else None
+# below this many diagrams the C++ kernels run on one thread
+_MIN_DIAGRAMS_PER_THREAD = 256
+
+
+def _n_threads(n_diagrams: int) -> int:
+    """Threads for a C++ batch of ``n_diagrams`` (the output does not depend on it)."""
+    return int(max(1, min(os.cpu_count() or 1, n_diagrams // _MIN_DIAGRAMS_PER_THREAD)))
 
 
 def _constant_weight(x):
@@ -120,15 +139,14 @@ def _as_flat(X: Any, who: str) -> tuple[np.ndarray, np.ndarray]:
             pairs = np.concatenate(arrays, axis=0)
         else:
             pairs = np.empty((0, 2))
-    if pairs.size:
-        bad = np.isnan(pairs).any(axis=1) | ~np.isfinite(pairs[:, 0]) | (pairs[:, 1] == -np.inf)
-        if bad.any():
-            j = int(np.argmax(bad))
-            g = int(np.searchsorted(offsets, j, side="right") - 1)
-            raise ValueError(
-                f"{who}: diagram {g} has the point {pairs[j].tolist()}; births must be finite "
-                "and deaths finite or +inf (no nan)"
-            )
+    # births finite, deaths finite or +inf: `> -inf` is False for nan and -inf alike
+    if pairs.size and not (np.isfinite(pairs[:, 0]).all() and (pairs[:, 1] > -np.inf).all()):
+        j = int(np.argmax(~np.isfinite(pairs[:, 0]) | ~(pairs[:, 1] > -np.inf)))
+        g = int(np.searchsorted(offsets, j, side="right") - 1)
+        raise ValueError(
+            f"{who}: diagram {g} has the point {pairs[j].tolist()}; births must be finite "
+            "and deaths finite or +inf (no nan)"
+        )
     return np.ascontiguousarray(pairs), offsets
 
 
@@ -515,10 +533,17 @@ class Landscape(BaseEstimator, TransformerMixin):
         pairs, offsets = _as_flat(X, "Landscape")
         _reject_infinite(pairs, "Landscape")
         grid, back = _sorted_grid(self.grid_)
-        out = _landscapes(pairs, offsets, grid, K)
+        k, R = offsets.size - 1, grid.size
+        if _KERNELS is not None:
+            out = _KERNELS.landscapes(pairs, offsets, grid, K, _n_threads(k))
+            if back is None:
+                return out
+            out = out.reshape(k, K, R)
+        else:
+            out = _landscapes(pairs, offsets, grid, K)
         if back is not None:
             out = out[:, :, back]
-        return out.reshape(out.shape[0], K * grid.size)
+        return out.reshape(k, K * R)
 
     def __call__(self, diag):
         """The landscapes of one diagram (fitted on it alone if not fitted)."""
@@ -547,11 +572,12 @@ class Silhouette(BaseEstimator, TransformerMixin):
 
     Notes
     -----
-    Computed exactly in O(points + diagrams * resolution): on each side of its
-    midpoint a tent is linear, so the weighted sums of ``w``, ``w b`` and
-    ``w d`` over the points active at each sample are prefix sums. A diagram
-    whose total weight is 0 (an empty one, say) gives zeros (GUDHI: zeros for
-    empty diagrams, nan otherwise). Infinite deaths raise ``ValueError``.
+    Each point only visits the samples inside its tent, ``[birth, death]``,
+    so the work is the number of those visits plus one pass over the output
+    (C++; without the extension, a numpy version with prefix sums along the
+    grid). A diagram whose total weight is 0 (an empty one, say) gives zeros
+    (GUDHI: zeros for empty diagrams, nan otherwise). Infinite deaths raise
+    ``ValueError``.
 
     Examples
     --------
@@ -582,10 +608,13 @@ class Silhouette(BaseEstimator, TransformerMixin):
         _reject_infinite(pairs, "Silhouette")
         k = offsets.size - 1
         w = _point_weights(self.weight, pairs)
-        totals = np.bincount(_segment_index(offsets), w, minlength=k)
         grid, back = _sorted_grid(self.grid_)
         if k == 0 or pairs.shape[0] == 0:
             return np.zeros((k, grid.size))
+        if _KERNELS is not None:
+            out = _KERNELS.silhouettes(pairs, offsets, w, grid, _n_threads(k))
+            return out if back is None else out[:, back]
+        totals = np.bincount(_segment_index(offsets), w, minlength=k)
         if np.all(np.isfinite(grid)):
             sums = _piecewise_linear_sums(pairs, offsets, grid, w)
         else:
@@ -660,7 +689,8 @@ class PersistenceImage(BaseEstimator, TransformerMixin):
         self._check()
         im_range = _check_range(self.im_range, 4, "im_range", "PersistenceImage")
         pairs, _ = _as_flat(X, "PersistenceImage")
-        fin = pairs[np.isfinite(pairs[:, 1])]
+        finite = np.isfinite(pairs[:, 1])
+        fin = pairs if finite.all() else pairs[finite]
         if np.isnan(im_range).any() and fin.shape[0]:
             pers = fin[:, 1] - fin[:, 0]
             data = np.array([fin[:, 0].min(), fin[:, 0].max(), pers.min(), pers.max()])
@@ -674,15 +704,22 @@ class PersistenceImage(BaseEstimator, TransformerMixin):
         nx, ny, bw = self._check()
         pairs, offsets = _as_flat(X, "PersistenceImage")
         k = offsets.size - 1
-        out = np.zeros((k, ny, nx))
         if pairs.shape[0] == 0:
-            return out.reshape(k, ny * nx)
+            return np.zeros((k, ny * nx))
         xs = np.linspace(self.im_range_[0], self.im_range_[1], nx)
         ys = np.linspace(self.im_range_[2], self.im_range_[3], ny)
         finite = np.isfinite(pairs[:, 1])
+        if self.weight is _constant_weight:
+            w = finite.astype(np.float64)
+        else:
+            w = np.zeros(pairs.shape[0])
+            fin = pairs[finite]
+            bp = np.column_stack([fin[:, 0], fin[:, 1] - fin[:, 0]])
+            w[finite] = _point_weights(self.weight, bp)
+        if _KERNELS is not None:  # the kernel skips the points at infinite death itself
+            return _KERNELS.persistence_images(pairs, offsets, w, xs, ys, bw, _n_threads(k))
+        out = np.zeros((k, ny, nx))
         bp = np.column_stack([pairs[:, 0], pairs[:, 1] - pairs[:, 0]])
-        w = np.zeros(pairs.shape[0])
-        w[finite] = _point_weights(self.weight, bp[finite])
         bp[~finite, 1] = 0.0
         w /= 2.0 * np.pi * bw * bw
         inv = -1.0 / (2.0 * bw * bw)

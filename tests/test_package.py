@@ -1,0 +1,54 @@
+"""Package-level checks: one version source, docstring examples, README/CI agreement."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import pkgutil
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+import geodesic_tda
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_version_matches_pyproject():
+    if sys.version_info < (3, 11):
+        pytest.skip("tomllib needs Python 3.11")
+    import tomllib
+
+    meta = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    assert geodesic_tda.__version__ == meta["project"]["version"]
+
+
+def _modules():
+    names = ["geodesic_tda"]
+    for info in pkgutil.iter_modules(geodesic_tda.__path__):
+        if not info.name.startswith("_"):
+            names.append(f"geodesic_tda.{info.name}")
+    return names
+
+
+@pytest.mark.parametrize("name", _modules())
+def test_docstring_examples_run(name):
+    module = importlib.import_module(name)
+    finder = doctest.DocTestFinder(exclude_empty=True)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    for test in finder.find(module, name, globs={}):
+        runner.run(test)
+    result = runner.summarize(verbose=False)
+    assert result.failed == 0, f"{result.failed} docstring example(s) failed in {name}"
+
+
+def test_ci_runs_the_readme_test_command():
+    readme = (ROOT / "README.md").read_text()
+    ci = (ROOT / ".ci" / "run").read_text()
+    block = re.search(r"## Run the tests\s+```(?:bash|sh)?\n(.+?)\n```", readme, re.S)
+    assert block, "README needs a 'Run the tests' section with one command"
+    command = block.group(1).strip()
+    assert "\n" not in command, "the README test command must be one line"
+    assert command in ci, ".ci/run must run the README's test command exactly"

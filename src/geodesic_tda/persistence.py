@@ -232,10 +232,18 @@ def geodesic_diagrams(
 
     Examples
     --------
+    A strip of four triangles: from an end there is one far extremity (the
+    essential class); from vertex 2 both ends are extremities, and the nearer
+    one dies where its branch meets the other.
+
     >>> import geodesic_tda as gt
-    >>> v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
-    >>> f = [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]
-    >>> gt.geodesic_diagrams(v, f, basepoints=[0, 1]).sizes
+    >>> v = [[0, 0, 0], [1, 1, 0], [2, 0, 0], [3, 1, 0], [4, 0, 0], [5, 1, 0]]
+    >>> f = [[0, 1, 2], [1, 2, 3], [2, 3, 4], [3, 4, 5]]
+    >>> dgms = gt.geodesic_diagrams(v, f, basepoints=[0, 2])
+    >>> dgms.sizes
     array([1, 2])
+    >>> dgms[1]
+    array([[-3.41421356,         inf],
+           [-2.        , -1.41421356]])
     """
     return MeshGraph(vertices, faces).diagrams(basepoints, **options)

@@ -320,3 +320,15 @@ def test_gudhi_reference_agrees_with_union_find(mesh):
 def test_sort_pairs():
     assert sort_pairs([[2, 3], [1, INF], [1, 2]]).tolist() == [[1, 2], [1, INF], [2, 3]]
     assert sort_pairs(np.empty((0, 2))).shape == (0, 2)
+
+
+def test_saved_files_get_the_usual_permissions(tmp_path):
+    """atomic_write must not leave mkstemp's private 0600 mode behind."""
+    import os
+
+    mask = os.umask(0o022)
+    try:
+        path = DiagramSet.from_list([np.zeros((1, 2))]).save(tmp_path / "d.npz")
+    finally:
+        os.umask(mask)
+    assert (os.stat(path).st_mode & 0o777) == 0o644

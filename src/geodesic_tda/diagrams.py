@@ -23,6 +23,20 @@ _FORMAT = "geodesic_tda.DiagramSet"
 _FORMAT_VERSION = 1
 
 
+def _umask() -> int:
+    """The process umask, read without changing it where the OS allows."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except OSError:
+        pass
+    mask = os.umask(0o022)  # elsewhere: set and restore (briefly process-wide)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: str | os.PathLike, write, suffix: str = "") -> Path:
     """Write a file atomically: ``write(fileobj)`` fills a temporary file next
     to ``path``, which is then renamed over ``path``.
@@ -35,6 +49,8 @@ def atomic_write(path: str | os.PathLike, write, suffix: str = "") -> Path:
         raise FileNotFoundError(f"cannot write {str(path)!r}: directory {str(directory)!r} does not exist")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix + ".tmp", dir=directory)
     try:
+        # mkstemp makes the file private (0600); give it the mode a plain open() would
+        os.fchmod(fd, 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as fh:
             write(fh)
             fh.flush()

@@ -109,8 +109,6 @@ def load_mesh(path: str | os.PathLike, file_type: str | None = None) -> Mesh:
     ValueError
         The file cannot be parsed as a triangle mesh (the message names it).
     """
-    import trimesh
-
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(f"mesh file not found: {str(p)!r}")
@@ -131,6 +129,8 @@ def load_mesh(path: str | os.PathLike, file_type: str | None = None) -> Mesh:
     if file_type == "off":
         v, f = _parse_off(raw, p)
     else:
+        import trimesh  # only for formats other than OFF (importing it takes a second)
+
         try:
             loaded = trimesh.load(io.BytesIO(raw), file_type=file_type, process=False, force="mesh")
         except Exception as exc:  # trimesh raises many kinds
@@ -149,6 +149,19 @@ def _checked(arr, path, what):
     if a.size == 0:
         raise ValueError(f"mesh file {str(path)!r} has no {what}")
     return a
+
+
+def _fast_block(lines: list[str], width: int, dtype) -> np.ndarray | None:
+    """Parse lines of exactly ``width`` numbers at once; None if they are not so."""
+    if not lines:
+        return np.empty((0, width), dtype=dtype)
+    tokens = " ".join(lines).split()
+    if len(tokens) != width * len(lines):
+        return None
+    try:
+        return np.array(tokens, dtype=dtype).reshape(len(lines), width)
+    except ValueError:
+        return None
 
 
 def _parse_off(raw: bytes, path: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -187,12 +200,19 @@ def _parse_off(raw: bytes, path: Path) -> tuple[np.ndarray, np.ndarray]:
             f"mesh file {str(path)!r} is truncated: header says {n_v} vertices and {n_f} "
             f"faces, but only {len(body)} data lines follow"
         )
-    try:
-        vertices = np.array([[float(x) for x in body[i].split()[:3]] for i in range(n_v)], dtype=np.float64)
-    except ValueError as exc:
-        raise ValueError(f"mesh file {str(path)!r}: bad vertex line: {exc}") from None
+    vertices = _fast_block(body[:n_v], 3, np.float64)
+    if vertices is None:  # lines with extra columns (colours...) or bad tokens
+        try:
+            vertices = np.array(
+                [[float(x) for x in body[i].split()[:3]] for i in range(n_v)], dtype=np.float64
+            )
+        except ValueError as exc:
+            raise ValueError(f"mesh file {str(path)!r}: bad vertex line: {exc}") from None
     if n_v and vertices.shape != (n_v, 3):
         raise ValueError(f"mesh file {str(path)!r}: every vertex line needs 3 coordinates")
+    block = _fast_block(body[n_v : n_v + n_f], 4, np.int64)
+    if block is not None and np.all(block[:, 0] == 3):
+        return vertices, np.ascontiguousarray(block[:, 1:])
     faces = np.empty((n_f, 3), dtype=np.int64)
     for j in range(n_f):
         parts = body[n_v + j].split()

@@ -1,0 +1,599 @@
+"""Pictures: meshes coloured by values or part labels, and persistence diagrams.
+
+Everything is drawn with matplotlib's object API (``matplotlib.figure.Figure``,
+no ``pyplot``, no global backend change), so it runs headless; PNG files are
+written atomically by :func:`save_figure`.
+
+* :func:`plot_mesh` draws a triangle mesh as a shaded surface (Lambert shading
+  from the face normals), coloured by per-vertex or per-face ``values``
+  (with a colour bar) or part ``labels`` (distinct colours, with a legend of
+  part names), from a default view chosen from the shape's principal axes.
+* :func:`plot_diagram` and :func:`plot_diagrams` draw persistence diagrams:
+  birth against death, the diagonal, and the classes that never die on a
+  dashed ``inf`` line above the finite points.
+"""
+
+from __future__ import annotations
+
+import numbers
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .diagrams import DiagramSet, atomic_write
+from .mesh import as_mesh
+
+__all__ = ["plot_mesh", "plot_diagram", "plot_diagrams", "save_figure", "label_colors"]
+
+# light grey for unlabelled faces and for values that are not finite (unreachable vertices)
+_MISSING = (0.78, 0.78, 0.78)
+# fraction of the light that reaches a face seen edge-on
+_AMBIENT = 0.35
+
+
+def _describe(x: Any) -> str:
+    if isinstance(x, np.ndarray):
+        return f"an array of shape {x.shape} and dtype {x.dtype}"
+    return f"{type(x).__name__} {x!r}"[:200]
+
+
+# -- colours ------------------------------------------------------------------------------------
+
+
+def label_colors(n_labels: int) -> np.ndarray:
+    """``(n_labels, 3)`` RGB colours, distinct for the labels of one picture.
+
+    Up to 10 labels get matplotlib's ``tab10`` palette, up to 20 ``tab20``
+    (pairs reordered so neighbouring labels differ most), beyond that evenly
+    spaced hues.
+
+    Examples
+    --------
+    >>> from geodesic_tda.plotting import label_colors
+    >>> label_colors(8).shape
+    (8, 3)
+    """
+    from matplotlib import colormaps
+
+    if isinstance(n_labels, bool) or not isinstance(n_labels, numbers.Integral) or n_labels < 0:
+        raise ValueError(f"n_labels must be an int >= 0, got {_describe(n_labels)}")
+    n = int(n_labels)
+    if n <= 10:
+        return np.asarray(colormaps["tab10"].colors)[:n, :3]
+    if n <= 20:
+        c = np.asarray(colormaps["tab20"].colors)[:, :3]
+        return np.concatenate([c[0::2], c[1::2]])[:n]
+    hsv = np.stack([np.arange(n) / n, np.full(n, 0.65), np.where(np.arange(n) % 2, 0.7, 0.95)], axis=1)
+    from matplotlib.colors import hsv_to_rgb
+
+    return hsv_to_rgb(hsv)
+
+
+# -- mesh -------------------------------------------------------------------------------------
+
+
+def _per_face(arr: np.ndarray, n_vertices: int, n_faces: int, faces: np.ndarray, name: str, kind: str):
+    """Return ``(face_array, per_vertex)`` from an array of length n_vertices or n_faces."""
+    if arr.ndim != 1 or arr.shape[0] not in (n_vertices, n_faces):
+        raise ValueError(
+            f"{name} must be a 1-D array with one {kind} per vertex ({n_vertices}) or per face "
+            f"({n_faces}), got {_describe(arr)}"
+        )
+    if arr.shape[0] == n_vertices:
+        return arr[faces], True
+    return arr, False
+
+
+def _face_labels(labels: Any, mesh, name: str = "labels") -> np.ndarray:
+    arr = np.asarray(labels)
+    if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
+        if np.issubdtype(arr.dtype, np.floating) and arr.size and np.all(np.isfinite(arr)) and np.array_equal(arr, np.round(arr)):
+            arr = arr.astype(np.int64)
+        else:
+            raise TypeError(f"{name} must be integer label indices (-1 for unlabelled), got {_describe(arr)}")
+    arr = arr.astype(np.int64, copy=False)
+    if arr.size and arr.min() < -1:
+        raise ValueError(f"{name} must be >= -1 (-1 means unlabelled), got {int(arr.min())}")
+    at, per_vertex = _per_face(arr, mesh.n_vertices, mesh.n_faces, mesh.faces, name, "label")
+    if not per_vertex:
+        return at
+    # per-vertex labels: a face takes the label two or three of its vertices share,
+    # else the label of its first vertex
+    a, b, c = at[:, 0], at[:, 1], at[:, 2]
+    return np.where((b == c) & (a != b), b, a)
+
+
+def _face_values(values: Any, mesh) -> np.ndarray:
+    arr = np.asarray(values)
+    if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)) or arr.dtype == np.bool_:
+        raise TypeError(f"values must be real numbers, got {_describe(arr)}")
+    arr = arr.astype(np.float64, copy=False)
+    at, per_vertex = _per_face(arr, mesh.n_vertices, mesh.n_faces, mesh.faces, "values", "value")
+    if per_vertex:
+        with np.errstate(invalid="ignore"):
+            at = at.mean(axis=1)  # a face touching an unreachable vertex becomes non-finite
+    return at
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v)
+    return v / n if n > 0 else v
+
+
+def _auto_frame(vertices: np.ndarray) -> np.ndarray:
+    """Rows ``right, depth, up``: an orthonormal display frame for the default view.
+
+    The camera looks along the thinnest principal axis (from its positive
+    side, i.e. the side its largest coordinate points to), so the picture shows
+    the shape's broadest silhouette. Up is the ``z`` axis when it is not close
+    to the viewing direction (standing figures), else the longest principal axis.
+    """
+    centred = vertices - vertices.mean(axis=0)
+    if centred.shape[0] >= 3 and np.any(centred):
+        _, _, vt = np.linalg.svd(centred, full_matrices=False)
+        axes = vt  # rows: longest, middle, thinnest
+    else:
+        axes = np.eye(3)
+    if axes.shape[0] < 3:
+        axes = np.eye(3)
+
+    def positive(v):
+        return v if v[np.argmax(np.abs(v))] > 0 else -v
+
+    toward = positive(axes[2])  # from the shape toward the camera
+    depth = -toward  # pointing away from the camera
+    z = np.array([0.0, 0.0, 1.0])
+    if abs(z @ toward) < 0.7:  # standing: z up
+        up = _unit(z - (z @ toward) * toward)
+        right = np.cross(depth, up)
+    else:  # seen from above: the longest axis across the picture
+        right = positive(axes[0])
+        right = _unit(right - (right @ toward) * toward)
+        up = np.cross(right, depth)
+    return np.stack([right, depth, up])
+
+
+def _as_view(view: Any):
+    if view is None:
+        return None
+    if (
+        isinstance(view, Sequence)
+        and not isinstance(view, str)
+        and len(view) == 2
+        and all(isinstance(x, numbers.Real) and not isinstance(x, bool) and np.isfinite(x) for x in view)
+    ):
+        return float(view[0]), float(view[1])
+    raise ValueError(
+        f"view must be None (automatic) or (elevation, azimuth) in degrees, got {_describe(view)}"
+    )
+
+
+def _camera(elev: float, azim: float) -> np.ndarray:
+    e, a = np.radians(elev), np.radians(azim)
+    return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+
+
+def _prepare(m, values, labels, part_names, cmap: str, elev_azim):
+    """Everything :func:`plot_mesh` draws: the display coordinates of the vertices,
+    the triangles and their shaded RGB colours in face order (matplotlib reorders
+    them by depth when drawing), the camera angles, legend entries and colour scale."""
+    from matplotlib import colormaps
+
+    # colours per face
+    nf = m.n_faces
+    legend_items: list[tuple[str, Any]] = []
+    scalar = None
+    if labels is not None:
+        fl = _face_labels(labels, m)
+        top = int(fl.max()) + 1 if fl.size else 0
+        if part_names is not None and top > len(part_names):
+            raise ValueError(
+                f"labels go up to {top - 1} but part_names has {len(part_names)} names"
+            )
+        n_labels = len(part_names) if part_names is not None else top
+        palette = label_colors(max(n_labels, 1))
+        colours = np.where((fl >= 0)[:, None], palette[np.clip(fl, 0, None)], _MISSING)
+        present = np.unique(fl[fl >= 0])
+        for lab in present:
+            name = part_names[lab] if part_names is not None else f"part {lab}"
+            legend_items.append((name, palette[lab]))
+        if np.any(fl < 0):
+            legend_items.append(("unlabelled", _MISSING))
+    elif values is not None:
+        fv = _face_values(values, m)
+        finite = np.isfinite(fv)
+        given = np.asarray(values, dtype=np.float64)
+        given = given[np.isfinite(given)]  # the colour scale spans the values given, not the face means
+        lo, hi = (float(given.min()), float(given.max())) if given.size else (0.0, 1.0)
+        if hi <= lo:
+            hi = lo + 1.0
+        from matplotlib.colors import Normalize
+
+        norm = Normalize(lo, hi)
+        colours = np.where(finite[:, None], colormaps[cmap](norm(np.where(finite, fv, lo)))[:, :3], _MISSING)
+        scalar = (norm, colormaps[cmap])
+    else:
+        colours = np.tile(np.array([0.72, 0.76, 0.84]), (nf, 1))
+
+    # display coordinates and camera
+    if elev_azim is None:
+        frame = _auto_frame(m.vertices)
+        pts = (m.vertices - m.vertices.mean(axis=0)) @ frame.T
+        elev, azim = 12.0, -90.0 + 25.0  # azimuth -90 looks along +y (the depth axis)
+    else:
+        pts = m.vertices
+        elev, azim = elev_azim
+    camera = _camera(elev, azim)
+
+    # Lambert shading, two-sided (face orientations of real meshes are not always consistent)
+    tri = pts[m.faces]
+    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    lengths = np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = np.divide(normals, lengths, out=np.zeros_like(normals), where=lengths > 0)
+    up = np.array([0.0, 0.0, 1.0])
+    side = _unit(np.cross(camera, up)) if abs(camera @ up) < 0.99 else np.array([1.0, 0.0, 0.0])
+    light = _unit(camera + 0.5 * up - 0.35 * side)  # from the camera, a little above and to one side
+    shade = _AMBIENT + (1.0 - _AMBIENT) * np.abs(normals @ light)
+    rgb = np.clip(colours * shade[:, None], 0.0, 1.0)
+
+    return pts, tri, rgb, elev, azim, legend_items, scalar
+
+
+def plot_mesh(
+    mesh: Any,
+    values: Any = None,
+    labels: Any = None,
+    basepoint: Any = None,
+    part_names: Sequence[str] | None = None,
+    ax=None,
+    view: Any = None,
+    title: str | None = None,
+    *,
+    cmap: str = "viridis",
+    colorbar_label: str | None = None,
+    legend: bool = True,
+    figsize: tuple[float, float] = (6.0, 6.0),
+):
+    """Draw a triangle mesh as a shaded surface, coloured by values or part labels.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, trimesh.Trimesh, (vertices, faces) or path
+    values : array_like of float, optional
+        One value per vertex (a face shows the mean of its three) or per face,
+        mapped through ``cmap`` with a colour bar. Non-finite values (e.g. the
+        distance to an unreachable vertex) are drawn light grey.
+    labels : array_like of int, optional
+        One part label per vertex (a face takes the label most of its vertices
+        have) or per face; ``-1`` is unlabelled (light grey). Each label gets a
+        distinct colour (:func:`label_colors`) and the legend lists the parts
+        present. Not together with ``values``.
+    basepoint : int, optional
+        A vertex to mark (drawn on top of the surface).
+    part_names : sequence of str, optional
+        The legend's name for each label; by default ``mesh.part_names`` when
+        the mesh has them (a :class:`~geodesic_tda.datasets.LabeledMesh`),
+        else ``"part 0"``, ``"part 1"``...
+    ax : matplotlib 3-D Axes, optional
+        Where to draw; by default a new ``Figure`` with one 3-D axes.
+    view : (elevation, azimuth) in degrees, optional
+        matplotlib's camera angles in the mesh's own coordinates (``z`` up).
+        By default the camera looks along the thinnest principal axis of the
+        shape, slightly from above and aside, with ``z`` up unless ``z`` is
+        the viewing direction (then the longest axis runs across the picture).
+    title : str, optional
+    cmap : str, default "viridis"
+        Colour map for ``values``.
+    colorbar_label : str, optional
+        Label of the colour bar.
+    legend : bool, default True
+        Draw the legend (part names, basepoint).
+    figsize : (float, float), default (6, 6)
+        Size of the new figure when ``ax`` is None.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The 3-D axes (``ax.figure`` is the figure to save with :func:`save_figure`).
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from geodesic_tda.plotting import plot_mesh
+    >>> sphere = trimesh.creation.icosphere(subdivisions=2)
+    >>> ax = plot_mesh(sphere, values=sphere.vertices[:, 2], basepoint=0, title="height")
+    >>> ax.get_title()
+    'height'
+    """
+    m = as_mesh(mesh)
+    if values is not None and labels is not None:
+        raise ValueError("give values or labels, not both: a face has one colour")
+    if part_names is None:
+        part_names = getattr(mesh, "part_names", None)
+    if part_names is not None:
+        if isinstance(part_names, str) or not isinstance(part_names, Sequence):
+            raise TypeError(f"part_names must be a sequence of str, got {_describe(part_names)}")
+        part_names = [str(p) for p in part_names]
+    elev_azim = _as_view(view)
+    if basepoint is not None:
+        if isinstance(basepoint, bool) or not isinstance(basepoint, numbers.Integral):
+            raise TypeError(f"basepoint must be a vertex index (int), got {_describe(basepoint)}")
+        if not 0 <= int(basepoint) < m.n_vertices:
+            raise IndexError(
+                f"basepoint must be in 0..{m.n_vertices - 1} (the mesh has {m.n_vertices} vertices), "
+                f"got {int(basepoint)}"
+            )
+    if not isinstance(cmap, str):
+        raise TypeError(f"cmap must be the name of a matplotlib colour map, got {_describe(cmap)}")
+    from matplotlib import colormaps
+
+    if cmap not in colormaps:
+        raise ValueError(f"cmap must be the name of a matplotlib colour map such as 'viridis', got {cmap!r}")
+
+    pts, tri, rgb, elev, azim, legend_items, scalar = _prepare(m, values, labels, part_names, cmap, elev_azim)
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=figsize)
+        ax = fig.add_subplot(projection="3d")
+        fig.subplots_adjust(left=0, right=1, bottom=0, top=0.95 if title else 1)
+    elif getattr(ax, "name", None) != "3d":
+        raise TypeError(f"ax must be a 3-D matplotlib Axes (projection='3d'), got {type(ax).__name__}")
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    # edges in the face colour hide the hairline seams between antialiased triangles
+    coll = Poly3DCollection(tri, facecolors=rgb, edgecolors=rgb, linewidths=0.2)
+    ax.add_collection3d(coll)
+    ax.computed_zorder = False  # the basepoint marker is drawn after (above) the surface
+    lo_b, hi_b = pts.min(axis=0), pts.max(axis=0)
+    centre, half = (lo_b + hi_b) / 2, (hi_b - lo_b) / 2
+    half = np.maximum(half, 1e-3 * max(float(half.max()), 1e-12))
+    ax.set_xlim(centre[0] - half[0], centre[0] + half[0])
+    ax.set_ylim(centre[1] - half[1], centre[1] + half[1])
+    ax.set_zlim(centre[2] - half[2], centre[2] + half[2])
+    ax.set_box_aspect(tuple(half), zoom=1.0)
+    ax.set_proj_type("ortho")
+    ax.view_init(elev=elev, azim=azim)
+    ax.set_axis_off()
+
+    if basepoint is not None:
+        p = pts[int(basepoint)]
+        ax.scatter([p[0]], [p[1]], [p[2]], s=90, c="red", edgecolors="white", linewidths=1.5,
+                   marker="o", depthshade=False, zorder=10)
+        legend_items.append((f"basepoint {int(basepoint)}", "marker"))
+    if legend_items and legend:
+        from matplotlib.lines import Line2D
+        from matplotlib.patches import Patch
+
+        handles = [
+            Line2D([], [], ls="", marker="o", markersize=9, markerfacecolor="red", markeredgecolor="white",
+                   label=name)
+            if isinstance(colour, str) and colour == "marker"
+            else Patch(facecolor=colour, edgecolor="0.3", label=name)
+            for name, colour in legend_items
+        ]
+        ax.legend(handles=handles, loc="upper left", fontsize=9, frameon=True, framealpha=0.85,
+                  borderaxespad=0.3)
+    if scalar is not None:
+        from matplotlib.cm import ScalarMappable
+
+        sm = ScalarMappable(norm=scalar[0], cmap=scalar[1])
+        cax = ax.inset_axes((0.93, 0.2, 0.025, 0.6))  # inside the axes: nothing falls off the figure
+        cb = ax.figure.colorbar(sm, cax=cax)
+        cax.yaxis.set_ticks_position("left")
+        cax.yaxis.set_label_position("left")
+        if colorbar_label:
+            cb.set_label(colorbar_label)
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+# -- diagrams ---------------------------------------------------------------------------------
+
+
+def _as_diagram(d: Any, name: str) -> np.ndarray:
+    try:
+        a = np.asarray(d, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an (m, 2) array of (birth, death) pairs, got {_describe(d)}") from None
+    if a.size == 0:
+        a = a.reshape(0, 2)
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise ValueError(f"{name} must be an (m, 2) array of (birth, death) pairs, got shape {a.shape}")
+    if np.isnan(a).any() or np.isinf(a[:, 0]).any():
+        raise ValueError(f"{name} has NaN or infinite births: only deaths may be inf")
+    return a
+
+
+def _new_2d_axes(ax, figsize):
+    if ax is not None:
+        if getattr(ax, "name", None) == "3d":
+            raise TypeError("ax must be a 2-D matplotlib Axes, got a 3-D one")
+        return ax
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize, layout="constrained").add_subplot()
+
+
+def _draw_diagrams(ax, diagrams: list[np.ndarray], names: list[str | None], colours, title, size):
+    allp = np.concatenate(diagrams) if diagrams else np.empty((0, 2))
+    fin = allp[np.isfinite(allp)]
+    lo, hi = (float(fin.min()), float(fin.max())) if fin.size else (-1.0, 0.0)
+    if hi <= lo:
+        lo, hi = lo - 0.5, hi + 0.5
+    pad = 0.05 * (hi - lo)
+    has_inf = bool(np.isinf(allp[:, 1]).any())
+    top = hi + 3 * pad if has_inf else hi
+    ax.plot([lo - pad, top + pad], [lo - pad, top + pad], color="0.55", lw=1, zorder=0)
+    if has_inf:
+        ax.axhline(top, color="0.55", ls="--", lw=1, zorder=0)
+        ax.text(0.01, top, "inf", transform=ax.get_yaxis_transform(), va="bottom", ha="left",
+                color="0.35", fontsize=9)
+    for d, name, colour in zip(diagrams, names, colours):
+        y = np.where(np.isinf(d[:, 1]), top, d[:, 1])
+        ax.scatter(d[:, 0], y, s=size, color=colour, alpha=0.8, edgecolors="none", label=name, zorder=2)
+    ax.set_xlim(lo - pad, top + pad)
+    ax.set_ylim(lo - pad, top + 2 * pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("birth")
+    ax.set_ylabel("death")
+    if any(n is not None for n in names):
+        ax.legend(loc="lower right", fontsize=8, markerscale=1.5)
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def plot_diagram(
+    diagram: Any,
+    ax=None,
+    *,
+    title: str | None = None,
+    label: str | None = None,
+    color: Any = "tab:blue",
+    size: float = 20.0,
+    figsize: tuple[float, float] = (5.0, 5.0),
+):
+    """Draw one persistence diagram: death against birth, with the diagonal.
+
+    Points that never die (death ``inf``) are drawn on a dashed line marked
+    ``inf`` above the finite points.
+
+    Parameters
+    ----------
+    diagram : array_like, shape (m, 2)
+        (birth, death) pairs; deaths may be ``inf``.
+    ax : matplotlib Axes, optional
+        By default a new ``Figure`` with one axes.
+    title, label : str, optional
+        Axes title; legend entry for the points.
+    color : matplotlib colour, default "tab:blue"
+    size : float, default 20
+        Marker area.
+    figsize : (float, float)
+        Size of the new figure when ``ax`` is None.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.plotting import plot_diagram
+    >>> ax = plot_diagram(np.array([[-2.0, np.inf], [-1.5, -1.0]]), title="x = 0")
+    >>> ax.get_xlabel(), ax.get_ylabel()
+    ('birth', 'death')
+    """
+    d = _as_diagram(diagram, "diagram")
+    ax = _new_2d_axes(ax, figsize)
+    return _draw_diagrams(ax, [d], [label], [color], title, size)
+
+
+def plot_diagrams(
+    diagrams: Any,
+    labels: Sequence[str] | None = None,
+    ax=None,
+    *,
+    title: str | None = None,
+    size: float = 16.0,
+    figsize: tuple[float, float] = (5.0, 5.0),
+):
+    """Overlay several persistence diagrams on one set of axes, one colour each.
+
+    Parameters
+    ----------
+    diagrams : DiagramSet or sequence of (m_i, 2) arrays
+    labels : sequence of str, optional
+        Legend entries, one per diagram. By default, for up to 10 diagrams,
+        ``"x = <basepoint>"`` for a :class:`~geodesic_tda.DiagramSet` and
+        ``"diagram <i>"`` for a list; beyond 10 diagrams, no legend.
+    ax : matplotlib Axes, optional
+    title : str, optional
+    size : float, default 16
+        Marker area.
+    figsize : (float, float)
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda import DiagramSet
+    >>> from geodesic_tda.plotting import plot_diagrams
+    >>> ds = DiagramSet.from_list([[[-2.0, np.inf]], [[-1.0, np.inf], [-0.8, -0.2]]], basepoints=[4, 9])
+    >>> ax = plot_diagrams(ds)
+    >>> [t.get_text() for t in ax.get_legend().get_texts()]
+    ['x = 4', 'x = 9']
+    """
+    if isinstance(diagrams, DiagramSet):
+        arrays = [_as_diagram(d, f"diagrams[{i}]") for i, d in enumerate(diagrams)]
+        default = [f"x = {b}" for b in diagrams.basepoints.tolist()]
+    elif isinstance(diagrams, (str, bytes)) or not isinstance(diagrams, (Sequence, np.ndarray)):
+        raise TypeError(f"diagrams must be a DiagramSet or a list of (m, 2) arrays, got {_describe(diagrams)}")
+    else:
+        arrays = [_as_diagram(d, f"diagrams[{i}]") for i, d in enumerate(diagrams)]
+        default = [f"diagram {i}" for i in range(len(arrays))]
+    if not arrays:
+        raise ValueError("diagrams is empty: give at least one diagram")
+    if labels is None:
+        names = default if len(arrays) <= 10 else [None] * len(arrays)
+    else:
+        if isinstance(labels, str) or not isinstance(labels, Sequence) or len(labels) != len(arrays):
+            raise ValueError(
+                f"labels must be a sequence of {len(arrays)} strings (one per diagram), got {_describe(labels)}"
+            )
+        names = [str(x) for x in labels]
+    if len(arrays) <= 10:
+        from matplotlib import colormaps
+
+        colours = list(colormaps["tab10"].colors)[: len(arrays)]
+    else:
+        from matplotlib import colormaps
+
+        colours = list(colormaps["viridis"](np.linspace(0, 1, len(arrays))))
+    ax = _new_2d_axes(ax, figsize)
+    return _draw_diagrams(ax, arrays, names, colours, title, size)
+
+
+# -- files ------------------------------------------------------------------------------------
+
+
+def save_figure(fig, path: str | os.PathLike, *, dpi: int = 120) -> Path:
+    """Write a figure (or the figure of an ``Axes``) to ``path``, atomically.
+
+    The format follows the suffix (``.png``, ``.pdf``, ``.svg``...), PNG when
+    there is none. Returns the path.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from geodesic_tda.plotting import plot_diagram, save_figure
+    >>> p = save_figure(plot_diagram(np.array([[-1.0, np.inf]])), pathlib.Path(tempfile.mkdtemp()) / "d.png")
+    >>> p.read_bytes()[:8] == b"\\x89PNG\\r\\n\\x1a\\n"
+    True
+    """
+    from matplotlib.figure import Figure
+
+    figure = fig if isinstance(fig, Figure) else getattr(fig, "figure", None)
+    if not isinstance(figure, Figure):
+        raise TypeError(f"fig must be a matplotlib Figure or Axes, got {_describe(fig)}")
+    if isinstance(dpi, bool) or not isinstance(dpi, numbers.Real) or not dpi > 0:
+        raise ValueError(f"dpi must be a positive number, got {_describe(dpi)}")
+    p = Path(path)
+    fmt = p.suffix.lstrip(".").lower() or "png"
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    supported = FigureCanvasBase.get_supported_filetypes()
+    if fmt not in supported:
+        raise ValueError(
+            f"cannot write {str(p)!r}: unknown image format {fmt!r} (use one of {', '.join(sorted(supported))})"
+        )
+    return atomic_write(p, lambda fh: figure.savefig(fh, format=fmt, dpi=dpi))

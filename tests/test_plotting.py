@@ -1,0 +1,337 @@
+"""Pictures: they are written, are valid PNGs, show something, and the colours mean what they say."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from matplotlib.colors import rgb_to_hsv, to_rgb
+from matplotlib.figure import Figure
+
+import geodesic_tda as gt
+from geodesic_tda import plotting
+from geodesic_tda.datasets import HUMAN_PARTS, make_humanoid
+from geodesic_tda.plotting import label_colors, plot_diagram, plot_diagrams, plot_mesh, save_figure
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def _read_png(path: Path) -> np.ndarray:
+    from matplotlib.image import imread
+
+    return imread(str(path))[..., :3]  # floats in [0, 1]
+
+
+def _non_background(img: np.ndarray) -> np.ndarray:
+    return np.any(img < 0.97, axis=-1)
+
+
+def _check_png(path: Path, min_bytes: int = 5000) -> np.ndarray:
+    assert path.is_file()
+    data = path.read_bytes()
+    assert data[:8] == PNG_MAGIC
+    assert len(data) > min_bytes
+    leftovers = [p for p in path.parent.iterdir() if p.name.endswith(".tmp")]
+    assert leftovers == []
+    return _read_png(path)
+
+
+@pytest.fixture(scope="module")
+def humanoid():
+    return make_humanoid(n_vertices=1500, seed=3)
+
+
+@pytest.fixture
+def sphere():
+    return trimesh.creation.icosphere(subdivisions=2)
+
+
+def _two_triangles():
+    """Two separate triangles in the plane z = 0 (so the auto view looks along z)."""
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [3, 0, 0], [4, 0, 0], [3, 1, 0]], dtype=float)
+    f = np.array([[0, 1, 2], [3, 4, 5]])
+    return gt.Mesh(v, f)
+
+
+# -- plot_mesh ----------------------------------------------------------------------------------
+
+
+def test_humanoid_labels_png(humanoid, tmp_path):
+    ax = plot_mesh(humanoid, labels=humanoid.vertex_labels, title="parts")
+    path = save_figure(ax.figure, tmp_path / "labels.png")
+    img = _check_png(path, min_bytes=20000)
+    drawn = _non_background(img)
+    assert 0.05 < drawn.mean() < 0.9
+    # the legend names every part present, with the LabeledMesh's own part names
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert texts == list(HUMAN_PARTS)
+    # the colours of several distinct parts are in the picture (hue of tab10 colours survives shading)
+    hsv = rgb_to_hsv(img[drawn & (rgb_to_hsv(img)[..., 1] > 0.35)])
+    for name in ("tab:blue", "tab:orange", "tab:green", "tab:red"):
+        h = rgb_to_hsv(np.array(to_rgb(name)))[0]
+        dist = np.minimum(np.abs(hsv[:, 0] - h), 1 - np.abs(hsv[:, 0] - h))
+        assert np.mean(dist < 0.02) > 0.005, name
+
+
+def test_values_png_with_basepoint_and_colorbar(humanoid, tmp_path):
+    d = gt.MeshGraph(humanoid).distances([5])[0]
+    ax = plot_mesh(humanoid, values=d, basepoint=5, colorbar_label="distance")
+    fig = ax.figure
+    (cbar,) = ax.child_axes  # the colour bar, inset in the mesh's axes
+    assert cbar.get_ylabel() == "distance"
+    lo, hi = cbar.get_ylim()
+    assert np.isclose(lo, d.min()) and np.isclose(hi, d.max())
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["basepoint 5"]
+    img = _check_png(save_figure(fig, tmp_path / "dist.png"))
+    assert _non_background(img).mean() > 0.05
+    # the basepoint marker is pure red, which viridis never is
+    red = (img[..., 0] > 0.85) & (img[..., 1] < 0.15) & (img[..., 2] < 0.15)
+    assert red.sum() > 10
+
+
+def _face_rgb(mesh, ax=None, **kwargs):
+    """The shaded colours of each face, in face order, checked against what was drawn."""
+    m = gt.as_mesh(mesh)
+    view = plotting._as_view(kwargs.pop("view", None))
+    names = kwargs.pop("part_names", getattr(mesh, "part_names", None))
+    rgb = plotting._prepare(m, kwargs.get("values"), kwargs.get("labels"), names, "viridis", view)[2]
+    if ax is not None:  # matplotlib draws the same colours, sorted by depth
+        drawn = ax.collections[0].get_facecolor()[:, :3]
+        key = lambda a: a[np.lexsort(a.T[::-1])]  # noqa: E731
+        assert np.allclose(key(drawn), key(rgb))
+    return rgb
+
+
+def test_plain_mesh_is_shaded(sphere):
+    ax = plot_mesh(sphere)
+    rgb = _face_rgb(sphere, ax)
+    brightness = rgb.sum(axis=1)
+    # Lambert: one base colour scaled by ambient + diffuse * |n . l|, in [ambient, 1]
+    ratio = brightness / brightness.max()
+    assert ratio.min() >= plotting._AMBIENT - 1e-9
+    assert ratio.max() - ratio.min() > 0.3
+    base = rgb / rgb.sum(axis=1, keepdims=True)
+    assert np.allclose(base, base[0], atol=1e-3)  # same hue everywhere, only the shade changes
+
+
+def test_shading_follows_normals():
+    """A face facing the light is brighter than one seen edge-on."""
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+    f = np.array([[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]])
+    ax = plot_mesh((v, f), view=(0.0, 0.0))  # camera on +x, light near it
+    b = _face_rgb((v, f), ax, view=(0.0, 0.0)).sum(axis=1)
+    # face [0, 2, 3] lies in the plane x = 0, facing the camera; [0, 1, 2] is horizontal
+    assert b[2] > b[0]
+
+
+def test_per_face_values_and_labels(sphere):
+    m = gt.as_mesh(sphere)
+    ax = plot_mesh(m, values=np.arange(m.n_faces, dtype=float))
+    assert len(ax.collections[0].get_facecolor()) == m.n_faces
+    labels = (m.vertices[m.faces].mean(axis=1)[:, 2] > 0).astype(int)
+    ax = plot_mesh(m, labels=labels, part_names=["south", "north"])
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["south", "north"]
+
+
+def test_vertex_labels_to_faces_majority():
+    v = np.zeros((5, 3))
+    v[:, 0] = np.arange(5)
+    v[:, 1] = [0, 1, 0, 1, 2]
+    m = gt.Mesh(v, [[0, 1, 2], [1, 2, 3], [2, 3, 4]])
+    fl = plotting._face_labels([0, 1, 1, 2, 0], m)
+    # faces (0,1,1) -> 1, (1,1,2) -> 1, (1,2,0) all differ -> first vertex's label
+    assert fl.tolist() == [1, 1, 1]
+    fl = plotting._face_labels([0, 0, 1, 1, 2], m)
+    assert fl.tolist() == [0, 1, 1]
+
+
+def test_label_colours_in_faces():
+    m = _two_triangles()
+    ax = plot_mesh(m, labels=np.array([0, 1]))
+    rgb = _face_rgb(m, ax, labels=np.array([0, 1]))
+    for face, name in ((0, "tab:blue"), (1, "tab:orange")):
+        expected = np.array(to_rgb(name))
+        scale = rgb[face] / expected
+        assert np.allclose(scale, scale[0], atol=1e-6)  # the label colour times one shade
+    # unlabelled faces are grey, and listed as such
+    ax = plot_mesh(m, labels=np.array([-1, 0]))
+    grey = _face_rgb(m, ax, labels=np.array([-1, 0]))[0]
+    assert np.allclose(grey, grey[0])
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["part 0", "unlabelled"]
+
+
+def test_unreachable_values_are_grey():
+    m = _two_triangles()
+    with pytest.warns(gt.SeveralComponentsWarning):
+        d = gt.MeshGraph(m).distances([0])[0]
+    assert np.isinf(d[3:]).all()
+    ax = plot_mesh(m, values=d)
+    rgb = _face_rgb(m, ax, values=d)
+    assert np.allclose(rgb[1], rgb[1, 0])  # grey
+    assert not np.allclose(rgb[0], rgb[0, 0])  # a viridis colour
+
+
+def test_label_colors_distinct():
+    for n in (1, 8, 10, 20, 40):
+        c = label_colors(n)
+        assert c.shape == (n, 3)
+        assert np.all((0 <= c) & (c <= 1))
+        if n > 1:
+            d = np.linalg.norm(c[:, None] - c[None], axis=-1)
+            assert d[~np.eye(n, dtype=bool)].min() > 0.05
+    with pytest.raises(ValueError, match="n_labels must be an int >= 0"):
+        label_colors(-1)
+
+
+def test_auto_frame_standing_and_lying():
+    rng = np.random.default_rng(0)
+    pts = rng.normal(size=(500, 3)) * [0.5, 0.1, 2.0]  # tall (z), thin in y: a standing figure
+    frame = plotting._auto_frame(pts)
+    assert np.allclose(frame @ frame.T, np.eye(3), atol=1e-9)
+    assert np.isclose(np.linalg.det(frame), 1.0)
+    right, depth, up = frame
+    assert np.allclose(up, [0, 0, 1], atol=1e-3)  # z up (orthogonal to the viewing direction)
+    assert abs(depth[1]) > 0.99  # looking along the thin axis
+    pts = rng.normal(size=(500, 3)) * [2.0, 1.0, 0.1]  # lying flat: seen from above
+    right, depth, up = plotting._auto_frame(pts)
+    assert abs(depth[2]) > 0.99 and abs(right[0]) > 0.99
+    assert np.isclose(np.linalg.det(np.stack([right, depth, up])), 1.0)
+
+
+def test_plot_mesh_into_given_axes(humanoid):
+    fig = Figure()
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    assert plot_mesh(humanoid, ax=ax, view=(20, 30)) is ax
+    assert (ax.elev, ax.azim) == (20, 30)
+
+
+@pytest.mark.parametrize(
+    "kwargs, exc, match",
+    [
+        (dict(values=np.zeros(3)), ValueError, r"values must be a 1-D array with one value per vertex \(\d+\) or per face"),
+        (dict(labels=np.zeros(7, dtype=int)), ValueError, "labels must be a 1-D array with one label per vertex"),
+        (dict(labels=np.full(1500, 0.5)), TypeError, "labels must be integer label indices"),
+        (dict(labels=np.full(1500, -2)), ValueError, "labels must be >= -1"),
+        (dict(values=np.array(["a"] * 10)), TypeError, "values must be real numbers"),
+        (dict(basepoint=10**6), IndexError, r"basepoint must be in 0\.\.\d+"),
+        (dict(basepoint=1.5), TypeError, "basepoint must be a vertex index"),
+        (dict(view=(1, 2, 3)), ValueError, r"view must be None \(automatic\) or \(elevation, azimuth\)"),
+        (dict(view="front"), ValueError, "view must be None"),
+        (dict(cmap="no-such-map"), ValueError, "cmap must be the name of a matplotlib colour map"),
+        (dict(part_names="head"), TypeError, "part_names must be a sequence of str"),
+    ],
+)
+def test_plot_mesh_errors(kwargs, exc, match):
+    m = make_humanoid(n_vertices=1500, seed=3, return_labels=False)
+    if "labels" in kwargs and kwargs["labels"].shape == (1500,):
+        kwargs["labels"] = np.resize(kwargs["labels"], m.n_vertices)
+    with pytest.raises(exc, match=match):
+        plot_mesh(m, **kwargs)
+
+
+def test_plot_mesh_more_errors(sphere):
+    m = gt.as_mesh(sphere)
+    with pytest.raises(ValueError, match="give values or labels, not both"):
+        plot_mesh(m, values=np.zeros(m.n_vertices), labels=np.zeros(m.n_vertices, dtype=int))
+    with pytest.raises(ValueError, match="labels go up to 3 but part_names has 2 names"):
+        plot_mesh(m, labels=np.full(m.n_vertices, 3), part_names=["a", "b"])
+    with pytest.raises(TypeError, match="ax must be a 3-D matplotlib Axes"):
+        plot_mesh(m, ax=Figure().add_subplot())
+    with pytest.raises(TypeError, match="must be a geodesic_tda.Mesh"):
+        plot_mesh(42)
+
+
+@pytest.mark.skipif(not (Path("/work/shared/data/labeled_psb") / "Human").is_dir(),
+                    reason="Labeled PSB data not present")
+def test_real_mesh_picture(tmp_path):
+    from conftest import PSB_ROOT
+
+    from geodesic_tda.datasets import load_labeled_psb
+
+    if not (PSB_ROOT / "Human").is_dir():
+        pytest.skip(f"Labeled PSB data not present at {PSB_ROOT}")
+    [m] = load_labeled_psb(PSB_ROOT, "Human", ids=[1])
+    ax = plot_mesh(m, labels=m.face_labels, title="Human 1")
+    img = _check_png(save_figure(ax, tmp_path / "human1.png"), min_bytes=20000)
+    assert _non_background(img).mean() > 0.03
+    names = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert names == [m.part_names[i] for i in np.unique(m.face_labels)]
+
+
+# -- diagrams -----------------------------------------------------------------------------------
+
+
+def test_plot_diagram_points_and_inf_line(tmp_path):
+    dgm = np.array([[-3.0, np.inf], [-2.0, -1.0], [-1.5, -0.5]])
+    ax = plot_diagram(dgm, title="x", label="D")
+    (coll,) = ax.collections
+    xy = coll.get_offsets()
+    assert np.allclose(xy[1:], dgm[1:])
+    assert xy[0, 0] == -3.0
+    top = xy[0, 1]
+    assert top > -0.5  # the inf point sits above every finite point
+    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+    assert len(dashed) == 1 and np.allclose(dashed[0].get_ydata(), top)
+    assert any(t.get_text() == "inf" for t in ax.texts)
+    lo, hi = ax.get_ylim()
+    assert lo < -3.0 + 1e-12 and hi > top
+    img = _check_png(save_figure(ax, tmp_path / "d.png"))
+    assert _non_background(img).mean() > 0.01
+
+
+def test_plot_diagram_finite_and_empty():
+    ax = plot_diagram(np.array([[-2.0, -1.0]]))
+    assert not [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+    ax = plot_diagram(np.empty((0, 2)))
+    assert len(ax.collections) == 1
+
+
+def test_plot_diagrams_overlay():
+    ds = gt.geodesic_diagrams(make_humanoid(1500, seed=1, return_labels=False), basepoints=[0, 10, 20])
+    ax = plot_diagrams(ds, title="three")
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["x = 0", "x = 10", "x = 20"]
+    assert len(ax.collections) == 3
+    ax = plot_diagrams(ds.to_list(), labels=["a", "b", "c"])
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["a", "b", "c"]
+    many = plot_diagrams([np.array([[-1.0, -0.5]])] * 12)
+    assert many.get_legend() is None
+
+
+@pytest.mark.parametrize(
+    "call, exc, match",
+    [
+        (lambda: plot_diagram(np.zeros((3, 3))), ValueError, r"diagram must be an \(m, 2\) array"),
+        (lambda: plot_diagram(np.array([[np.nan, 1.0]])), ValueError, "NaN or infinite births"),
+        (lambda: plot_diagram([["a", "b"]]), TypeError, "diagram must be an"),
+        (lambda: plot_diagrams([]), ValueError, "diagrams is empty"),
+        (lambda: plot_diagrams("abc"), TypeError, "diagrams must be a DiagramSet or a list"),
+        (lambda: plot_diagrams([np.zeros((1, 2))], labels=["a", "b"]), ValueError, "labels must be a sequence of 1 strings"),
+        (lambda: plot_diagram(np.zeros((1, 2)), ax=Figure().add_subplot(projection="3d")), TypeError, "2-D matplotlib Axes"),
+    ],
+)
+def test_plot_diagram_errors(call, exc, match):
+    with pytest.raises(exc, match=match):
+        call()
+
+
+# -- save_figure --------------------------------------------------------------------------------
+
+
+def test_save_figure_formats_and_errors(tmp_path):
+    ax = plot_diagram(np.array([[-1.0, np.inf]]))
+    p = save_figure(ax.figure, tmp_path / "d.svg")
+    assert p.read_bytes().lstrip().startswith(b"<?xml")
+    p = save_figure(ax, tmp_path / "noext")
+    assert p.read_bytes()[:8] == PNG_MAGIC
+    with pytest.raises(TypeError, match="fig must be a matplotlib Figure or Axes"):
+        save_figure("fig", tmp_path / "x.png")
+    with pytest.raises(ValueError, match="unknown image format 'xyz'"):
+        save_figure(ax, tmp_path / "x.xyz")
+    with pytest.raises(ValueError, match="dpi must be a positive number"):
+        save_figure(ax, tmp_path / "x.png", dpi=0)
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        save_figure(ax, tmp_path / "missing" / "x.png")
+    assert sorted(os.listdir(tmp_path)) == ["d.svg", "noext"]

@@ -533,3 +533,26 @@ def test_mesh_without_edges():
     np.testing.assert_array_equal(g.distances(), np.where(np.eye(3) > 0, 0.0, np.inf))
     assert g.diagrams().to_list()[1].tolist() == [[0.0, INF]]
     assert g.diagrams(essential="drop").n_pairs == 0
+
+
+def test_mesh_graph_pickles_and_rebuilds_identically(icosphere):
+    import pickle
+
+    g = gt.MeshGraph(icosphere)
+    h = pickle.loads(pickle.dumps(g))
+    assert h.n_vertices == g.n_vertices and h.n_edges == g.n_edges
+    assert h.diagrams([0, 5, 9]) == g.diagrams([0, 5, 9])
+
+
+def test_pickling_a_multi_component_graph_warns_only_once():
+    import pickle
+    import warnings
+
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 0, 0], [6, 0, 0], [5, 1, 0]], float)
+    f = np.array([[0, 1, 2], [3, 4, 5]])
+    with pytest.warns(gt.SeveralComponentsWarning):
+        g = gt.MeshGraph(v, f)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        h = pickle.loads(pickle.dumps(g))
+    assert h.n_components == 2

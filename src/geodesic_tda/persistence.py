@@ -81,7 +81,8 @@ class MeshGraph:
         self.mesh: Mesh = as_mesh(mesh, faces)
         if not isinstance(reorder, (bool, np.bool_)):
             raise TypeError(f"reorder must be True or False, got {reorder!r}")
-        self._graph = _core.Graph(self.mesh.vertices, self.mesh.faces, bool(reorder))
+        self._reorder = bool(reorder)
+        self._graph = _core.Graph(self.mesh.vertices, self.mesh.faces, self._reorder)
         if self._graph.n_components > 1:
             warnings.warn(
                 f"the mesh has {self._graph.n_components} connected components: each "
@@ -89,6 +90,11 @@ class MeshGraph:
                 SeveralComponentsWarning,
                 stacklevel=2,
             )
+
+    def __reduce__(self):
+        # Pickled as its mesh; the C++ graph is rebuilt on unpickling (it is
+        # cheap next to any query), without repeating the components warning.
+        return (_rebuild_graph, (self.mesh.vertices, self.mesh.faces, self._reorder))
 
     # -- structure ---------------------------------------------------------------
     @property
@@ -213,6 +219,12 @@ class MeshGraph:
     def _chunks(self, bp: np.ndarray, chunk_size: int, options: dict) -> Iterator[DiagramSet]:
         for lo in range(0, bp.size, chunk_size):
             yield self.diagrams(bp[lo : lo + chunk_size], **options)
+
+
+def _rebuild_graph(vertices: np.ndarray, faces: np.ndarray, reorder: bool) -> MeshGraph:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SeveralComponentsWarning)
+        return MeshGraph(vertices, faces, reorder=reorder)
 
 
 def _diagram_options(

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from ._validation import as_choice, as_positive_int
-from .diagrams import atomic_write
+from .plotting import save_figure  # one atomic figure writer for the package
 
 __all__ = [
     "diagram_distance",
@@ -604,16 +604,6 @@ def stability_figure(report: StabilityReport, diagram_1: Any, diagram_2: Any, *,
     if title:
         fig.suptitle(title)
     return fig
-
-
-def save_figure(fig, path: Any, *, dpi: int = 120):
-    """Write a matplotlib figure to ``path`` (PNG unless the suffix says otherwise),
-    atomically. Returns the path."""
-    from pathlib import Path
-
-    p = Path(path)
-    fmt = p.suffix.lstrip(".").lower() or "png"
-    return atomic_write(p, lambda fh: fig.savefig(fh, format=fmt, dpi=dpi))
 
 
 # -- command line ---------------------------------------------------------------------------------

@@ -220,7 +220,8 @@ def test_demo_writes_pictures(capsys, tmp_path):
 
 
 def test_demo_bad_arguments(capsys, tmp_path):
-    assert_usage_error(capsys, ["demo", "--out-dir", tmp_path / "nope"], "is not a directory")
+    (tmp_path / "a_file").write_text("not a directory")
+    assert_usage_error(capsys, ["demo", "--out-dir", tmp_path / "a_file"], "is not a directory")
     assert_usage_error(capsys, ["demo", "--n-vertices", "10"], "--n-vertices must be between 1000 and 200000")
     assert_usage_error(capsys, ["demo", "--n-vertices", "many"], "argument --n-vertices: must be an integer >= 1")
 

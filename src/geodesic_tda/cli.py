@@ -259,8 +259,9 @@ def _cmd_demo(args, out) -> int:
     from .segmentation import VertexSegmenter, signatures
 
     out_dir = Path(args.out_dir)
-    if not out_dir.is_dir():
-        raise UsageError(f"--out-dir {args.out_dir!r} is not a directory (create it first)")
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UsageError(f"--out-dir {args.out_dir!r} exists and is not a directory")
+    out_dir.mkdir(parents=True, exist_ok=True)
     if not 1000 <= args.n_vertices <= 200_000:
         raise UsageError(f"--n-vertices must be between 1000 and 200000 for the demo, got {args.n_vertices}")
     n_train = args.n_train

@@ -1,0 +1,298 @@
+"""Segmentation benchmark on the Labeled PSB sample (Human, Ant, Hand, Airplane).
+
+1. Signatures: all-vertex diagrams of every mesh (timed; cached in
+   ``$GEODESIC_TDA_CACHE`` or ``/tmp/geodesic_tda_bench_segmentation`` so grid
+   runs and reruns do not recompute them).
+4. Grid, leave-one-mesh-out per category: normalization x vectorizer x
+   classifier, each fit scored with every smoothing (smoothing is applied to
+   the same predicted probabilities, so it costs no refit). Cheaper settings
+   than the final run (``--grid-train-size`` vertices per training mesh).
+2. The defaults of ``VertexSegmenter`` (the grid's winner) through
+   ``gt.evaluate``: within-mesh 5% on every Human mesh and leave-one-mesh-out
+   on every category.
+3. The whole job on a ~10k-vertex mesh (Human 2): signatures, vectorization,
+   classification, smoothing, timed.
+
+Writes ``benchmarks/results/bench_segmentation.json`` and ``.md``.
+Run: ``python benchmarks/bench_segmentation.py [--quick] [--n-jobs 2]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from sklearn.ensemble import ExtraTreesClassifier, RandomForestClassifier
+from sklearn.neighbors import KNeighborsClassifier
+from sklearn.pipeline import FeatureUnion, make_pipeline
+from sklearn.preprocessing import StandardScaler
+
+from geodesic_tda import DiagramSet, MeshGraph
+from geodesic_tda.datasets import load_labeled_psb
+from geodesic_tda.diagrams import atomic_write
+from geodesic_tda.evaluate import format_table, leave_one_mesh_out, within_mesh
+from geodesic_tda.segmentation import (
+    PersistentPoints,
+    VertexSegmenter,
+    default_vectorizer,
+    mesh_scale,
+    smooth_probabilities,
+)
+from geodesic_tda.vectorize import BettiCurve, DiagramSelector, Landscape, Silhouette
+
+ROOT = Path(__file__).resolve().parents[2] / "shared" / "data" / "labeled_psb"
+if not ROOT.is_dir():
+    ROOT = Path("/work/shared/data/labeled_psb")
+CATEGORIES = ("Human", "Ant", "Hand", "Airplane")
+RESULTS = Path(__file__).resolve().parent / "results"
+CACHE = Path(os.environ.get("GEODESIC_TDA_CACHE", "/tmp/geodesic_tda_bench_segmentation"))
+
+TARGETS = {"within Human (every mesh)": 0.95, "Human": 0.90, "Hand": 0.90, "Airplane": 0.90, "Ant": 0.97}
+REFERENCES = {  # per-vertex accuracy on unseen meshes: SW-kernel SVM 2017 / plain pipeline
+    "Human": (0.74, 0.80), "Airplane": (0.73, 0.80), "Ant": (0.92, 0.94), "Hand": (None, 0.81),
+}
+
+
+def vectorizers() -> dict:
+    finite = lambda est: make_pipeline(DiagramSelector(use=True), est)  # noqa: E731
+    return {
+        "landscape 5x100": finite(Landscape(num_landscapes=5, resolution=100)),
+        "silhouette 100": finite(Silhouette(resolution=100)),
+        "points 10": PersistentPoints(n_points=10),
+        "points 10 + landscape 5x50 (default)": default_vectorizer(),
+        "points 20 + landscape 5x50 + betti 50": FeatureUnion([
+            ("points", PersistentPoints(n_points=20)),
+            ("landscape", finite(Landscape(num_landscapes=5, resolution=50))),
+            ("betti", finite(BettiCurve(resolution=50))),
+        ]),
+    }
+
+
+def classifiers(n_jobs: int) -> dict:
+    return {
+        "extra trees 300 (default)": ExtraTreesClassifier(300, n_jobs=n_jobs, random_state=0),
+        "random forest 300": RandomForestClassifier(300, n_jobs=n_jobs, random_state=0),
+        "kNN 15 (scaled)": make_pipeline(StandardScaler(), KNeighborsClassifier(15, n_jobs=n_jobs)),
+    }
+
+
+SMOOTHINGS = {
+    "none": dict(method="none"),
+    "vote 20 x 0.9 (default)": dict(method="vote", n_iter=20, strength=0.9),
+    "vote 100 x 0.98": dict(method="vote", n_iter=100, strength=0.98),
+    "crf 10 x 1.0": dict(method="crf", n_iter=10, strength=1.0),
+}
+
+
+def grid_configs(quick: bool) -> list:
+    """(normalize, vectorizer, classifier) triples of the grid (not the full product)."""
+    base = "points 10 + landscape 5x50 (default)"
+    rows = [("area", "landscape 5x100", "random forest 300"),  # the plain pipeline of the issue
+            ("area", base, "extra trees 300 (default)"),
+            ("diameter", base, "extra trees 300 (default)")]
+    if not quick:
+        rows += [("none", base, "extra trees 300 (default)"),
+                 ("area", base, "random forest 300"),
+                 ("area", base, "kNN 15 (scaled)"),
+                 ("area", "silhouette 100", "extra trees 300 (default)"),
+                 ("area", "points 10", "extra trees 300 (default)"),
+                 ("area", "points 20 + landscape 5x50 + betti 50", "extra trees 300 (default)")]
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+def load_all(categories, n_jobs):
+    """Meshes, graphs and raw all-vertex diagrams (cached on disk), with the engine's time."""
+    CACHE.mkdir(parents=True, exist_ok=True)
+    data, times = {}, []
+    for cat in categories:
+        meshes = load_labeled_psb(ROOT, cat)
+        entries = []
+        for lm in meshes:
+            path = CACHE / f"{cat}_{lm.id}.npz"
+            graph = MeshGraph(lm.mesh)
+            if path.exists():
+                ds = DiagramSet.load(path)
+                t = np.nan
+            else:
+                t0 = time.perf_counter()
+                ds = graph.diagrams(n_threads=n_jobs)
+                t = time.perf_counter() - t0
+                ds.save(path)
+            if len(ds) != lm.n_vertices:  # a stale cache
+                ds = graph.diagrams(n_threads=n_jobs)
+                ds.save(path)
+            times.append({"category": cat, "mesh": lm.id, "n_vertices": lm.n_vertices,
+                          "n_pairs": int(ds.n_pairs), "seconds": t})
+            entries.append((lm, graph, ds))
+        data[cat] = entries
+    return data, times
+
+
+def normalized(graph, ds, normalize):
+    s = mesh_scale(graph, normalize)
+    return DiagramSet(ds.pairs / s, ds.offsets, ds.basepoints, {"normalize": normalize, "scale": s})
+
+
+def run_grid(data, configs, train_size, n_jobs, log):
+    vecs, clfs = vectorizers(), classifiers(n_jobs)
+    rows = []
+    for normalize, vname, cname in configs:
+        for cat, entries in data.items():
+            sigs = [normalized(g, ds, normalize) for _, g, ds in entries]
+            labels = [lm.vertex_labels for lm, _, _ in entries]
+            acc = {s: [] for s in SMOOTHINGS}
+            t_fit = t_pred = 0.0
+            for i in range(len(entries)):
+                seg = VertexSegmenter(vectorizer=vecs[vname], classifier=clfs[cname], normalize=normalize,
+                                      train_size=train_size, random_state=0, n_jobs=n_jobs)
+                t0 = time.perf_counter()
+                seg.fit_signatures(sigs[:i] + sigs[i + 1:], labels[:i] + labels[i + 1:])
+                t1 = time.perf_counter()
+                P = seg.predict_proba_signatures(sigs[i])
+                t_pred += time.perf_counter() - t1
+                t_fit += t1 - t0
+                for sname, kw in SMOOTHINGS.items():
+                    Q = smooth_probabilities(entries[i][1], P, **kw)
+                    acc[sname].append(float((seg.classes_[Q.argmax(1)] == labels[i]).mean()))
+            for sname, a in acc.items():
+                rows.append({"category": cat, "normalize": normalize, "vectorizer": vname,
+                             "classifier": cname, "smoothing": sname, "mean": float(np.mean(a)),
+                             "min": float(np.min(a)), "per_mesh": a,
+                             "fit_seconds": t_fit / len(entries), "predict_seconds": t_pred / len(entries)})
+            best = max(acc, key=lambda s: np.mean(acc[s]))
+            log(f"  grid {cat:9s} {normalize:8s} {vname[:28]:28s} {cname[:18]:18s} "
+                f"none {np.mean(acc['none']):.3f}  best {best} {np.mean(acc[best]):.3f}  "
+                f"fit {t_fit / len(entries):.1f}s")
+    return rows
+
+
+def whole_job(lm, n_jobs, train):
+    """Time every stage of segmenting one mesh with a segmenter trained on ``train``."""
+    seg = VertexSegmenter(random_state=0, n_jobs=n_jobs).fit(train)
+    from geodesic_tda.segmentation import signatures
+
+    t = {}
+    t0 = time.perf_counter()
+    graph = MeshGraph(lm.mesh)
+    ds = signatures(graph, normalize=seg.normalize, n_threads=n_jobs)
+    t["signatures"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    X = seg.vectorizer_.transform(ds)
+    t["vectorize"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    P = seg.classifier_.predict_proba(X)
+    t["classify"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    Q = smooth_probabilities(graph, P, method=seg.smoothing, n_iter=seg.smoothing_iter,
+                             strength=seg.smoothing_strength)
+    t["smooth"] = time.perf_counter() - t0
+    t["total"] = sum(t.values())
+    t0 = time.perf_counter()
+    pred = seg.predict(lm)
+    t["predict() end to end"] = time.perf_counter() - t0
+    assert np.array_equal(pred, seg.classes_[Q.argmax(1)])
+    return {"mesh": f"Human {lm.id}", "n_vertices": lm.n_vertices,
+            "accuracy": float((pred == lm.vertex_labels).mean()), "seconds": t}
+
+
+def markdown(report) -> str:
+    out = ["# Segmentation benchmark (Labeled PSB sample)", "",
+           f"Machine: {os.cpu_count()} cores (shared), n_jobs={report['n_jobs']}. "
+           f"Per-vertex accuracy. Defaults of `VertexSegmenter`: {report['defaults']}.", ""]
+    if not report.get("complete"):
+        out += ["**Partial run** (interrupted): only the stages below were measured.", ""]
+    w = report["within_mesh"] or {"meshes": [], "mean_vertex_accuracy": float("nan"),
+                                  "min_vertex_accuracy": float("nan"), "mean_face_accuracy": float("nan")}
+    out += ["## Within-mesh, 5% training vertices (Human)", "",
+            "| mesh | vertices | vertex acc. | face acc. (area) |", "|---|---|---|---|"]
+    for s in w["meshes"]:
+        out.append(f"| {s['mesh']} | {s['n_vertices']} | {s['vertex_accuracy']:.3f} | {s['face_accuracy']:.3f} |")
+    out += [f"| **mean / min** | | **{w['mean_vertex_accuracy']:.3f} / {w['min_vertex_accuracy']:.3f}** | "
+            f"{w['mean_face_accuracy']:.3f} |", "", "target: >= 0.95 on every mesh (reference 0.92)", ""]
+    out += ["## Leave-one-mesh-out (defaults)", "",
+            "| category | mean | min | face (area) | target | references (SW-SVM 2017 / plain pipeline) |",
+            "|---|---|---|---|---|---|"]
+    for cat, r in report["leave_one_mesh_out"].items():
+        ref = REFERENCES.get(cat, (None, None))
+        refs = " / ".join("-" if x is None else f"{x:.2f}" for x in ref)
+        out.append(f"| {cat} | {r['mean_vertex_accuracy']:.3f} | {r['min_vertex_accuracy']:.3f} | "
+                   f"{r['mean_face_accuracy']:.3f} | {TARGETS.get(cat, float('nan')):.2f} | {refs} |")
+    out += ["", f"## Grid (leave-one-mesh-out, {report['grid_train_size']} training vertices per mesh)", "",
+            "| category | normalize | vectorizer | classifier | smoothing | mean | min |", "|---|---|---|---|---|---|---|"]
+    for r in report["grid"]:
+        out.append(f"| {r['category']} | {r['normalize']} | {r['vectorizer']} | {r['classifier']} | "
+                   f"{r['smoothing']} | {r['mean']:.3f} | {r['min']:.3f} |")
+    j = report["whole_job"]
+    if j is None:
+        return "\n".join(out)
+    out += ["", f"## Whole job on one mesh ({j['mesh']}, {j['n_vertices']} vertices)", "",
+            "| stage | seconds |", "|---|---|"]
+    out += [f"| {k} | {v:.2f} |" for k, v in j["seconds"].items()]
+    out += ["", "target: < 10 s", ""]
+    return "\n".join(out)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="3 grid rows instead of 9")
+    ap.add_argument("--n-jobs", type=int, default=2)
+    ap.add_argument("--grid-train-size", type=int, default=500)
+    ap.add_argument("--no-grid", action="store_true")
+    args = ap.parse_args(argv)
+    if not ROOT.is_dir():
+        print(f"skipped: the Labeled PSB sample is not at {ROOT}")
+        return 0
+    log = lambda s: print(s, flush=True)  # noqa: E731
+    t_start = time.perf_counter()
+    data, sig_times = load_all(CATEGORIES, args.n_jobs)
+    log(f"signatures ready ({time.perf_counter() - t_start:.0f}s; cache {CACHE})")
+    seg = VertexSegmenter(random_state=0, n_jobs=args.n_jobs)
+    defaults = {k: v for k, v in seg.get_params(deep=False).items() if k not in ("vectorizer", "classifier")}
+    defaults = ", ".join(f"{k}={v!r}" for k, v in defaults.items()) + \
+        ", vectorizer=default_vectorizer(), classifier=ExtraTrees(300)"
+    report = {"n_jobs": args.n_jobs, "defaults": defaults, "grid_train_size": args.grid_train_size,
+              "signature_times": sig_times, "grid": [], "within_mesh": None,
+              "leave_one_mesh_out": {}, "whole_job": None, "targets": TARGETS, "complete": False}
+
+    def save():  # after every stage, so an interrupted run keeps what it measured
+        report["total_seconds"] = time.perf_counter() - t_start
+        RESULTS.mkdir(exist_ok=True)
+        atomic_write(RESULTS / "bench_segmentation.json",
+                     lambda f: f.write(json.dumps(report, indent=1, default=float).encode()))
+        atomic_write(RESULTS / "bench_segmentation.md", lambda f: f.write(markdown(report).encode()))
+
+    humans = data["Human"]
+    w = within_mesh([e[0] for e in humans], seg, train_fraction=0.05, random_state=0,
+                    diagrams=[e[2] for e in humans])
+    log(format_table(w))
+    report["within_mesh"] = w.as_dict()
+    save()
+    for cat, entries in data.items():
+        r = leave_one_mesh_out([e[0] for e in entries], seg, diagrams=[e[2] for e in entries])
+        log(format_table(r))
+        report["leave_one_mesh_out"][cat] = r.as_dict()
+        save()
+    lm_job = next(e[0] for e in humans if e[0].id == 2)
+    job = whole_job(lm_job, args.n_jobs, [e[0] for e in humans if e[0].id != 2][:3])
+    log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
+        + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
+    report["whole_job"] = job
+    save()
+    if not args.no_grid:
+        for config in grid_configs(args.quick):
+            report["grid"] += run_grid(data, [config], args.grid_train_size, args.n_jobs, log)
+            save()
+    report["complete"] = True
+    save()
+    log(f"saved {RESULTS / 'bench_segmentation.json'} and .md ({report['total_seconds']:.0f}s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,496 @@
+"""Protocols and metrics for mesh segmentation.
+
+Metrics compare predicted per-vertex labels with the truth:
+
+* :func:`vertex_accuracy`: the fraction of (labelled) vertices predicted right;
+* :func:`face_accuracy`: the predicted vertex labels are turned into face
+  labels (:func:`~geodesic_tda.datasets.vertex_to_face_labels`) and compared
+  with the true face labels, each face weighted by its area;
+* :func:`confusion`: the per-part confusion matrix (rows: truth, columns:
+  prediction).
+
+Protocols run a :class:`~geodesic_tda.segmentation.VertexSegmenter` over
+:class:`~geodesic_tda.datasets.LabeledMesh` lists:
+
+* :func:`within_mesh`: train on a random fraction of one mesh's vertices,
+  test on the rest, for each mesh;
+* :func:`across_meshes`: train on some meshes, test on others;
+* :func:`leave_one_mesh_out`: for each mesh, train on all the others.
+
+Each computes every mesh's signatures once (all vertices) and reuses them for
+training and testing. The result, :class:`ProtocolResult`, holds one
+:class:`MeshScore` per tested mesh; :func:`format_table` prints it.
+
+Examples
+--------
+>>> import numpy as np
+>>> from geodesic_tda.evaluate import confusion, vertex_accuracy
+>>> vertex_accuracy([0, 1, 1, -1], [0, 1, 0, 0])   # -1: not scored
+0.6666666666666666
+>>> confusion([0, 1, 1], [0, 1, 0], n_labels=2)
+array([[1, 0],
+       [1, 1]])
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from sklearn.base import clone
+
+from .datasets import LabeledMesh, vertex_to_face_labels
+from .diagrams import DiagramSet
+from .mesh import as_mesh
+from .persistence import MeshGraph
+from .segmentation import VertexSegmenter, mesh_scale, signatures
+
+__all__ = [
+    "vertex_accuracy",
+    "face_accuracy",
+    "confusion",
+    "MeshScore",
+    "ProtocolResult",
+    "score_mesh",
+    "within_mesh",
+    "across_meshes",
+    "leave_one_mesh_out",
+    "format_table",
+]
+
+
+def _describe(x: Any) -> str:
+    if isinstance(x, np.ndarray):
+        return f"an array of shape {x.shape} and dtype {x.dtype}"
+    return f"{type(x).__name__} {x!r}"[:200]
+
+
+def _labels(x: Any, name: str) -> np.ndarray:
+    arr = np.asarray(x)
+    if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
+        raise TypeError(f"{name} must be integer labels, got {_describe(arr)}")
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
+    return arr.astype(np.int64)
+
+
+def _pair(y_true, y_pred):
+    t = _labels(y_true, "y_true")
+    p = _labels(y_pred, "y_pred")
+    if t.shape != p.shape:
+        raise ValueError(f"y_true and y_pred must have the same length, got {t.size} and {p.size}")
+    return t, p
+
+
+# ---------------------------------------------------------------------------------------------
+# metrics
+# ---------------------------------------------------------------------------------------------
+def vertex_accuracy(y_true: Any, y_pred: Any, mask: Any = None) -> float:
+    """Fraction of vertices whose predicted label is right.
+
+    Vertices with a true label of ``-1`` are not scored, nor those outside
+    ``mask`` (boolean, or vertex indices) when it is given. ``nan`` if no
+    vertex is scored.
+    """
+    t, p = _pair(y_true, y_pred)
+    keep = t >= 0
+    if mask is not None:
+        m = np.asarray(mask)
+        sel = np.zeros(t.size, dtype=bool)
+        if m.dtype == np.bool_:
+            if m.shape != t.shape:
+                raise ValueError(f"mask must have shape {t.shape}, got {m.shape}")
+            sel = m
+        else:
+            sel[_labels(m, "mask")] = True
+        keep &= sel
+    return float((t[keep] == p[keep]).mean()) if keep.any() else float("nan")
+
+
+def face_accuracy(mesh: Any, face_labels: Any, vertex_pred: Any, mask: Any = None) -> float:
+    """Area-weighted fraction of faces whose label is right.
+
+    The predicted per-vertex labels become per-face labels by majority of
+    the three vertices (:func:`~geodesic_tda.datasets.vertex_to_face_labels`);
+    each face counts with its area. Faces labelled ``-1`` are not scored, nor
+    faces outside ``mask`` (boolean over faces) when given.
+    """
+    m = mesh.mesh if isinstance(mesh, LabeledMesh) else as_mesh(mesh)
+    t = _labels(face_labels, "face_labels")
+    if t.size != m.n_faces:
+        raise ValueError(f"face_labels must have one label per face ({m.n_faces}), got {t.size}")
+    p = _labels(vertex_pred, "vertex_pred")
+    if p.size != m.n_vertices:
+        raise ValueError(f"vertex_pred must have one label per vertex ({m.n_vertices}), got {p.size}")
+    fp = vertex_to_face_labels(m, p)
+    w = m.face_areas()
+    keep = t >= 0
+    if mask is not None:
+        mk = np.asarray(mask, dtype=bool)
+        if mk.shape != t.shape:
+            raise ValueError(f"mask must have one value per face ({t.size}), got shape {mk.shape}")
+        keep &= mk
+    total = w[keep].sum()
+    return float(w[keep & (fp == t)].sum() / total) if total > 0 else float("nan")
+
+
+def confusion(y_true: Any, y_pred: Any, n_labels: int | None = None) -> np.ndarray:
+    """``(n_labels, n_labels)`` counts: row = true part, column = predicted part.
+
+    Vertices with a true label ``-1`` are left out. ``n_labels`` defaults to
+    one more than the largest label of either array.
+    """
+    t, p = _pair(y_true, y_pred)
+    keep = t >= 0
+    t, p = t[keep], p[keep]
+    top = int(max(t.max(initial=-1), p.max(initial=-1))) + 1
+    if n_labels is None:
+        n_labels = max(top, 1)
+    elif top > n_labels:
+        raise ValueError(f"labels go up to {top - 1} but n_labels is {n_labels}")
+    if p.size and p.min() < 0:
+        raise ValueError(f"y_pred must be labels >= 0, got {int(p.min())}")
+    return np.bincount(t * n_labels + p, minlength=n_labels * n_labels).reshape(n_labels, n_labels)
+
+
+# ---------------------------------------------------------------------------------------------
+# results
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class MeshScore:
+    """The scores of one tested mesh.
+
+    Attributes
+    ----------
+    mesh : str
+        The mesh's id (or index).
+    n_vertices, n_test : int
+        Vertices of the mesh; vertices scored.
+    vertex_accuracy, face_accuracy : float
+        Per-vertex accuracy on the test vertices; area-weighted per-face
+        accuracy (the faces of the test vertices for within-mesh).
+    confusion : ndarray
+        Per-part confusion matrix of the test vertices.
+    times : dict
+        Seconds: ``signatures`` (all vertices of the mesh), ``fit``, ``predict``.
+    """
+
+    mesh: str
+    n_vertices: int
+    n_test: int
+    vertex_accuracy: float
+    face_accuracy: float
+    confusion: np.ndarray
+    times: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        d = dict(self.__dict__)
+        d["confusion"] = self.confusion.tolist()
+        return d
+
+
+@dataclass
+class ProtocolResult:
+    """The scores of a protocol: one :class:`MeshScore` per tested mesh.
+
+    ``mean``/``min`` of the per-vertex accuracy, ``mean_face``;
+    ``confusion`` is the sum over meshes; ``as_dict()`` is JSON-ready.
+    """
+
+    protocol: str
+    category: str
+    part_names: tuple
+    scores: list
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def mean(self) -> float:
+        return float(np.mean([s.vertex_accuracy for s in self.scores]))
+
+    @property
+    def min(self) -> float:
+        return float(np.min([s.vertex_accuracy for s in self.scores]))
+
+    @property
+    def mean_face(self) -> float:
+        return float(np.mean([s.face_accuracy for s in self.scores]))
+
+    @property
+    def confusion(self) -> np.ndarray:
+        return np.sum([s.confusion for s in self.scores], axis=0)
+
+    def as_dict(self) -> dict:
+        return {
+            "protocol": self.protocol,
+            "category": self.category,
+            "part_names": list(self.part_names),
+            "settings": self.settings,
+            "mean_vertex_accuracy": self.mean,
+            "min_vertex_accuracy": self.min,
+            "mean_face_accuracy": self.mean_face,
+            "confusion": self.confusion.tolist(),
+            "meshes": [s.as_dict() for s in self.scores],
+        }
+
+
+# ---------------------------------------------------------------------------------------------
+# protocols
+# ---------------------------------------------------------------------------------------------
+def _as_labeled(meshes: Any, name: str = "meshes") -> list:
+    if isinstance(meshes, LabeledMesh):
+        meshes = [meshes]
+    if isinstance(meshes, (str, bytes)) or not hasattr(meshes, "__len__"):
+        raise TypeError(f"{name} must be a list of LabeledMesh, got {_describe(meshes)}")
+    meshes = list(meshes)
+    if not meshes:
+        raise ValueError(f"{name} is empty")
+    for i, m in enumerate(meshes):
+        if not isinstance(m, LabeledMesh):
+            raise TypeError(f"{name}[{i}] must be a LabeledMesh (mesh + labels), got {_describe(m)}")
+    return meshes
+
+
+def _as_segmenter(segmenter: Any) -> VertexSegmenter:
+    if segmenter is None:
+        return VertexSegmenter()
+    if not isinstance(segmenter, VertexSegmenter):
+        raise TypeError(f"segmenter must be a VertexSegmenter, got {_describe(segmenter)}")
+    return segmenter
+
+
+class _Cache:
+    """All-vertex signatures and graphs of meshes, computed once each.
+
+    ``diagrams`` optionally maps ``id(mesh)`` to precomputed raw (not
+    normalized) all-vertex diagrams, which are then only normalized."""
+
+    def __init__(self, segmenter: VertexSegmenter, diagrams: dict | None = None):
+        self.seg = segmenter
+        self.raw = diagrams or {}
+        self.store: dict = {}
+
+    def get(self, lm: LabeledMesh):
+        key = id(lm)
+        if key not in self.store:
+            t = time.perf_counter()
+            graph = MeshGraph(lm.mesh)
+            raw = self.raw.get(key)
+            if raw is None:
+                ds = signatures(graph, normalize=self.seg.normalize, **self.seg._options())
+            else:
+                scale = mesh_scale(graph, self.seg.normalize)
+                meta = dict(raw.metadata, normalize=self.seg.normalize, scale=scale)
+                ds = DiagramSet(raw.pairs / scale, raw.offsets, raw.basepoints, meta)
+            self.store[key] = (graph, ds, time.perf_counter() - t)
+        return self.store[key]
+
+
+def _raw_diagrams(meshes: list, diagrams: Any) -> dict | None:
+    if diagrams is None:
+        return None
+    diagrams = list(diagrams)
+    if len(diagrams) != len(meshes):
+        raise ValueError(f"got {len(meshes)} meshes but {len(diagrams)} diagram sets")
+    out = {}
+    for i, (lm, ds) in enumerate(zip(meshes, diagrams)):
+        if not isinstance(ds, DiagramSet):
+            raise TypeError(f"diagrams[{i}] must be a DiagramSet, got {_describe(ds)}")
+        if len(ds) != lm.n_vertices or not np.array_equal(ds.basepoints, np.arange(lm.n_vertices)):
+            raise ValueError(
+                f"diagrams[{i}] must hold the diagram of every vertex of mesh {_name(lm, i)} "
+                f"in vertex order ({lm.n_vertices}), got {len(ds)} diagrams"
+            )
+        out[id(lm)] = ds
+    return out
+
+
+def _name(lm: LabeledMesh, i: int) -> str:
+    return str(lm.id) if lm.id is not None else str(i)
+
+
+def score_mesh(lm: LabeledMesh, pred: Any, test: Any = None, name: str = "", times: dict | None = None) -> MeshScore:
+    """The :class:`MeshScore` of per-vertex predictions ``pred`` on ``lm``.
+
+    ``test`` (vertex indices) restricts the scores to those vertices; the
+    face accuracy then covers the faces all of whose vertices are tested.
+    """
+    pred = _labels(pred, "pred")
+    y = lm.vertex_labels
+    if test is None:
+        vmask = np.ones(lm.n_vertices, dtype=bool)
+        fmask = None
+    else:
+        vmask = np.zeros(lm.n_vertices, dtype=bool)
+        vmask[np.asarray(test, dtype=np.int64)] = True
+        fmask = vmask[lm.faces].all(axis=1)
+    return MeshScore(
+        mesh=name,
+        n_vertices=lm.n_vertices,
+        n_test=int((vmask & (y >= 0)).sum()),
+        vertex_accuracy=vertex_accuracy(y, pred, vmask),
+        face_accuracy=face_accuracy(lm, lm.face_labels, pred, fmask),
+        confusion=confusion(np.where(vmask, y, -1), pred, lm.n_parts),
+        times=dict(times or {}),
+    )
+
+
+def _settings(seg: VertexSegmenter, **extra) -> dict:
+    params = {k: (v if isinstance(v, (int, float, str, type(None), bool)) else repr(v))
+              for k, v in seg.get_params(deep=False).items()}
+    params.update(extra)
+    return params
+
+
+def within_mesh(meshes: Any, segmenter: VertexSegmenter | None = None, *, train_fraction: float = 0.05,
+                random_state: Any = 0, diagrams: Any = None) -> ProtocolResult:
+    """For each mesh: train on ``train_fraction`` of its vertices, test on the rest.
+
+    The training vertices are drawn uniformly (``random_state``); the
+    segmenter is trained on all of them (its ``train_size`` is overridden to
+    1.0) and scored on the other vertices. ``diagrams``: optional
+    precomputed all-vertex raw diagrams of each mesh
+    (``MeshGraph(mesh).diagrams()``, before normalization), to skip the engine.
+
+    Examples
+    --------
+    >>> from geodesic_tda.datasets import make_humanoid
+    >>> from geodesic_tda.evaluate import within_mesh, format_table
+    >>> from sklearn.ensemble import ExtraTreesClassifier
+    >>> from geodesic_tda.segmentation import VertexSegmenter
+    >>> seg = VertexSegmenter(classifier=ExtraTreesClassifier(50, random_state=0))
+    >>> res = within_mesh([make_humanoid(1000, seed=3)], seg, train_fraction=0.2)
+    >>> s = res.scores[0]
+    >>> bool(res.mean > 0.8), s.n_test == s.n_vertices - round(0.2 * s.n_vertices)
+    (True, True)
+    """
+    meshes = _as_labeled(meshes)
+    seg = clone(_as_segmenter(segmenter)).set_params(train_size=1.0)
+    if not 0 < train_fraction < 1:
+        raise ValueError(f"train_fraction must be in (0, 1), got {train_fraction!r}")
+    rng = np.random.default_rng(random_state)
+    cache = _Cache(seg, _raw_diagrams(meshes, diagrams))
+    scores = []
+    for i, lm in enumerate(meshes):
+        graph, ds, t_sig = cache.get(lm)
+        n = lm.n_vertices
+        train = np.sort(rng.choice(n, max(1, int(round(train_fraction * n))), replace=False))
+        y = np.full(n, -1, dtype=np.int64)
+        y[train] = lm.vertex_labels[train]
+        t = time.perf_counter()
+        seg.fit_signatures([ds], [y])
+        t_fit = time.perf_counter() - t
+        t = time.perf_counter()
+        pred = seg.predict_signatures(ds, graph)
+        t_pred = time.perf_counter() - t
+        test = np.setdiff1d(np.arange(n), train)
+        scores.append(score_mesh(lm, pred, test, _name(lm, i),
+                                 {"signatures": t_sig, "fit": t_fit, "predict": t_pred}))
+    return ProtocolResult("within-mesh", str(meshes[0].category or ""), meshes[0].part_names, scores,
+                          _settings(seg, train_fraction=train_fraction))
+
+
+def across_meshes(train: Any, test: Any, segmenter: VertexSegmenter | None = None, *,
+                  diagrams: Any = None, _cache: _Cache | None = None) -> ProtocolResult:
+    """Train on the meshes ``train``, score on each mesh of ``test`` (all vertices).
+
+    ``diagrams``: optional precomputed raw all-vertex diagrams of
+    ``train + test`` (see :func:`within_mesh`).
+    """
+    train = _as_labeled(train, "train")
+    test = _as_labeled(test, "test")
+    seg = clone(_as_segmenter(segmenter))
+    cache = _cache or _Cache(seg, _raw_diagrams(train + test, diagrams))
+    names = train[0].part_names
+    for i, lm in enumerate(train + test):
+        if lm.part_names != names:
+            raise ValueError(
+                f"all meshes must share part names (label order): mesh {_name(lm, i)} has "
+                f"{lm.part_names}, expected {names}"
+            )
+    tr = [cache.get(lm) for lm in train]
+    t = time.perf_counter()
+    seg.fit_signatures([c[1] for c in tr], [lm.vertex_labels for lm in train])
+    t_fit = time.perf_counter() - t
+    scores = []
+    for i, lm in enumerate(test):
+        graph, ds, t_sig = cache.get(lm)
+        t = time.perf_counter()
+        pred = seg.predict_signatures(ds, graph)
+        t_pred = time.perf_counter() - t
+        scores.append(score_mesh(lm, pred, None, _name(lm, i),
+                                 {"signatures": t_sig, "fit": t_fit, "predict": t_pred}))
+    return ProtocolResult("across-meshes", str(test[0].category or ""), names, scores, _settings(seg))
+
+
+def leave_one_mesh_out(meshes: Any, segmenter: VertexSegmenter | None = None, *,
+                       diagrams: Any = None) -> ProtocolResult:
+    """For each mesh, train on all the others and score on it.
+
+    ``diagrams``: optional precomputed raw all-vertex diagrams of each mesh
+    (see :func:`within_mesh`).
+
+    Examples
+    --------
+    >>> from geodesic_tda.datasets import make_humanoid_dataset
+    >>> from geodesic_tda.evaluate import leave_one_mesh_out, format_table
+    >>> from sklearn.ensemble import ExtraTreesClassifier
+    >>> from geodesic_tda.segmentation import VertexSegmenter
+    >>> seg = VertexSegmenter(classifier=ExtraTreesClassifier(50, random_state=0),
+    ...                       train_size=300, random_state=0)
+    >>> res = leave_one_mesh_out(make_humanoid_dataset(3, 1000, seed=2), seg)
+    >>> len(res.scores), bool(res.mean > 0.5)
+    (3, True)
+    >>> print(format_table(res).splitlines()[0])
+    leave-one-mesh-out  Humanoid  (per-vertex accuracy; face: area-weighted per-face)
+    """
+    meshes = _as_labeled(meshes)
+    if len(meshes) < 2:
+        raise ValueError(f"leave-one-mesh-out needs at least 2 meshes, got {len(meshes)}")
+    seg = clone(_as_segmenter(segmenter))
+    cache = _Cache(seg, _raw_diagrams(meshes, diagrams))
+    scores = []
+    for i in range(len(meshes)):
+        rest = meshes[:i] + meshes[i + 1:]
+        r = across_meshes(rest, [meshes[i]], seg, _cache=cache)
+        s = r.scores[0]
+        s.mesh = _name(meshes[i], i)
+        scores.append(s)
+    return ProtocolResult("leave-one-mesh-out", str(meshes[0].category or ""), meshes[0].part_names,
+                          scores, _settings(seg))
+
+
+# ---------------------------------------------------------------------------------------------
+# text table
+# ---------------------------------------------------------------------------------------------
+def format_table(result: ProtocolResult | list, confusion_matrix: bool = False) -> str:
+    """A plain-text table of a :class:`ProtocolResult` (or a list of them).
+
+    One line per mesh (vertices, tested vertices, per-vertex and per-face
+    accuracy, seconds of each stage), then the mean and the minimum; with
+    ``confusion_matrix=True`` the summed per-part confusion matrix too.
+    """
+    if isinstance(result, (list, tuple)):
+        return "\n\n".join(format_table(r, confusion_matrix) for r in result)
+    if not isinstance(result, ProtocolResult):
+        raise TypeError(f"result must be a ProtocolResult, got {_describe(result)}")
+    lines = [f"{result.protocol}  {result.category}  (per-vertex accuracy; face: area-weighted per-face)",
+             f"{'mesh':>8} {'vertices':>9} {'tested':>7} {'vertex':>7} {'face':>7} "
+             f"{'sig s':>6} {'fit s':>6} {'pred s':>6}"]
+    for s in result.scores:
+        t = s.times
+        lines.append(f"{s.mesh:>8} {s.n_vertices:>9} {s.n_test:>7} {s.vertex_accuracy:>7.3f} "
+                     f"{s.face_accuracy:>7.3f} {t.get('signatures', np.nan):>6.1f} "
+                     f"{t.get('fit', np.nan):>6.1f} {t.get('predict', np.nan):>6.1f}")
+    lines.append(f"{'mean':>8} {'':>9} {'':>7} {result.mean:>7.3f} {result.mean_face:>7.3f}")
+    lines.append(f"{'min':>8} {'':>9} {'':>7} {result.min:>7.3f}")
+    if confusion_matrix:
+        names = [n[:8] for n in result.part_names]
+        C = result.confusion
+        lines.append("")
+        lines.append("confusion (rows: true part, columns: predicted)")
+        lines.append(f"{'':>10}" + "".join(f"{n:>9}" for n in names))
+        for n, row in zip(names, C):
+            lines.append(f"{n:>10}" + "".join(f"{v:>9d}" for v in row))
+    return "\n".join(lines)

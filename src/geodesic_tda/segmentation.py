@@ -1,0 +1,717 @@
+"""Segment meshes into parts from the topological signatures of their vertices.
+
+The signature of a vertex ``x`` is the H0 persistence diagram of ``-d_x``
+(:meth:`~geodesic_tda.MeshGraph.diagrams`). :class:`VertexSegmenter` learns the
+part label of a vertex from its vectorized signature (Carriere, Oudot and
+Ovsjanikov, SGP 2015): signatures of a random sample of the labelled vertices
+of the training meshes, a vectorizer, a classifier, and a smoothing of the
+predicted probabilities over the edge graph of the mesh to predict.
+
+Scale normalization
+-------------------
+Meshes of one category come at different scales, so cross-mesh work divides
+every diagram by a scale of its mesh (:func:`mesh_scale`); dividing the pairs
+is the same as scaling the mesh, since ``d_x`` scales linearly:
+
+* ``"diameter"`` (the default): the geodesic diameter (estimated by repeated farthest-point
+  sweeps from vertex 0, a lower bound);
+* ``"area"``: ``sqrt(surface area)``;
+* ``"none"``: the raw distances.
+
+On the Labeled PSB leave-one-mesh-out benchmark (Human, 1500 training vertices
+per mesh, extra trees) ``"diameter"`` gave 0.891 mean per-vertex accuracy and
+``"area"`` 0.870, and both the same on Ant (0.962 / 0.963); the diameter is an
+intrinsic length like the signature itself, while the area also measures
+the thickness of limbs. Hence the default; the grid of
+``benchmarks/results/bench_segmentation.md`` has the other categories.
+
+Examples
+--------
+>>> import geodesic_tda as gt
+>>> from geodesic_tda.datasets import make_humanoid_dataset
+>>> from geodesic_tda.segmentation import VertexSegmenter
+>>> train = make_humanoid_dataset(2, n_vertices=1000, seed=1)
+>>> test = make_humanoid_dataset(3, n_vertices=1000, seed=1)[2]
+>>> from sklearn.ensemble import ExtraTreesClassifier
+>>> seg = VertexSegmenter(classifier=ExtraTreesClassifier(50, random_state=0),
+...                       train_size=300, random_state=0).fit(train)
+>>> pred = seg.predict(test)
+>>> pred.shape == (test.n_vertices,)
+True
+>>> bool((pred == test.vertex_labels).mean() > 0.6)
+True
+"""
+
+from __future__ import annotations
+
+import numbers
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+from sklearn.base import BaseEstimator, ClassifierMixin, TransformerMixin, clone
+from sklearn.ensemble import ExtraTreesClassifier
+from sklearn.pipeline import FeatureUnion, make_pipeline
+from sklearn.utils.validation import check_is_fitted, has_fit_parameter
+
+from ._validation import as_choice, as_n_threads
+from .datasets import LabeledMesh
+from .diagrams import DiagramSet
+from .mesh import Mesh, as_mesh
+from .persistence import MeshGraph
+from .vectorize import DiagramSelector, Landscape
+
+__all__ = [
+    "NORMALIZATIONS",
+    "SMOOTHINGS",
+    "mesh_scale",
+    "signatures",
+    "PersistentPoints",
+    "default_vectorizer",
+    "smooth_probabilities",
+    "VertexSegmenter",
+]
+
+NORMALIZATIONS = ("diameter", "area", "none")
+SMOOTHINGS = ("vote", "crf", "none")
+
+
+def _describe(x: Any) -> str:
+    if isinstance(x, np.ndarray):
+        return f"an array of shape {x.shape} and dtype {x.dtype}"
+    return f"{type(x).__name__} {x!r}"[:200]
+
+
+def _as_graph(mesh: Any) -> MeshGraph:
+    if isinstance(mesh, MeshGraph):
+        return mesh
+    if isinstance(mesh, LabeledMesh):
+        return MeshGraph(mesh.mesh)
+    return MeshGraph(as_mesh(mesh))
+
+
+# ---------------------------------------------------------------------------------------------
+# scale normalization and signatures
+# ---------------------------------------------------------------------------------------------
+def _diameter(graph: MeshGraph, sweeps: int = 3) -> float:
+    """Geodesic diameter by farthest-point sweeps from vertex 0 (a lower bound)."""
+    best, start = 0.0, 0
+    for _ in range(sweeps):
+        d = graph.distances([start], n_threads=1)[0]
+        d = np.where(np.isfinite(d), d, -1.0)
+        far = int(np.argmax(d))
+        if d[far] <= best:
+            break
+        best, start = float(d[far]), far
+    return best
+
+
+def mesh_scale(mesh: Any, normalize: str = "diameter") -> float:
+    """The length that diagrams of ``mesh`` are divided by.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    normalize : {"diameter", "area", "none"}, default "diameter"
+        ``sqrt`` of the surface area, the geodesic diameter (farthest-point
+        sweeps on the edge graph), or ``1.0``.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import mesh_scale
+    >>> square = ([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0]], [[0, 1, 2], [0, 2, 3]])
+    >>> mesh_scale(square, "area"), mesh_scale(square, "none")
+    (2.0, 1.0)
+    >>> round(mesh_scale(square, "diameter"), 6)  # the diagonal edge
+    2.828427
+    """
+    normalize = as_choice(normalize, NORMALIZATIONS, "normalize")
+    if normalize == "none":
+        return 1.0
+    if normalize == "area":
+        m = mesh.mesh if isinstance(mesh, (LabeledMesh, MeshGraph)) else as_mesh(mesh)
+        scale = np.sqrt(m.area())
+    else:
+        scale = _diameter(_as_graph(mesh))
+    if not np.isfinite(scale) or scale <= 0:
+        raise ValueError(
+            f"cannot normalize by {normalize!r}: the mesh's {normalize} is {scale} "
+            "(a degenerate mesh); use normalize='none'"
+        )
+    return float(scale)
+
+
+def signatures(mesh: Any, basepoints: Any = None, *, normalize: str = "diameter",
+               **diagram_options: Any) -> DiagramSet:
+    """The scale-normalized geodesic persistence diagrams of ``basepoints``.
+
+    ``MeshGraph(mesh).diagrams(basepoints, **diagram_options)`` with every
+    pair divided by :func:`mesh_scale` (``mesh, normalize``): the diagrams of
+    the mesh scaled to unit area (or diameter). The set's metadata records
+    ``normalize`` and ``scale``.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+        A :class:`MeshGraph` is reused as it is.
+    basepoints : array_like of int, optional
+        Default every vertex.
+    normalize : {"diameter", "area", "none"}, default "diameter"
+    **diagram_options
+        ``n_threads``, ``essential``, ``min_persistence``, ``max_pairs`` of
+        :meth:`MeshGraph.diagrams` (``min_persistence`` is in the units of the
+        mesh, before normalization).
+
+    Returns
+    -------
+    DiagramSet
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.segmentation import signatures
+    >>> v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+    >>> f = [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]
+    >>> a = signatures((v, f), [0], normalize="none")[0]
+    >>> b = signatures((10 * v, f), [0], normalize="area")[0]
+    >>> bool(np.allclose(b * np.sqrt(1.5 + np.sqrt(3) / 2), a))
+    True
+    """
+    graph = _as_graph(mesh)
+    scale = mesh_scale(graph, normalize)
+    ds = graph.diagrams(basepoints, **diagram_options)
+    meta = dict(ds.metadata)
+    meta.update(normalize=normalize, scale=scale)
+    return DiagramSet(ds.pairs / scale, ds.offsets, ds.basepoints, meta)
+
+
+# ---------------------------------------------------------------------------------------------
+# the sorted-points vectorization
+# ---------------------------------------------------------------------------------------------
+def _diagram_rank(index: np.ndarray, key: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Order of points by (diagram, key decreasing) and each point's rank in its diagram."""
+    order = np.lexsort((-key, index))
+    idx = index[order]
+    starts = np.searchsorted(idx, np.arange(k))
+    return order, np.arange(idx.size) - starts[idx]
+
+
+class PersistentPoints(BaseEstimator, TransformerMixin):
+    """The most persistent points of each diagram, as a fixed-length vector.
+
+    For each diagram: the births of its essential points (``death = inf``;
+    ``n_essential`` of them, by increasing birth, zero padded), then the
+    ``n_points`` finite points of largest persistence, by decreasing
+    persistence, each as ``(birth, death)``, padded with ``(0, 0)``. For the
+    geodesic signature ``f = -d_x`` the first value is minus the geodesic
+    eccentricity of the basepoint and each finite point is minus the distance
+    to an extremity of the shape and minus the distance to where its branch
+    joins the rest, a direct reading of the diagram that tree ensembles use
+    well. ``(0, 0)`` is a point on the diagonal at the basepoint's value, the
+    natural "no point". With ``relative=True`` the same values divided by the
+    first essential birth are appended (scale-free per diagram).
+
+    Parameters
+    ----------
+    n_points : int, default 10
+    n_essential : int, default 1
+        Essential births to keep (0 for none).
+    relative : bool, default False
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.vectorize import DiagramSelector
+    >>> from geodesic_tda.segmentation import PersistentPoints
+    >>> d = np.array([[-4.0, np.inf], [-3.0, -2.5], [-3.5, -1.0]])
+    >>> PersistentPoints(n_points=3).fit_transform([d])
+    array([[-4. , -3.5, -1. , -3. , -2.5,  0. ,  0. ]])
+    """
+
+    def __init__(self, n_points=10, n_essential=1, relative=False):
+        self.n_points = n_points
+        self.n_essential = n_essential
+        self.relative = relative
+
+    def _check(self):
+        for name, low in (("n_points", 1), ("n_essential", 0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < low:
+                raise ValueError(f"PersistentPoints: {name} must be an int >= {low}, got {v!r}")
+        if not isinstance(self.relative, (bool, np.bool_)):
+            raise TypeError(f"PersistentPoints: relative must be True or False, got {self.relative!r}")
+
+    def fit(self, X, y=None):
+        """Check the parameters; nothing is learned."""
+        self._check()
+        _flat(X)
+        return self
+
+    def transform(self, X):
+        """``(n_diagrams, n_essential + 2 * n_points)`` array (twice that with ``relative``)."""
+        self._check()
+        pairs, offsets = _flat(X)
+        k = offsets.size - 1
+        E, K = int(self.n_essential), int(self.n_points)
+        index = np.repeat(np.arange(k), np.diff(offsets))
+        ess = ~np.isfinite(pairs[:, 1])
+        out_e = np.zeros((k, E))
+        if E and ess.any():
+            order, rank = _diagram_rank(index[ess], -pairs[ess, 0], k)
+            keep = rank < E
+            out_e[index[ess][order][keep], rank[keep]] = pairs[ess, 0][order][keep]
+        fin = ~ess
+        out_p = np.zeros((k, K, 2))
+        if fin.any():
+            p = pairs[fin]
+            order, rank = _diagram_rank(index[fin], p[:, 1] - p[:, 0], k)
+            keep = rank < K
+            out_p[index[fin][order][keep], rank[keep]] = p[order][keep]
+        out = np.hstack([out_e, out_p.reshape(k, 2 * K)])
+        if self.relative:
+            ref = np.where(out_e[:, :1] != 0, np.abs(out_e[:, :1]), 1.0) if E else np.ones((k, 1))
+            out = np.hstack([out, out / ref])
+        return out
+
+
+def _flat(X) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(X, DiagramSet):
+        return X.pairs, X.offsets
+    if isinstance(X, (str, bytes)) or not hasattr(X, "__len__"):
+        raise TypeError(f"expected a DiagramSet or a list of (m, 2) arrays, got {_describe(X)}")
+    return (lambda ds: (ds.pairs, ds.offsets))(DiagramSet.from_list(list(X)))
+
+
+def default_vectorizer() -> FeatureUnion:
+    """The vectorizer :class:`VertexSegmenter` uses by default.
+
+    The union of :class:`PersistentPoints` (``n_points=10``: the eccentricity
+    and the ten most persistent points) and the first 5 persistence
+    landscapes at resolution 50 of the finite points
+    (``DiagramSelector(use=True)`` then :class:`~geodesic_tda.vectorize.Landscape`),
+    the best combination of the benchmark's grid.
+    """
+    return FeatureUnion([
+        ("points", PersistentPoints(n_points=10)),
+        ("landscape", make_pipeline(DiagramSelector(use=True), Landscape(num_landscapes=5, resolution=50))),
+    ])
+
+
+# ---------------------------------------------------------------------------------------------
+# smoothing over the mesh
+# ---------------------------------------------------------------------------------------------
+def _walk_matrix(graph: MeshGraph) -> sp.csr_matrix:
+    """Row-stochastic neighbour averaging, edge weights 1 / length."""
+    e, w = graph.edges, graph.edge_lengths
+    n = graph.n_vertices
+    positive = w[w > 0]
+    floor = positive.min() if positive.size else 1.0
+    inv = 1.0 / np.maximum(w, floor)
+    W = sp.csr_matrix((np.concatenate([inv, inv]), (np.concatenate([e[:, 0], e[:, 1]]),
+                                                    np.concatenate([e[:, 1], e[:, 0]]))), shape=(n, n))
+    deg = np.asarray(W.sum(axis=1)).ravel()
+    deg[deg == 0] = 1.0
+    return sp.diags(1.0 / deg) @ W
+
+
+def smooth_probabilities(mesh: Any, proba: Any, *, method: str = "vote", n_iter: int = 20,
+                         strength: float = 0.9) -> np.ndarray:
+    """Smooth per-vertex class probabilities over the edge graph of ``mesh``.
+
+    ``"vote"``: iterated neighbourhood voting, ``Q <- (1 - s) P + s W Q``
+    ``n_iter`` times from ``Q = P`` (``W`` averages the neighbours of a vertex
+    with weights ``1 / edge length``; ``s = strength``). It is the
+    fixed-point iteration of label spreading: as ``n_iter`` grows, ``Q``
+    minimises ``(1 - s) |Q - P|^2 + s`` times the weighted disagreement
+    between neighbours.
+
+    ``"crf"``: mean-field inference of a Potts conditional random field whose
+    unary term is ``-log P`` and whose pairwise term costs ``strength`` per
+    unit of (normalized) edge weight between differently labelled
+    neighbours: ``Q <- softmax(log P + strength * n_neighbours * W Q)``.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    proba : array_like, shape (n_vertices, n_classes)
+    method : {"vote", "crf", "none"}
+    n_iter : int, default 20
+    strength : float, default 0.9
+        In ``[0, 1)`` for ``"vote"``; ``>= 0`` for ``"crf"``.
+
+    Returns
+    -------
+    ndarray, shape (n_vertices, n_classes)
+        Rows sum to 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.segmentation import smooth_probabilities
+    >>> strip = ([[i, j, 0] for i in range(5) for j in range(2)],
+    ...          [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)]
+    ...          + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)])
+    >>> P = np.tile([[0.9, 0.1]], (10, 1)); P[4] = [0.2, 0.8]   # one outlier
+    >>> smooth_probabilities(strip, P).argmax(axis=1).tolist()
+    [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    """
+    method = as_choice(method, SMOOTHINGS, "method")
+    graph = _as_graph(mesh)
+    P = np.asarray(proba, dtype=np.float64)
+    if P.ndim != 2 or P.shape[0] != graph.n_vertices:
+        raise ValueError(
+            f"proba must have shape (n_vertices, n_classes) = ({graph.n_vertices}, c), got {P.shape}"
+        )
+    if isinstance(n_iter, bool) or not isinstance(n_iter, numbers.Integral) or n_iter < 0:
+        raise ValueError(f"n_iter must be an int >= 0, got {n_iter!r}")
+    if isinstance(strength, bool) or not isinstance(strength, numbers.Real) or not np.isfinite(strength):
+        raise TypeError(f"strength must be a number, got {_describe(strength)}")
+    if method == "vote" and not 0 <= strength < 1:
+        raise ValueError(f"strength must be in [0, 1) for method='vote', got {strength}")
+    if method == "crf" and strength < 0:
+        raise ValueError(f"strength must be >= 0 for method='crf', got {strength}")
+    if method == "none" or n_iter == 0 or strength == 0:
+        return P / np.maximum(P.sum(axis=1, keepdims=True), 1e-300)
+    W = _walk_matrix(graph)
+    if method == "vote":
+        Q = P.copy()
+        for _ in range(int(n_iter)):
+            Q = (1.0 - strength) * P + strength * (W @ Q)
+    else:
+        logP = np.log(np.maximum(P, 1e-6))
+        degree = np.diff(W.indptr).astype(np.float64)[:, None]
+        Q = P
+        for _ in range(int(n_iter)):
+            Z = logP + strength * degree * (W @ Q)
+            Z -= Z.max(axis=1, keepdims=True)
+            Q = np.exp(Z)
+            Q /= Q.sum(axis=1, keepdims=True)
+    return Q / np.maximum(Q.sum(axis=1, keepdims=True), 1e-300)
+
+
+# ---------------------------------------------------------------------------------------------
+# the segmenter
+# ---------------------------------------------------------------------------------------------
+def _as_label_array(labels: Any, n: int, name: str) -> np.ndarray:
+    arr = np.asarray(labels)
+    if arr.dtype == np.bool_ or not (np.issubdtype(arr.dtype, np.integer) or arr.size == 0):
+        if np.issubdtype(arr.dtype, np.floating) and np.array_equal(arr, np.round(arr)):
+            arr = arr.astype(np.int64)
+        else:
+            raise TypeError(f"{name} must be integer part labels (-1 = unlabelled), got {_describe(arr)}")
+    if arr.ndim != 1 or arr.shape[0] != n:
+        raise ValueError(f"{name} must have one label per vertex, shape ({n},), got shape {arr.shape}")
+    arr = arr.astype(np.int64)
+    if arr.size and arr.min() < -1:
+        raise ValueError(f"{name} must be >= 0, or -1 for an unlabelled vertex, got {int(arr.min())}")
+    return arr
+
+
+class VertexSegmenter(ClassifierMixin, BaseEstimator):
+    """Predict the part label of every vertex of a mesh from its topological signature.
+
+    ``fit`` samples labelled vertices of the training meshes, computes their
+    normalized signatures (:func:`signatures`, only at the sampled vertices),
+    vectorizes them and trains the classifier. ``predict_proba`` computes the
+    signatures of every vertex of a mesh, classifies them and smooths the
+    probabilities over the mesh (:func:`smooth_probabilities`).
+
+    Parameters
+    ----------
+    vectorizer : transformer, optional
+        Takes a :class:`DiagramSet` (or list of diagrams) to a 2-D array, e.g.
+        ``make_pipeline(DiagramSelector(use=True), DiagramScaler(...),
+        Silhouette())``; default :func:`default_vectorizer`. Cloned at fit.
+    classifier : classifier, optional
+        Any scikit-learn classifier (random forest, kNN, SVM, a pipeline with
+        a scaler...); default ``ExtraTreesClassifier(n_estimators=300)``.
+        Cloned at fit.
+    smoothing : {"vote", "crf", "none"} or None, default "vote"
+        ``None`` is ``"none"``.
+    smoothing_iter : int, default 20
+    smoothing_strength : float, default 0.9
+    normalize : {"diameter", "area", "none"}, default "diameter"
+        See :func:`mesh_scale`.
+    train_size : float or int, default 2000
+        A float in ``(0, 1]`` is the fraction of each mesh's labelled
+        vertices to train on (the 2015 study used 0.05); an int is a number
+        of vertices per mesh (all of them if the mesh has fewer). Vertices
+        labelled ``-1`` are never used.
+    balance : {None, "sample", "weight"}, default None
+        ``"sample"`` draws ``train_size / n_parts`` vertices from every part
+        of a mesh (all of a smaller part); ``"weight"`` keeps the uniform
+        sample and passes ``sample_weight`` inversely proportional to the
+        class frequencies to the classifier.
+    diagram_options : dict, optional
+        ``essential``, ``min_persistence``, ``max_pairs`` for
+        :meth:`MeshGraph.diagrams`.
+    random_state : int, Generator or None
+        Seeds the vertex sampling and the default classifier.
+    n_jobs : int, optional
+        Threads for the engine and for the default classifier.
+
+    Attributes
+    ----------
+    classes_ : ndarray
+    vectorizer_, classifier_ : the fitted clones
+    n_features_ : int
+    train_vertices_ : list of ndarray
+        The vertices sampled from each training mesh.
+
+    Notes
+    -----
+    ``fit``/``predict`` take lists of meshes, so :class:`GridSearchCV` splits
+    meshes (across-mesh cross-validation); :meth:`score` is the mean over
+    meshes of the per-vertex accuracy. :meth:`fit_signatures` and
+    :meth:`predict_proba_signatures` take precomputed (normalized)
+    signatures, to reuse them over many fits.
+    """
+
+    def __init__(self, vectorizer=None, classifier=None, smoothing="vote", smoothing_iter=20,
+                 smoothing_strength=0.9, normalize="diameter", train_size=2000, balance=None,
+                 diagram_options=None, random_state=None, n_jobs=None):
+        self.vectorizer = vectorizer
+        self.classifier = classifier
+        self.smoothing = smoothing
+        self.smoothing_iter = smoothing_iter
+        self.smoothing_strength = smoothing_strength
+        self.normalize = normalize
+        self.train_size = train_size
+        self.balance = balance
+        self.diagram_options = diagram_options
+        self.random_state = random_state
+        self.n_jobs = n_jobs
+
+    # -- parameters ------------------------------------------------------------------------
+    def _options(self) -> dict:
+        opts = dict(self.diagram_options or {})
+        bad = set(opts) - {"essential", "min_persistence", "max_pairs"}
+        if bad:
+            raise ValueError(
+                f"diagram_options may hold 'essential', 'min_persistence', 'max_pairs', got {sorted(bad)}"
+            )
+        opts["n_threads"] = as_n_threads(self.n_jobs, "n_jobs")
+        return opts
+
+    def _check_params(self) -> None:
+        as_choice(self.normalize, NORMALIZATIONS, "normalize")
+        as_choice("none" if self.smoothing is None else self.smoothing, SMOOTHINGS, "smoothing")
+        if self.balance not in (None, "sample", "weight"):
+            raise ValueError(f"balance must be None, 'sample' or 'weight', got {self.balance!r}")
+        t = self.train_size
+        if isinstance(t, bool) or not isinstance(t, numbers.Real):
+            raise TypeError(f"train_size must be a fraction in (0, 1] or an int >= 1, got {_describe(t)}")
+        if isinstance(t, numbers.Integral):
+            if t < 1:
+                raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
+        elif not 0 < t <= 1:
+            raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
+        self._options()
+
+    def _rng(self) -> np.random.Generator:
+        rs = self.random_state
+        if isinstance(rs, np.random.RandomState):
+            return np.random.default_rng(rs.randint(2**31))
+        return np.random.default_rng(rs)
+
+    # -- inputs ----------------------------------------------------------------------------
+    @staticmethod
+    def _meshes_and_labels(meshes, labels):
+        if isinstance(meshes, (Mesh, LabeledMesh, MeshGraph)) or (
+            isinstance(meshes, tuple) and len(meshes) == 2 and not isinstance(meshes[0], (Mesh, LabeledMesh))
+            and np.ndim(meshes[0]) == 2
+        ):
+            raise TypeError("meshes must be a list of meshes; wrap a single mesh in a list: [mesh]")
+        if isinstance(meshes, (str, bytes)) or not hasattr(meshes, "__len__"):
+            raise TypeError(f"meshes must be a list of meshes, got {_describe(meshes)}")
+        meshes = list(meshes)
+        if not meshes:
+            raise ValueError("meshes is empty: give at least one training mesh")
+        if labels is None:
+            if not all(isinstance(m, LabeledMesh) for m in meshes):
+                raise ValueError("labels are required unless every mesh is a LabeledMesh")
+            labels = [m.vertex_labels for m in meshes]
+        labels = list(labels)
+        if len(labels) != len(meshes):
+            raise ValueError(f"got {len(meshes)} meshes but {len(labels)} label arrays")
+        return meshes, labels
+
+    def _sample(self, labels: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        labelled = np.flatnonzero(labels >= 0)
+        t = self.train_size
+        size = (int(min(t, labelled.size)) if isinstance(t, numbers.Integral)
+                else int(round(t * labelled.size)))
+        size = max(1, size) if labelled.size else 0
+        if self.balance == "sample" and labelled.size:
+            parts = np.unique(labels[labelled])
+            per = max(1, size // parts.size)
+            chosen = []
+            for c in parts:
+                members = labelled[labels[labelled] == c]
+                chosen.append(rng.choice(members, min(per, members.size), replace=False))
+            return np.sort(np.concatenate(chosen))
+        return np.sort(rng.choice(labelled, size, replace=False))
+
+    # -- fitting ---------------------------------------------------------------------------
+    def fit(self, meshes, labels=None):
+        """Train on a sample of the labelled vertices of ``meshes``.
+
+        Parameters
+        ----------
+        meshes : list of Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+        labels : list of array_like of int, optional
+            One label per vertex of each mesh, ``-1`` for vertices not to train
+            on; default the ``vertex_labels`` of LabeledMesh inputs.
+
+        Returns
+        -------
+        self
+        """
+        self._check_params()
+        meshes, labels = self._meshes_and_labels(meshes, labels)
+        rng = self._rng()
+        opts = self._options()
+        sigs, labs, chosen = [], [], []
+        for i, (m, y) in enumerate(zip(meshes, labels)):
+            graph = _as_graph(m)
+            y = _as_label_array(y, graph.n_vertices, f"labels[{i}]")
+            idx = self._sample(y, rng)
+            if idx.size == 0:
+                raise ValueError(f"labels[{i}] has no labelled vertex (all are -1)")
+            sigs.append(signatures(graph, idx, normalize=self.normalize, **opts))
+            labs.append(y[idx])
+            chosen.append(idx)
+        self._fit_vectors(sigs, labs, rng)
+        self.train_vertices_ = chosen
+        return self
+
+    def fit_signatures(self, signatures, labels):
+        """Train on precomputed signatures, sampled like :meth:`fit` does.
+
+        Parameters
+        ----------
+        signatures : list of DiagramSet
+            From :func:`signatures` with this segmenter's ``normalize``.
+        labels : list of array_like of int
+            One label per diagram (``-1``: not to train on).
+
+        Returns
+        -------
+        self
+        """
+        self._check_params()
+        if isinstance(signatures, DiagramSet):
+            raise TypeError("signatures must be a list of DiagramSet, one per mesh; wrap it in a list")
+        signatures, labels = list(signatures), list(labels)
+        if not signatures or len(signatures) != len(labels):
+            raise ValueError(f"got {len(signatures)} signature sets and {len(labels)} label arrays")
+        rng = self._rng()
+        sigs, labs, chosen = [], [], []
+        for i, (ds, y) in enumerate(zip(signatures, labels)):
+            self._check_signatures(ds, f"signatures[{i}]")
+            y = _as_label_array(y, len(ds), f"labels[{i}]")
+            idx = self._sample(y, rng)
+            if idx.size == 0:
+                raise ValueError(f"labels[{i}] has no labelled vertex (all are -1)")
+            sigs.append(ds.subset(idx))
+            labs.append(y[idx])
+            chosen.append(ds.basepoints[idx])
+        self._fit_vectors(sigs, labs, rng)
+        self.train_vertices_ = chosen
+        return self
+
+    def _check_signatures(self, ds, name):
+        if not isinstance(ds, DiagramSet):
+            raise TypeError(f"{name} must be a DiagramSet from signatures(), got {_describe(ds)}")
+        got = ds.metadata.get("normalize")
+        if got is not None and got != self.normalize:
+            raise ValueError(
+                f"{name} was normalized with {got!r} but the segmenter has normalize={self.normalize!r}"
+            )
+
+    def _fit_vectors(self, sigs, labs, rng):
+        ds = DiagramSet.concatenate(sigs)
+        y = np.concatenate(labs)
+        self.vectorizer_ = default_vectorizer() if self.vectorizer is None else clone(self.vectorizer)
+        X = np.asarray(self.vectorizer_.fit_transform(ds, y), dtype=np.float64)
+        if self.classifier is None:
+            clf = ExtraTreesClassifier(n_estimators=300, n_jobs=as_n_threads(self.n_jobs, "n_jobs"),
+                                       random_state=int(rng.integers(2**31)))
+        else:
+            clf = clone(self.classifier)
+        fit_params = {}
+        if self.balance == "weight":
+            if not has_fit_parameter(clf, "sample_weight"):
+                raise ValueError(
+                    f"balance='weight' needs a classifier whose fit takes sample_weight; "
+                    f"{type(clf).__name__} does not (use balance='sample')"
+                )
+            from sklearn.utils.class_weight import compute_sample_weight
+
+            fit_params["sample_weight"] = compute_sample_weight("balanced", y)
+        clf.fit(X, y, **fit_params)
+        self.classifier_ = clf
+        self.classes_ = np.asarray(clf.classes_)
+        self.n_features_ = X.shape[1]
+
+    # -- prediction ------------------------------------------------------------------------
+    def predict_proba(self, mesh):
+        """Smoothed class probabilities of every vertex, ``(n_vertices, n_classes)``.
+
+        A list of meshes gives a list of arrays.
+        """
+        check_is_fitted(self, "classifier_")
+        if isinstance(mesh, list):
+            return [self.predict_proba(m) for m in mesh]
+        graph = _as_graph(mesh)
+        ds = signatures(graph, normalize=self.normalize, **self._options())
+        return self.predict_proba_signatures(ds, graph)
+
+    def predict_proba_signatures(self, signatures, mesh=None):
+        """Class probabilities from precomputed signatures of one mesh.
+
+        Smoothing is applied when ``mesh`` is given (its graph or the mesh)
+        and ``signatures`` has one diagram per vertex, in vertex order.
+        """
+        check_is_fitted(self, "classifier_")
+        self._check_signatures(signatures, "signatures")
+        X = np.asarray(self.vectorizer_.transform(signatures), dtype=np.float64)
+        if X.shape[1] != self.n_features_:
+            raise ValueError(f"the vectorizer gave {X.shape[1]} features, the classifier was fit on {self.n_features_}")
+        P = np.asarray(self.classifier_.predict_proba(X), dtype=np.float64)
+        method = "none" if self.smoothing is None else self.smoothing
+        if mesh is None or method == "none":
+            return P
+        graph = _as_graph(mesh)
+        if len(signatures) != graph.n_vertices or not np.array_equal(
+            signatures.basepoints, np.arange(graph.n_vertices)
+        ):
+            raise ValueError("smoothing needs the signatures of every vertex, in vertex order")
+        return smooth_probabilities(graph, P, method=method, n_iter=self.smoothing_iter,
+                                    strength=self.smoothing_strength)
+
+    def predict(self, mesh):
+        """Part label of every vertex (a list of arrays for a list of meshes)."""
+        P = self.predict_proba(mesh)
+        if isinstance(P, list):
+            return [self.classes_[p.argmax(axis=1)] for p in P]
+        return self.classes_[P.argmax(axis=1)]
+
+    def predict_signatures(self, signatures, mesh=None):
+        """Labels from precomputed signatures (see :meth:`predict_proba_signatures`)."""
+        return self.classes_[self.predict_proba_signatures(signatures, mesh).argmax(axis=1)]
+
+    def score(self, meshes, labels=None, sample_weight=None):
+        """Mean over ``meshes`` of the per-vertex accuracy (vertices labelled ``-1`` ignored)."""
+        meshes, labels = self._meshes_and_labels(meshes, labels)
+        scores = []
+        for i, (m, y) in enumerate(zip(meshes, labels)):
+            pred = self.predict(m)
+            y = _as_label_array(y, pred.size, f"labels[{i}]")
+            keep = y >= 0
+            scores.append(float((pred[keep] == y[keep]).mean()) if keep.any() else np.nan)
+        return float(np.nanmean(scores))

@@ -1,0 +1,124 @@
+"""Metrics against independent references (scikit-learn, explicit loops) and the protocols."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from sklearn.ensemble import ExtraTreesClassifier
+from sklearn.metrics import confusion_matrix
+
+from geodesic_tda.datasets import LabeledMesh, make_humanoid_dataset, vertex_to_face_labels
+from geodesic_tda.evaluate import (
+    ProtocolResult,
+    across_meshes,
+    confusion,
+    face_accuracy,
+    format_table,
+    leave_one_mesh_out,
+    vertex_accuracy,
+    within_mesh,
+)
+from geodesic_tda.persistence import MeshGraph
+from geodesic_tda.segmentation import VertexSegmenter
+
+
+@pytest.fixture(scope="module")
+def humans():
+    return make_humanoid_dataset(3, n_vertices=1000, seed=11)
+
+
+def seg():
+    return VertexSegmenter(classifier=ExtraTreesClassifier(30, random_state=0), train_size=200,
+                           random_state=0, n_jobs=1)
+
+
+def test_confusion_vs_sklearn():
+    rng = np.random.default_rng(0)
+    t = rng.integers(-1, 5, 300)
+    p = rng.integers(0, 5, 300)
+    keep = t >= 0
+    assert np.array_equal(confusion(t, p, 6), confusion_matrix(t[keep], p[keep], labels=range(6)))
+    assert confusion(t, p).shape == (5, 5)
+
+
+def test_vertex_accuracy_mask_and_unlabelled():
+    t = np.array([0, 1, 2, -1, 2])
+    p = np.array([0, 2, 2, 1, 0])
+    assert vertex_accuracy(t, p) == pytest.approx(2 / 4)
+    assert vertex_accuracy(t, p, mask=[0, 1, 3]) == pytest.approx(1 / 2)
+    assert vertex_accuracy(t, p, mask=np.array([0, 0, 1, 1, 0], bool)) == 1.0
+    assert np.isnan(vertex_accuracy([-1], [0]))
+
+
+def test_face_accuracy_vs_loop(humans):
+    lm = humans[0]
+    rng = np.random.default_rng(2)
+    pred = lm.vertex_labels.copy()
+    flip = rng.random(pred.size) < 0.3
+    pred[flip] = rng.integers(0, lm.n_parts, flip.sum())
+    fp = vertex_to_face_labels(lm, pred)
+    areas = lm.mesh.face_areas()
+    right = total = 0.0
+    for f in range(lm.n_faces):
+        total += areas[f]
+        if fp[f] == lm.face_labels[f]:
+            right += areas[f]
+    assert face_accuracy(lm, lm.face_labels, pred) == pytest.approx(right / total)
+    assert face_accuracy(lm, lm.face_labels, lm.vertex_labels) > 0.9
+
+
+def test_metric_errors(humans):
+    with pytest.raises(ValueError, match="same length"):
+        vertex_accuracy([0, 1], [0])
+    with pytest.raises(TypeError, match="y_true must be integer labels"):
+        vertex_accuracy([0.5, 1], [0, 1])
+    with pytest.raises(ValueError, match="n_labels is 2"):
+        confusion([0, 3], [0, 1], n_labels=2)
+    with pytest.raises(ValueError, match="one label per face"):
+        face_accuracy(humans[0], [0, 1], humans[0].vertex_labels)
+    with pytest.raises(ValueError, match="one label per vertex"):
+        face_accuracy(humans[0], humans[0].face_labels, [0, 1])
+
+
+def test_within_mesh(humans):
+    res = within_mesh(humans[:2], seg(), train_fraction=0.1, random_state=0)
+    assert isinstance(res, ProtocolResult) and len(res.scores) == 2
+    for s, lm in zip(res.scores, humans):
+        assert s.n_test == lm.n_vertices - round(0.1 * lm.n_vertices)
+        assert s.confusion.sum() == s.n_test
+        assert 0.6 < s.vertex_accuracy <= 1 and 0.6 < s.face_accuracy <= 1
+    assert res.min <= res.mean
+    text = format_table(res, confusion_matrix=True)
+    assert "within-mesh" in text and "mean" in text and "upperarm" in text
+    d = res.as_dict()
+    assert d["mean_vertex_accuracy"] == res.mean and len(d["meshes"]) == 2
+
+
+def test_leave_one_mesh_out_with_precomputed_diagrams(humans):
+    diagrams = [MeshGraph(lm.mesh).diagrams() for lm in humans]
+    a = leave_one_mesh_out(humans, seg())
+    b = leave_one_mesh_out(humans, seg(), diagrams=diagrams)
+    assert [s.vertex_accuracy for s in a.scores] == pytest.approx([s.vertex_accuracy for s in b.scores])
+    assert a.mean > 0.5
+    c = across_meshes(humans[1:], humans[:1], seg())
+    assert c.scores[0].vertex_accuracy == pytest.approx(a.scores[0].vertex_accuracy)
+
+
+def test_protocol_errors(humans):
+    with pytest.raises(TypeError, match=r"meshes\[0\] must be a LabeledMesh"):
+        within_mesh([humans[0].mesh])
+    with pytest.raises(ValueError, match="train_fraction must be in"):
+        within_mesh(humans[:1], seg(), train_fraction=1.0)
+    with pytest.raises(ValueError, match="at least 2 meshes"):
+        leave_one_mesh_out(humans[:1], seg())
+    with pytest.raises(ValueError, match="got 2 meshes but 1 diagram sets"):
+        leave_one_mesh_out(humans[:2], seg(), diagrams=[MeshGraph(humans[0].mesh).diagrams()])
+    with pytest.raises(ValueError, match="must hold the diagram of every vertex"):
+        within_mesh(humans[:1], seg(), diagrams=[MeshGraph(humans[0].mesh).diagrams([0, 1])])
+    other = LabeledMesh(humans[1].mesh, humans[1].face_labels % 2, ("a", "b"))
+    with pytest.raises(ValueError, match="share part names"):
+        across_meshes([humans[0]], [other], seg())
+    with pytest.raises(TypeError, match="segmenter must be a VertexSegmenter"):
+        within_mesh(humans[:1], "forest")
+    with pytest.raises(TypeError, match="result must be a ProtocolResult"):
+        format_table({"mean": 1})

@@ -1,0 +1,244 @@
+"""VertexSegmenter, signatures/normalization, PersistentPoints and smoothing.
+
+References: brute-force loops (PersistentPoints), scipy.sparse.csgraph.dijkstra
+(geodesic diameter), the engine's own diagrams (normalization is a division),
+and accuracy on held-out procedural humanoids.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.sparse.csgraph import dijkstra
+from sklearn.base import clone
+from sklearn.ensemble import ExtraTreesClassifier
+from sklearn.model_selection import GridSearchCV, KFold
+from sklearn.neighbors import KNeighborsClassifier
+from sklearn.pipeline import make_pipeline
+
+import geodesic_tda as gt
+from geodesic_tda.datasets import make_humanoid_dataset
+from geodesic_tda.persistence import MeshGraph
+from geodesic_tda.segmentation import (
+    PersistentPoints,
+    VertexSegmenter,
+    mesh_scale,
+    signatures,
+    smooth_probabilities,
+)
+from geodesic_tda.vectorize import DiagramSelector, Silhouette
+
+
+@pytest.fixture(scope="module")
+def humans():
+    return make_humanoid_dataset(3, n_vertices=1500, seed=5)
+
+
+def fast(**kw):
+    kw.setdefault("classifier", ExtraTreesClassifier(60, random_state=0))
+    kw.setdefault("train_size", 400)
+    kw.setdefault("random_state", 0)
+    kw.setdefault("n_jobs", 1)
+    return VertexSegmenter(**kw)
+
+
+# -- normalization -----------------------------------------------------------------------------
+def test_mesh_scale_area_and_diameter(humans):
+    lm = humans[0]
+    assert mesh_scale(lm, "area") == pytest.approx(np.sqrt(lm.mesh.area()))
+    assert mesh_scale(lm, "none") == 1.0
+    g = MeshGraph(lm.mesh)
+    ecc = dijkstra(g.to_scipy(), indices=np.arange(0, lm.n_vertices, 7)).max(axis=1)
+    diam = mesh_scale(g, "diameter")
+    assert diam <= ecc.max() * (1 + 1e-12) or diam <= dijkstra(g.to_scipy()).max()
+    assert diam >= 0.99 * ecc.max()  # farthest-point sweeps are near the true diameter
+
+
+@pytest.mark.parametrize("normalize", ["area", "diameter"])
+def test_signatures_are_scale_invariant(humans, normalize):
+    lm = humans[1]
+    bp = [0, 10, 200]
+    a = signatures(lm, bp, normalize=normalize)
+    b = signatures((lm.vertices * 3.5, lm.faces), bp, normalize=normalize)
+    assert np.array_equal(a.offsets, b.offsets)
+    assert np.allclose(a.pairs, b.pairs)
+    raw = MeshGraph(lm.mesh).diagrams(bp)
+    assert np.allclose(a.pairs * a.metadata["scale"], raw.pairs)
+    assert a.metadata["normalize"] == normalize
+
+
+def test_normalize_errors(humans):
+    with pytest.raises(ValueError, match="normalize must be one of"):
+        mesh_scale(humans[0], "volume")
+    with pytest.raises(ValueError, match="normalize must be one of"):
+        VertexSegmenter(normalize="volume").fit(humans[:1])
+
+
+# -- PersistentPoints --------------------------------------------------------------------------
+def _points_brute(d, K, E):
+    ess = sorted(b for b, t in d if not np.isfinite(t))
+    fin = [(b, t) for b, t in d if np.isfinite(t)]
+    fin = sorted(fin, key=lambda p: -(p[1] - p[0]))  # stable: ties in input order
+    row = [ess[i] if i < len(ess) else 0.0 for i in range(E)]
+    for i in range(K):
+        row += list(fin[i]) if i < len(fin) else [0.0, 0.0]
+    return row
+
+
+def test_persistent_points_vs_brute_force():
+    rng = np.random.default_rng(0)
+    diags = []
+    for m in [0, 1, 3, 12, 30]:
+        b = -rng.uniform(1, 5, m)
+        d = b + rng.uniform(0, 1, m)
+        pts = np.column_stack([b, d])
+        if m:
+            pts = np.vstack([[-6.0, np.inf], pts])
+        diags.append(pts)
+    ds = gt.DiagramSet.from_list(diags)
+    for K, E in [(1, 1), (5, 0), (20, 2)]:
+        got = PersistentPoints(n_points=K, n_essential=E).fit_transform(ds)
+        want = np.array([_points_brute(d, K, E) for d in diags])
+        assert np.allclose(got, want)
+    rel = PersistentPoints(n_points=3, relative=True).fit_transform(ds)
+    assert rel.shape == (5, 14)
+    assert np.allclose(rel[1:, 7:] * 6.0, rel[1:, :7])
+
+
+def test_persistent_points_errors():
+    with pytest.raises(ValueError, match="n_points must be an int >= 1"):
+        PersistentPoints(n_points=0).fit([np.zeros((0, 2))])
+    with pytest.raises(TypeError, match="relative must be True or False"):
+        PersistentPoints(relative="yes").fit([np.zeros((0, 2))])
+    with pytest.raises(TypeError, match="expected a DiagramSet"):
+        PersistentPoints().fit(3)
+
+
+# -- smoothing ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("method,strength", [("vote", 0.9), ("crf", 1.0)])
+def test_smoothing_repairs_noisy_predictions(humans, method, strength):
+    lm = humans[0]
+    y = lm.vertex_labels
+    rng = np.random.default_rng(1)
+    noisy = y.copy()
+    flip = rng.random(y.size) < 0.25
+    noisy[flip] = rng.integers(0, lm.n_parts, flip.sum())
+    P = np.full((y.size, lm.n_parts), 0.1)
+    P[np.arange(y.size), noisy] = 0.6
+    P /= P.sum(axis=1, keepdims=True)
+    before = (P.argmax(1) == y).mean()
+    Q = smooth_probabilities(lm, P, method=method, n_iter=20, strength=strength)
+    assert np.allclose(Q.sum(axis=1), 1.0)
+    after = (Q.argmax(1) == y).mean()
+    assert after >= before + 0.1, (before, after)
+    assert np.array_equal(smooth_probabilities(lm, P, method="none").argmax(1), P.argmax(1))
+
+
+def test_smoothing_errors(humans):
+    P = np.ones((humans[0].n_vertices, 3)) / 3
+    with pytest.raises(ValueError, match="proba must have shape"):
+        smooth_probabilities(humans[0], P[:-1])
+    with pytest.raises(ValueError, match="method must be one of"):
+        smooth_probabilities(humans[0], P, method="gaussian")
+    with pytest.raises(ValueError, match=r"strength must be in \[0, 1\)"):
+        smooth_probabilities(humans[0], P, strength=1.0)
+    with pytest.raises(ValueError, match="n_iter must be an int >= 0"):
+        smooth_probabilities(humans[0], P, n_iter=-1)
+
+
+# -- the segmenter -----------------------------------------------------------------------------
+def test_fit_predict_held_out_humanoid(humans):
+    train, test = humans[:2], humans[2]
+    seg = fast().fit(train)
+    assert [t.size for t in seg.train_vertices_] == [400, 400]  # only these got signatures
+    P = seg.predict_proba(test)
+    assert P.shape == (test.n_vertices, seg.classes_.size)
+    assert np.allclose(P.sum(axis=1), 1.0)
+    pred = seg.predict(test)
+    assert pred.shape == (test.n_vertices,)
+    acc = (pred == test.vertex_labels).mean()
+    assert acc > 0.7, acc  # chance (largest part) is about 0.3
+    assert seg.score([test]) == pytest.approx(acc)
+    assert isinstance(seg.predict([test, test]), list)
+
+
+def test_fit_equals_fit_signatures(humans):
+    a = fast(smoothing="none").fit(humans[:2])
+    sigs = [signatures(lm) for lm in humans[:2]]
+    b = fast(smoothing="none").fit_signatures(sigs, [lm.vertex_labels for lm in humans[:2]])
+    for u, v in zip(a.train_vertices_, b.train_vertices_):
+        assert np.array_equal(u, v)
+    s = signatures(humans[2])
+    assert np.allclose(a.predict_proba(humans[2]), b.predict_proba_signatures(s))
+
+
+def test_unlabelled_vertices_are_never_trained_on(humans):
+    lm = humans[0]
+    y = np.full(lm.n_vertices, -1)
+    keep = np.arange(0, lm.n_vertices, 5)
+    y[keep] = lm.vertex_labels[keep]
+    seg = fast(train_size=1.0).fit([lm], [y])
+    assert np.array_equal(seg.train_vertices_[0], keep)
+
+
+def test_balance_sample(humans):
+    lm = humans[0]
+    seg = fast(balance="sample", train_size=160).fit([lm])
+    counts = np.bincount(lm.vertex_labels[seg.train_vertices_[0]], minlength=lm.n_parts)
+    assert counts.max() <= 160 // lm.n_parts
+    assert (counts == 160 // lm.n_parts).sum() >= lm.n_parts - 1
+    fast(balance="weight").fit([lm])  # extra trees take sample_weight
+
+
+def test_literature_pipeline_and_clone(humans):
+    vec = make_pipeline(DiagramSelector(use=True), Silhouette(resolution=30))
+    seg = VertexSegmenter(vectorizer=vec, classifier=make_pipeline(KNeighborsClassifier(5)),
+                          train_size=300, random_state=0, smoothing=None, normalize="area")
+    c = clone(seg)
+    assert c.get_params()["vectorizer__silhouette__resolution"] == 30
+    c.set_params(vectorizer__silhouette__resolution=20, smoothing_iter=5)
+    assert seg.get_params()["vectorizer__silhouette__resolution"] == 30
+    c.fit(humans[:1])
+    assert c.n_features_ == 20
+    assert c.vectorizer is not c.vectorizer_ and not hasattr(seg, "classifier_")
+
+
+def test_grid_search(humans):
+    seg = VertexSegmenter(classifier=KNeighborsClassifier(5), train_size=200, random_state=0,
+                          smoothing_iter=5, n_jobs=1)
+    gs = GridSearchCV(seg, {"smoothing": ["none", "vote"]}, cv=KFold(3))
+    gs.fit(list(humans), [lm.vertex_labels for lm in humans])
+    assert gs.best_params_["smoothing"] in ("none", "vote")
+    assert np.all(np.isfinite(gs.cv_results_["mean_test_score"]))
+    assert gs.cv_results_["mean_test_score"].max() > 0.5
+
+
+def test_segmenter_errors(humans):
+    lm = humans[0]
+    with pytest.raises(TypeError, match="wrap a single mesh in a list"):
+        fast().fit(lm)
+    with pytest.raises(ValueError, match="got 1 meshes but 2 label arrays"):
+        fast().fit([lm], [lm.vertex_labels, lm.vertex_labels])
+    with pytest.raises(ValueError, match="labels are required"):
+        fast().fit([lm.mesh])
+    with pytest.raises(ValueError, match=r"one label per vertex, shape \(1"):
+        fast().fit([lm.mesh], [lm.vertex_labels[:-1]])
+    with pytest.raises(ValueError, match="no labelled vertex"):
+        fast().fit([lm.mesh], [np.full(lm.n_vertices, -1)])
+    with pytest.raises(ValueError, match="train_size must be"):
+        fast(train_size=0).fit([lm])
+    with pytest.raises(ValueError, match="train_size must be"):
+        fast(train_size=1.5).fit([lm])
+    with pytest.raises(ValueError, match="balance must be"):
+        fast(balance="equal").fit([lm])
+    with pytest.raises(ValueError, match="smoothing must be one of"):
+        fast(smoothing="median").fit([lm])
+    with pytest.raises(ValueError, match="diagram_options may hold"):
+        fast(diagram_options={"n_threads": 2}).fit([lm])
+    with pytest.raises(ValueError, match="needs a classifier whose fit takes sample_weight"):
+        fast(classifier=KNeighborsClassifier(), balance="weight").fit([lm])
+    with pytest.raises(ValueError, match="was normalized with 'area'"):
+        fast().fit_signatures([signatures(lm, normalize="area")], [lm.vertex_labels])
+    seg = fast(train_size=100).fit([lm])
+    with pytest.raises(ValueError, match="needs the signatures of every vertex"):
+        seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)

@@ -52,3 +52,11 @@ def test_ci_runs_the_readme_test_command():
     command = block.group(1).strip()
     assert "\n" not in command, "the README test command must be one line"
     assert command in ci, ".ci/run must run the README's test command exactly"
+
+
+def test_lazy_exports_resolve():
+    for name in geodesic_tda.__all__:
+        assert getattr(geodesic_tda, name) is not None, name
+    assert geodesic_tda.VertexSegmenter is geodesic_tda.segmentation.VertexSegmenter
+    with pytest.raises(AttributeError, match="has no attribute 'nope'"):
+        geodesic_tda.nope  # noqa: B018

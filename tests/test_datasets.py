@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import PSB_ROOT
 from scipy import sparse
 from scipy.sparse.csgraph import connected_components
 
@@ -26,9 +27,7 @@ from geodesic_tda.datasets import (
     write_face_labels,
 )
 
-PSB = Path(__file__).resolve().parents[2] / "shared" / "data" / "labeled_psb"
-if not PSB.is_dir():
-    PSB = Path("/work/shared/data/labeled_psb")
+PSB = PSB_ROOT
 
 needs_psb = pytest.mark.skipif(
     not (PSB / "Human").is_dir(),

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from conftest import PSB_ROOT
 from matplotlib.colors import rgb_to_hsv, to_rgb
 from matplotlib.figure import Figure
 
@@ -244,10 +245,9 @@ def test_plot_mesh_more_errors(sphere):
         plot_mesh(42)
 
 
-@pytest.mark.skipif(not (Path("/work/shared/data/labeled_psb") / "Human").is_dir(),
-                    reason="Labeled PSB data not present")
+@pytest.mark.skipif(not (PSB_ROOT / "Human").is_dir(),
+                    reason=f"Labeled PSB data not found at {PSB_ROOT}")
 def test_real_mesh_picture(tmp_path):
-    from conftest import PSB_ROOT
 
     from geodesic_tda.datasets import load_labeled_psb
 

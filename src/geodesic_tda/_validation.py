@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "describe",
     "as_vertices",
     "as_faces",
     "as_basepoints",
@@ -24,10 +25,14 @@ __all__ = [
 ]
 
 
-def _describe(x: Any) -> str:
+def describe(x: Any) -> str:
+    """A short description of a received value, for error messages."""
     if isinstance(x, np.ndarray):
         return f"an array of shape {x.shape} and dtype {x.dtype}"
     return f"{type(x).__name__} {x!r}"[:200]
+
+
+_describe = describe
 
 
 def as_vertices(vertices: Any, name: str = "vertices") -> np.ndarray:

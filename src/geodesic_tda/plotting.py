@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ._validation import describe as _describe
 from .diagrams import DiagramSet, atomic_write
 from .mesh import as_mesh
 
@@ -34,10 +35,6 @@ _MISSING = (0.78, 0.78, 0.78)
 _AMBIENT = 0.35
 
 
-def _describe(x: Any) -> str:
-    if isinstance(x, np.ndarray):
-        return f"an array of shape {x.shape} and dtype {x.dtype}"
-    return f"{type(x).__name__} {x!r}"[:200]
 
 
 # -- colours ------------------------------------------------------------------------------------

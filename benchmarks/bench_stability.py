@@ -10,8 +10,13 @@ data is present; two procedural "creatures" otherwise, or in addition):
 * **nearby shapes**: the same ``--pairs`` basepoints on a copy of the mesh with
   its vertices moved (white noise of 0.05 and 0.2 mean edge lengths, and a
   smooth deformation of 0.5 mean edge lengths): ``d_B(D_x, D'_x)`` against
-  ``||d_x - d'_x||_inf``. (Two poses of one body would need a vertex
-  correspondence between remeshed surfaces: not done yet.)
+  ``||d_x - d'_x||_inf``;
+* **two poses of one body**: a procedural humanoid (``make_humanoid``, 5000
+  vertices, neutral pose) and the same triangulation moved into other poses
+  by skeletal skinning (``repose_humanoid``: walk, sit, arms up, and elbows
+  bent to 40 degrees), the same ``--pairs`` basepoints: ``d_B(D_x, D'_x)``
+  against ``||d_x - d'_x||_inf``. (Remeshed copies through a correspondence:
+  not done yet.)
 
 Reported per experiment: the number of violations (must be 0: a theorem), the
 distribution of the ratio ``d_B / bound`` (quantiles, share of pairs with ratio
@@ -44,10 +49,12 @@ sys.path.insert(0, str(HERE))
 from _meshes import creature, psb_root  # noqa: E402
 
 import geodesic_tda as gt  # noqa: E402
+from geodesic_tda.datasets import make_humanoid  # noqa: E402
 from geodesic_tda.diagrams import atomic_write  # noqa: E402
 from geodesic_tda.stability import (  # noqa: E402
     basepoint_pairs,
     nearby_basepoints,
+    nearby_poses,
     nearby_shapes,
     perturb_vertices,
     plot_diagram_overlay,
@@ -55,6 +62,8 @@ from geodesic_tda.stability import (  # noqa: E402
 
 PSB = {"Human 1": ("Human", 1), "Ant 81": ("Ant", 81), "Hand 181": ("Hand", 181), "Airplane 61": ("Airplane", 61)}
 PERTURBATIONS = (("noise 0.05", 0.05, False), ("noise 0.2", 0.2, False), ("smooth 0.5", 0.5, True))
+POSES = (("elbows 40", {"elbow": 40}), ("walk", "walk"), ("sit", "sit"), ("arms up", "arms_up"))
+HUMANOID_VERTICES = 5000
 
 
 def meshes() -> dict[str, gt.Mesh]:
@@ -115,6 +124,28 @@ def main(argv=None) -> int:
             + ", ".join(f"{k} {v['ratio_median']:.3f}" for k, v in entry["shapes"].items())
         )
 
+    # two poses of one body
+    human = make_humanoid(HUMANOID_VERTICES, pose="neutral", seed=args.seed)
+    hscale = float(np.sqrt(human.mesh.area()))
+    poses = {"n_vertices": human.n_vertices, "sqrt_area": hscale, "from": "neutral", "results": {}}
+    pose_reports = {}
+    rng = np.random.default_rng(args.seed)
+    l0 = _edge_lengths(human.vertices, human.faces)
+    for label, pose in POSES:
+        t = time.perf_counter()
+        rep, other = nearby_poses(human, pose, n_basepoints=args.pairs, seed=rng)
+        rel = np.abs(_edge_lengths(other.vertices, other.faces) - l0) / l0
+        poses["results"][label] = {
+            **rep.summary(), "wall_s": time.perf_counter() - t, "pose": pose,
+            "max_displacement": float(np.linalg.norm(other.vertices - human.vertices, axis=1).max()),
+            "edge_change_median": float(np.median(rel)), "edge_change_q90": float(np.quantile(rel, 0.9)),
+            "mean_bound_over_sqrt_area": float(rep.bound.mean() / hscale),
+        }
+        pose_reports[label] = rep
+    print(f"{'humanoid':>16} ({human.n_vertices} v), two poses: violations "
+          f"{sum(r['n_violations'] for r in poses['results'].values())}; d_B/||d_x-d'_x|| median "
+          + ", ".join(f"{k} {v['ratio_median']:.3f}" for k, v in poses["results"].items()))
+
     out = {
         "benchmark": "bench_stability",
         "n_pairs": args.pairs,
@@ -122,13 +153,14 @@ def main(argv=None) -> int:
         "bound": "d_B(D_x, D_y) <= ||d_x - d_y||_inf <= d(x, y); d_B(D_x, D'_x) <= ||d_x - d'_x||_inf",
         "diagrams": "essential class kept (essential='inf'); bottleneck with essential births matched",
         "perturbations": {k: {"noise_in_mean_edge_lengths": n, "smooth": s} for k, n, s in PERTURBATIONS},
-        "not_done": "poses of one body through a remeshing correspondence",
+        "not_done": "remeshed copies through a vertex correspondence",
         "results": results,
+        "poses": poses,
         "machine": {"python": platform.python_version(), "platform": platform.platform()},
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     atomic_write(args.out, lambda fh: fh.write(json.dumps(out, indent=2).encode()))
-    figure(reports, args.out.with_suffix(".png"))
+    figure(reports, args.out.with_suffix(".png"), (hscale, pose_reports))
     print(f"wrote {args.out} and {args.out.with_suffix('.png')}")
     return 0
 
@@ -139,11 +171,16 @@ def _scaled(rep, scale):
     return replace(rep, distance=rep.distance / scale, bound=rep.bound / scale, sup_norm=rep.sup_norm / scale)
 
 
-def figure(reports: dict, path: Path) -> None:
+def _edge_lengths(v, f):
+    e = np.unique(np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1), axis=0)
+    return np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1)
+
+
+def figure(reports: dict, path: Path, poses) -> None:
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(15.0, 5.0), layout="constrained")
-    a0, a1, a2 = fig.subplots(1, 3)
+    fig = Figure(figsize=(20.0, 5.0), layout="constrained")
+    a0, a1, a2, a3 = fig.subplots(1, 4)
     # one pair of diagrams: the farthest-apart pair of the first mesh
     name = next(iter(reports))
     g, scale, _, rep_far, _ = reports[name]
@@ -180,6 +217,21 @@ def figure(reports: dict, path: Path) -> None:
     a2.set_xlabel("$\\|d_x - d'_x\\|_\\infty$ / sqrt(area)")
     a2.set_ylabel("$d_B(D_x, D'_x)$ / sqrt(area)")
     a2.set_title(f"{name}, perturbed copies (noise in mean edge lengths)", fontsize=10)
+    # two poses of one humanoid
+    hscale, pose_reports = poses
+    top = max(float(max(r.bound.max(), r.distance.max())) / hscale for r in pose_reports.values()) * 1.05
+    a3.plot([0, top], [0, top], color="k", lw=1, label="$y = x$ (the bound)")
+    for label, rep in pose_reports.items():
+        sc = _scaled(rep, hscale)
+        a3.scatter(sc.bound, sc.distance, s=8, alpha=0.5,
+                   label=f"neutral -> {label} (median ratio {sc.summary()['ratio_median']:.2f})")
+    a3.legend(fontsize=8, loc="upper left")
+    a3.set_aspect("equal")
+    a3.set_xlim(0, top)
+    a3.set_ylim(0, top)
+    a3.set_xlabel("$\\|d_x - d'_x\\|_\\infty$ / sqrt(area)")
+    a3.set_ylabel("$d_B(D_x, D'_x)$ / sqrt(area)")
+    a3.set_title("two poses of one humanoid (same triangulation, skinned)", fontsize=10)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
     atomic_write(path, lambda fh: fh.write(buf.getvalue()))

@@ -511,3 +511,103 @@ def test_humanoid_dataset():
         make_humanoid_dataset(0)
     with pytest.raises(TypeError, match="seed must be a non-negative int"):
         make_humanoid_dataset(1, seed=1.5)
+
+
+# ----------------------------------------------------------------------------- reposing
+
+
+@pytest.fixture(scope="module")
+def standing():
+    return make_humanoid(1200, pose="neutral", seed=0)
+
+
+def _edge_lengths(v, faces):
+    e = np.unique(np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1), axis=0)
+    return np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1)
+
+
+@pytest.mark.parametrize("pose", ["walk", "tpose", {"elbow": 40, "knee": (5, 30)}])
+def test_repose_keeps_triangulation_and_labels(standing, pose):
+    from geodesic_tda.datasets import repose_humanoid
+
+    h = standing
+    w = repose_humanoid(h, pose)
+    assert w.n_vertices == h.n_vertices and np.array_equal(w.faces, h.faces)
+    assert np.array_equal(w.vertex_labels, h.vertex_labels) and np.array_equal(w.face_labels, h.face_labels)
+    assert w.part_names == h.part_names and w.category == "Humanoid" and w.id == h.id
+    assert np.isfinite(w.vertices).all()
+    assert np.linalg.norm(w.vertices - h.vertices, axis=1).max() > 0.15  # it moved
+    # near-isometric: most edges keep their length, the area barely changes
+    l0, l1 = _edge_lengths(h.vertices, h.faces), _edge_lengths(w.vertices, w.faces)
+    rel = np.abs(l1 - l0) / l0
+    assert np.median(rel) < 0.05 and np.quantile(rel, 0.9) < 0.25
+    assert abs(w.mesh.area() / h.mesh.area() - 1) < 0.03
+    assert w.mesh.face_areas().min() > 0
+    assert w.metadata["reposed_from"] == "neutral"
+    assert w.metadata["pose"] == (pose if isinstance(pose, str) else "custom")
+
+
+def test_repose_follows_the_target_skeleton(standing):
+    """The reposed vertices lie on the target pose's implicit surface about as well as
+    the original ones lie on their own, and far better than the original ones do."""
+    from geodesic_tda import datasets as D
+
+    h = standing
+    w = D.repose_humanoid(h, "walk")
+    m = w.metadata
+    src, _, _ = D._build_skeleton(h.metadata["angles_deg"], m["lengths"], m["thickness"], m["toe_out_deg"])
+    dst, _, _ = D._build_skeleton(m["angles_deg"], m["lengths"], m["thickness"], m["toe_out_deg"])
+    on_own = np.median(np.abs(D._field(src, h.vertices, 0.02)))
+    on_target = np.median(np.abs(D._field(dst, w.vertices, 0.02)))
+    unmoved = np.median(np.abs(D._field(dst, h.vertices, 0.02)))
+    assert on_target < 1.1 * on_own + 1e-3
+    assert on_target < 0.5 * unmoved
+    # the rest of the torso-and-head bone moves rigidly: the head keeps its shape exactly
+    head = np.flatnonzero((h.vertex_labels == HUMAN_PARTS.index("head")) & (h.vertices[:, 2] > h.vertices[:, 2].max() - 0.1))
+    assert head.size > 10
+    d0 = np.linalg.norm(h.vertices[head, None] - h.vertices[None, head], axis=2)
+    d1 = np.linalg.norm(w.vertices[head, None] - w.vertices[None, head], axis=2)
+    np.testing.assert_allclose(d1, d0, atol=1e-9)
+
+
+def test_repose_identity_and_determinism(standing):
+    from geodesic_tda.datasets import repose_humanoid
+
+    h = standing
+    same = repose_humanoid(h, {})  # the humanoid's own angles: nothing moves
+    np.testing.assert_allclose(same.vertices, h.vertices, atol=1e-12)
+    a, b = repose_humanoid(h, "random", seed=3), repose_humanoid(h, "random", seed=3)
+    np.testing.assert_array_equal(a.vertices, b.vertices)
+    c = repose_humanoid(h, "random", seed=4)
+    assert not np.allclose(a.vertices, c.vertices)
+    # blending smooths the joints: without it, some edges at the joints stretch far more
+    rigid = repose_humanoid(h, "walk", blend=0)
+    smooth = repose_humanoid(h, "walk")
+    l0 = _edge_lengths(h.vertices, h.faces)
+    worst = [(np.abs(_edge_lengths(x.vertices, x.faces) - l0) / l0).max() for x in (rigid, smooth)]
+    assert worst[1] < worst[0]
+    again = repose_humanoid(smooth, "sit")  # a reposed humanoid can be reposed again
+    assert again.metadata["reposed_from"] == "walk" and np.array_equal(again.faces, h.faces)
+
+
+def test_repose_errors(standing):
+    from geodesic_tda.datasets import repose_humanoid
+
+    h = standing
+    with pytest.raises(TypeError, match="humanoid must be a LabeledMesh"):
+        repose_humanoid(h.mesh, "walk")
+    bare = LabeledMesh(h.mesh, h.face_labels, h.part_names)
+    with pytest.raises(ValueError, match="metadata lacks 'angles_deg'"):
+        repose_humanoid(bare, "walk")
+    with pytest.raises(ValueError, match="pose must be one of 'neutral'"):
+        repose_humanoid(h, "dance")
+    with pytest.raises(TypeError, match="pose must be a pose name"):
+        repose_humanoid(h, 3)
+    with pytest.raises(ValueError, match="unknown joint angle 'wrist'"):
+        repose_humanoid(h, {"wrist": 10})
+    with pytest.raises(ValueError, match=r"pose\['elbow'\] must be one angle or a \(left, right\) pair"):
+        repose_humanoid(h, {"elbow": (1, 2, 3)})
+    with pytest.raises(ValueError, match=r"pose\['knee'\] must be finite angles"):
+        repose_humanoid(h, {"knee": float("nan")})
+    with pytest.raises(ValueError, match="blend must be a finite number >= 0"):
+        repose_humanoid(h, "walk", blend=-1)

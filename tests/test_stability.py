@@ -326,3 +326,45 @@ def test_run_stability_cli(tmp_path):
     assert (tmp_path / "s.png").is_file()
     again, _ = run_stability_cli(m, n_pairs=30, seed=0)
     assert again == out
+
+
+# -- two poses of one body ----------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def humanoid():
+    from geodesic_tda.datasets import make_humanoid
+
+    return make_humanoid(1200, pose="neutral", seed=0)
+
+
+@pytest.mark.parametrize("pose", ["walk", "sit", {"elbow": 40}])
+def test_bound_holds_for_two_poses(humanoid, pose):
+    from geodesic_tda.stability import nearby_poses
+
+    rep, other = nearby_poses(humanoid, pose, n_basepoints=10, seed=0)
+    assert rep.kind == "shapes" and rep.metadata["reposed_from"] == "neutral"
+    assert rep.n_violations == 0, rep.summary()
+    assert np.all(rep.distance <= rep.bound + TOL)
+    bp = rep.pairs[:, 0]
+    D1 = reference_distances(humanoid.vertices, humanoid.faces, bp)
+    D2 = reference_distances(other.vertices, other.faces, bp)
+    np.testing.assert_allclose(rep.bound, np.abs(D1 - D2).max(axis=1), rtol=1e-12, atol=1e-12)
+    # independently: gudhi's diagrams of the SciPy distances obey the bound too
+    e = edge_graph(np.asarray(humanoid.vertices), humanoid.faces)[0]
+    for i in range(3):
+        a, b = gudhi_diagram(e, D1[i]), gudhi_diagram(e, D2[i])
+        a, b = a[np.isfinite(a[:, 1])], b[np.isfinite(b[:, 1])]
+        assert gudhi.bottleneck_distance(a, b) <= rep.bound[i] + TOL
+    # a near-isometry: the bound is small against the diameter
+    assert np.all(rep.bound < 0.2 * D1.max(axis=1))
+
+
+def test_smaller_pose_change_gives_a_smaller_bound(humanoid):
+    from geodesic_tda.stability import nearby_poses
+
+    bp = np.arange(0, humanoid.n_vertices, 97)
+    small, _ = nearby_poses(humanoid, {"elbow": 25}, bp)
+    large, _ = nearby_poses(humanoid, "walk", bp)
+    assert small.bound.mean() < large.bound.mean()
+    assert small.n_violations == large.n_violations == 0

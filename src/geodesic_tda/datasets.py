@@ -48,6 +48,7 @@ __all__ = [
     "vertex_to_face_labels",
     "make_humanoid",
     "make_humanoid_dataset",
+    "repose_humanoid",
 ]
 
 #: Part names of the Labeled PSB ``Human`` category, in the order used for label indices.
@@ -807,16 +808,32 @@ def _rot(axis: np.ndarray, angle: float) -> np.ndarray:
     return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * (K @ K)
 
 
-def _bend(u: np.ndarray, toward: np.ndarray, angle: float) -> np.ndarray:
-    """Rotate unit vector ``u`` by ``angle`` radians toward direction ``toward``."""
+def _bend_rot(u: np.ndarray, toward: np.ndarray, angle: float) -> np.ndarray:
+    """The rotation that turns unit vector ``u`` by ``angle`` radians toward ``toward``."""
     axis = np.cross(u, toward)
     if np.linalg.norm(axis) < 1e-6:
         axis = np.cross(u, [1.0, 0.0, 0.0])
-    return _rot(axis, angle) @ u
+    return _rot(axis, angle)
+
+
+def _bend(u: np.ndarray, toward: np.ndarray, angle: float) -> np.ndarray:
+    """Rotate unit vector ``u`` by ``angle`` radians toward direction ``toward``."""
+    return _bend_rot(u, toward, angle) @ u
 
 
 def _side(value, i):
     return value[i] if isinstance(value, (tuple, list)) else value
+
+
+_ANGLE_KEYS = ("arm_abd", "arm_flex", "elbow", "leg_abd", "hip_flex", "knee")
+_ANGLE_MIN = {"elbow": 0.0, "knee": 0.0, "arm_abd": 20.0, "leg_abd": 3.0}  # others: -90
+
+#: The rigid bones of the humanoid skeleton, for :func:`repose_humanoid`: the torso
+#: (with neck and head), then on each side (``_l`` is ``-x``, ``_r`` is ``+x``)
+#: the six limb segments.
+_BONES: tuple[str, ...] = ("torso",) + tuple(
+    f"{b}_{s}" for s in ("l", "r") for b in ("upperarm", "lowerarm", "hand", "upperleg", "lowerleg", "foot")
+)
 
 
 def _skeleton(rng: np.random.Generator | None, pose: str, variation: float) -> tuple[list[_Piece], dict]:
@@ -831,13 +848,12 @@ def _skeleton(rng: np.random.Generator | None, pose: str, variation: float) -> t
     if pose == "random":
         if rng is None:
             raise ValueError("pose='random' needs random numbers: use variation > 0")
-        angles = {k: (float(rng.uniform(*r)), float(rng.uniform(*r))) for k, r in _RANDOM_RANGES.items()}
-        angles["lean"] = angles["lean"][0]
+        angles = _random_angles(rng)
     else:
         angles = dict(_POSES[pose])
     ang = {}
-    for key in ("arm_abd", "arm_flex", "elbow", "leg_abd", "hip_flex", "knee"):
-        lo = {"elbow": 0.0, "knee": 0.0, "arm_abd": 20.0, "leg_abd": 3.0}.get(key, -90.0)
+    for key in _ANGLE_KEYS:
+        lo = _ANGLE_MIN.get(key, -90.0)
         ang[key] = tuple(float(max(lo, jit_deg(_side(angles[key], s), 8.0))) for s in (0, 1))
     ang["lean"] = float(jit_deg(angles["lean"], 3.0))
 
@@ -849,6 +865,28 @@ def _skeleton(rng: np.random.Generator | None, pose: str, variation: float) -> t
         neck=0.08 * jit(0.15), head=0.10 * jit(0.08),
     )
     T = dict(torso=jit(0.12), arm=jit(0.15), leg=jit(0.12), head=jit(0.08))
+    toe_out = tuple(float(jit_deg(8.0, 6.0)) for _ in (0, 1))  # feet turned out, degrees
+    pieces, _, _ = _build_skeleton(ang, L, T, toe_out)
+    params = {"pose": pose, "angles_deg": ang, "lengths": L, "thickness": T, "toe_out_deg": toe_out}
+    return pieces, params
+
+
+def _random_angles(rng: np.random.Generator) -> dict[str, Any]:
+    angles = {k: (float(rng.uniform(*r)), float(rng.uniform(*r))) for k, r in _RANDOM_RANGES.items()}
+    angles["lean"] = angles["lean"][0]
+    return angles
+
+
+def _build_skeleton(ang: dict, L: dict, T: dict, toe_out: Sequence[float]):
+    """The pieces of a humanoid with joint angles ``ang`` (degrees), lengths ``L``,
+    thicknesses ``T`` and feet turned out by ``toe_out`` (degrees, left and right).
+
+    Returns ``(pieces, piece_bone, frames)``: ``piece_bone[j]`` is the index in
+    :data:`_BONES` of the bone that carries piece ``j``, and ``frames[b]`` is the
+    ``(origin, rotation)`` of bone ``b``: its joint, and the rotation that takes
+    the bone from its rest orientation (limbs hanging straight down, feet
+    forwards, torso upright) to this pose.
+    """
     up = np.array([0.0, 0.0, 1.0])
     fwd = np.array([0.0, 1.0, 0.0])
     lateral = np.array([1.0, 0.0, 0.0])
@@ -871,15 +909,19 @@ def _skeleton(rng: np.random.Generator | None, pose: str, variation: float) -> t
     head_c = neck_top + 0.9 * L["head"] * spine
     pieces.append(_Piece(head_c - 0.2 * L["head"] * spine, head_c + 0.25 * L["head"] * spine,
                          L["head"] * th, 0.93 * L["head"] * th, "head", axis=lateral, flat=0.85))
+    piece_bone = [0] * len(pieces)
+    frames: list[tuple[np.ndarray, np.ndarray]] = [(pelvis, lean)]
     ta, tl = T["arm"], T["leg"]
     for i, s in enumerate((-1.0, 1.0)):
+        b0 = 1 + 6 * i
         # arm: hangs down, abducts outwards, flexes forwards; the elbow bends forwards
         abd, flex, elbow = (math.radians(ang[k][i]) for k in ("arm_abd", "arm_flex", "elbow"))
-        d = np.array([s * math.sin(abd), 0.0, -math.cos(abd)])
-        d = lean @ (_rot(lateral, flex) @ d)
+        d = lean @ (_rot(lateral, flex) @ np.array([s * math.sin(abd), 0.0, -math.cos(abd)]))
+        R1 = lean @ _rot(lateral, flex) @ _rot(fwd, -s * abd)  # R1 @ (0, 0, -1) == d
         sh = chest + s * L["shoulder"] * lateral - 0.03 * spine
         el = sh + L["upperarm"] * d
-        d2 = _bend(d, front, elbow)
+        R2 = _bend_rot(d, front, elbow) @ R1
+        d2 = _bend(d, front, elbow)  # == R2 @ (0, 0, -1)
         wr = el + L["lowerarm"] * d2
         pieces.append(_Piece(sh, el, 0.052 * ta, 0.042 * ta, "upperarm"))
         pieces.append(_Piece(el, wr, 0.041 * ta, 0.031 * ta, "lowerarm"))
@@ -888,26 +930,30 @@ def _skeleton(rng: np.random.Generator | None, pose: str, variation: float) -> t
             palm = np.cross(d2, lateral)
         pieces.append(_Piece(wr + 0.015 * d2, wr + 0.7 * L["hand"] * d2, 0.042 * ta, 0.036 * ta,
                              "hand", axis=palm, flat=0.65))
+        frames += [(sh, R1), (el, R2), (wr, R2)]
         # leg: abducts outwards, the hip flexes forwards, the knee bends backwards
         abd, flex, knee = (math.radians(ang[k][i]) for k in ("leg_abd", "hip_flex", "knee"))
-        d = np.array([s * math.sin(abd), 0.0, -math.cos(abd)])
-        d = _rot(lateral, flex) @ d
+        d = _rot(lateral, flex) @ np.array([s * math.sin(abd), 0.0, -math.cos(abd)])
+        R4 = _rot(lateral, flex) @ _rot(fwd, -s * abd)
         hp = pelvis + s * L["hip"] * lateral - 0.03 * up
         kn = hp + L["upperleg"] * d
+        R5 = _bend_rot(d, -fwd, knee) @ R4
         d2 = _bend(d, -fwd, knee)
         an = kn + L["lowerleg"] * d2
         pieces.append(_Piece(hp, kn, 0.088 * tl, 0.06 * tl, "upperleg"))
         pieces.append(_Piece(kn, an, 0.058 * tl, 0.04 * tl, "lowerleg"))
         # foot: from the heel forwards, square to the lower leg, toes slightly out
-        toe_out = math.radians(s * jit_deg(8.0, 6.0))
-        fdir = _rot(up, -toe_out) @ fwd
+        fdir = _rot(up, -math.radians(s * toe_out[i])) @ fwd
         fdir = fdir - (fdir @ d2) * d2
         fdir /= np.linalg.norm(fdir)
         heel = an - 0.04 * fdir + 0.035 * d2
         pieces.append(_Piece(heel, heel + 0.8 * L["foot"] * fdir, 0.045 * tl, 0.038 * tl, "foot",
                              axis=d2 - (d2 @ fdir) * fdir, flat=0.7))
-    params = {"pose": pose, "angles_deg": ang, "lengths": L, "thickness": T}
-    return pieces, params
+        # the foot's frame: (toe direction, sideways, -down) against the rest (fwd, x, up)
+        side = np.cross(fdir, -d2)
+        frames += [(hp, R4), (kn, R5), (an, np.column_stack([side, fdir, -d2]))]
+        piece_bone += [b0, b0 + 1, b0 + 2, b0 + 3, b0 + 4, b0 + 5]
+    return pieces, piece_bone, frames
 
 
 def _field(pieces: list[_Piece], p: np.ndarray, k: float) -> np.ndarray:
@@ -1316,3 +1362,158 @@ def make_humanoid_dataset(n_meshes: int, n_vertices: int = 5000, seed: Any = 0,
         h.id = i
         out.append(h)
     return out
+
+
+# --------------------------------------------------------------------------- humanoid: reposing
+
+
+def _target_angles(current: dict, pose: Any, seed: Any) -> tuple[str, dict]:
+    """The joint angles (degrees, per side) of ``pose``, from the humanoid's ``current`` ones."""
+    if isinstance(pose, str):
+        pose = as_choice(pose, HUMANOID_POSES, "pose")
+        base = _random_angles(_as_rng(seed)) if pose == "random" else _POSES[pose]
+        name = pose
+    elif isinstance(pose, dict):
+        unknown = sorted(set(pose) - set(_ANGLE_KEYS) - {"lean"})
+        if unknown:
+            raise ValueError(
+                f"pose has unknown joint angle {unknown[0]!r}: expected keys among "
+                f"{', '.join(repr(k) for k in _ANGLE_KEYS + ('lean',))}"
+            )
+        base = {**current, **pose}
+        name = "custom"
+    else:
+        raise TypeError(
+            f"pose must be a pose name ({', '.join(repr(p) for p in HUMANOID_POSES)}) or a dict of "
+            f"joint angles in degrees, got {_describe(pose)}"
+        )
+    ang = {}
+    for key in _ANGLE_KEYS + ("lean",):
+        value = base[key]
+        sides = tuple(value) if isinstance(value, (tuple, list, np.ndarray)) else (value, value)
+        if key == "lean":
+            sides = sides[:1]
+        elif len(sides) != 2:
+            raise ValueError(f"pose[{key!r}] must be one angle or a (left, right) pair, got {value!r}")
+        for v in sides:
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not np.isfinite(v):
+                raise ValueError(f"pose[{key!r}] must be finite angles in degrees, got {value!r}")
+        lo = _ANGLE_MIN.get(key, -90.0)
+        ang[key] = float(sides[0]) if key == "lean" else tuple(float(max(lo, v)) for v in sides)
+    return name, ang
+
+
+def _skin_weights(verts: np.ndarray, faces: np.ndarray, vertex_labels: np.ndarray, pieces: list[_Piece],
+                  piece_bone: Sequence[int], blend: float) -> np.ndarray:
+    """(n, n_bones) skinning weights: each vertex's bone, diffused over the mesh graph."""
+    from scipy import sparse
+
+    n = verts.shape[0]
+    part = np.array([HUMAN_PARTS.index(p.part) for p in pieces])
+    sdf = np.stack([p.sdf(verts) for p in pieces], axis=1)  # (n, pieces)
+    own = (part[None, :] == vertex_labels[:, None]) | (vertex_labels[:, None] < 0)
+    sdf = np.where(own, sdf, np.inf)  # the nearest piece of the vertex's own part
+    bone = np.asarray(piece_bone)[np.argmin(sdf, axis=1)]
+    W = np.zeros((n, len(_BONES)))
+    W[np.arange(n), bone] = 1.0
+    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    A = sparse.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)).tocsr()
+    A = ((A + A.T) > 0).astype(np.float64)
+    P = sparse.diags(1.0 / np.maximum(np.asarray(A.sum(axis=1)).ravel(), 1.0)) @ A
+    edge = float(np.linalg.norm(verts[e[:, 0]] - verts[e[:, 1]], axis=1).mean())
+    # a lazy random walk of t steps spreads over about edge * sqrt(t / 2)
+    steps = int(min(500, math.ceil(2.0 * (blend / edge) ** 2))) if blend > 0 else 0
+    for _ in range(steps):
+        W = 0.5 * (W + P @ W)
+    return W / W.sum(axis=1, keepdims=True)
+
+
+def repose_humanoid(humanoid: LabeledMesh, pose: Any, seed: Any = None, blend: float = 0.04) -> LabeledMesh:
+    """The same humanoid in another pose: same vertices, faces and labels, moved by skinning.
+
+    :func:`make_humanoid` polygonises every pose afresh, so two of its poses
+    have different triangulations. This function instead moves the vertices of
+    an existing humanoid: it rebuilds the humanoid's skeleton (from the
+    proportions and joint angles kept in ``humanoid.metadata``) in its pose and
+    in the new one, and moves every vertex by linear blend skinning,
+    ``v' = sum_b w_b(v) (R'_b R_b^T (v - o_b) + o'_b)`` over the 13 rigid bones
+    (torso with head, and on each side upper arm, lower arm, hand, upper leg,
+    lower leg, foot; ``o_b`` is the bone's joint and ``R_b`` its rotation).
+    A vertex starts with weight 1 on the bone of the nearest skeleton piece of
+    its own part; the weights are then diffused over the mesh graph over a
+    distance of about ``blend``, so the surface bends smoothly at the joints.
+    Vertex ``i`` of the result corresponds to vertex ``i`` of ``humanoid``:
+    the pair is a "nearby shape" for :func:`geodesic_tda.stability.nearby_shapes`.
+
+    Parameters
+    ----------
+    humanoid : LabeledMesh
+        A mesh from :func:`make_humanoid` (or from this function).
+    pose : str or dict
+        A pose name of :data:`HUMANOID_POSES` (its template joint angles,
+        without random variation; ``"random"`` draws them from ``seed``), or a
+        dict of joint angles in degrees that replace the humanoid's own:
+        keys ``"arm_abd"``, ``"arm_flex"``, ``"elbow"``, ``"leg_abd"``,
+        ``"hip_flex"``, ``"knee"`` (one angle or a ``(left, right)`` pair) and
+        ``"lean"`` (one angle), e.g. ``{"elbow": 40, "knee": (5, 30)}``.
+    seed : int, numpy Generator or None
+        Used only by ``pose="random"``.
+    blend : float, default 0.04
+        Width of the blending zone around the joints (the figure is about 1.75
+        tall); ``0`` moves every vertex rigidly with its bone (then the surface
+        tears at the joints).
+
+    Returns
+    -------
+    LabeledMesh
+        Same faces, labels, part names, id and category; ``metadata`` has the
+        new ``"pose"`` (``"custom"`` for a dict) and ``"angles_deg"``, and
+        ``"reposed_from"``, the pose of ``humanoid``.
+
+    Raises
+    ------
+    ValueError
+        ``humanoid`` lacks the skeleton metadata of :func:`make_humanoid`, or
+        ``pose`` is not a known pose or valid angles.
+    TypeError
+        ``humanoid`` is not a LabeledMesh, or ``pose`` neither str nor dict.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.datasets import make_humanoid, repose_humanoid
+    >>> h = make_humanoid(1200, pose="neutral", seed=0)
+    >>> w = repose_humanoid(h, "walk")
+    >>> np.array_equal(w.faces, h.faces), np.array_equal(w.vertex_labels, h.vertex_labels)
+    (True, True)
+    >>> w.metadata["pose"], w.metadata["reposed_from"]
+    ('walk', 'neutral')
+    """
+    if not isinstance(humanoid, LabeledMesh):
+        raise TypeError(f"humanoid must be a LabeledMesh from make_humanoid, got {_describe(humanoid)}")
+    meta = humanoid.metadata
+    missing = [k for k in ("angles_deg", "lengths", "thickness", "toe_out_deg") if k not in meta]
+    if missing or humanoid.part_names != HUMAN_PARTS:
+        raise ValueError(
+            "humanoid must come from make_humanoid (its metadata holds the skeleton), but "
+            + (f"its metadata lacks {', '.join(repr(k) for k in missing)}" if missing
+               else f"its part names are {humanoid.part_names}")
+        )
+    if isinstance(blend, bool) or not isinstance(blend, numbers.Real) or not (np.isfinite(blend) and blend >= 0):
+        raise ValueError(f"blend must be a finite number >= 0, got {blend!r}")
+    name, ang = _target_angles(meta["angles_deg"], pose, seed)
+    L, T, toe = meta["lengths"], meta["thickness"], meta["toe_out_deg"]
+    pieces, piece_bone, src = _build_skeleton(meta["angles_deg"], L, T, toe)
+    _, _, dst = _build_skeleton(ang, L, T, toe)
+    v = humanoid.vertices
+    W = _skin_weights(v, humanoid.faces, humanoid.vertex_labels, pieces, piece_bone, float(blend))
+    out = np.zeros_like(v)
+    for b, ((o, R), (o2, R2)) in enumerate(zip(src, dst)):
+        sel = np.flatnonzero(W[:, b] > 1e-12)
+        if sel.size:
+            moved = (v[sel] - o) @ (R2 @ R.T).T + o2
+            out[sel] += W[sel, b, None] * moved
+    metadata = {**meta, "pose": name, "angles_deg": ang, "reposed_from": meta.get("pose")}
+    mesh = Mesh(out, humanoid.faces, name=f"humanoid-{name}")
+    return LabeledMesh(mesh, humanoid.face_labels, humanoid.part_names, vertex_labels=humanoid.vertex_labels,
+                       id=humanoid.id, category=humanoid.category, metadata=metadata)

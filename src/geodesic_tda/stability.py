@@ -10,8 +10,9 @@ this yields two experiments:
   :func:`nearby_basepoints`;
 * **nearby shapes**: the same basepoint ``x`` on a mesh and on a copy with the
   same faces and moved vertices, ``d_B(D_x, D'_x) <= ||d_x - d'_x||_inf``, see
-  :func:`nearby_shapes`. (Remeshed copies need a vertex correspondence and are
-  not handled yet.)
+  :func:`nearby_shapes`; two poses of one procedural body (same triangulation,
+  moved by skeletal skinning) are such a pair, see :func:`nearby_poses`.
+  (Remeshed copies need a vertex correspondence and are not handled yet.)
 
 Both return a :class:`StabilityReport` saying how tight the bound is (the
 distribution of ``d_B / bound``). The figures are drawn with matplotlib's
@@ -43,6 +44,7 @@ __all__ = [
     "basepoint_pairs",
     "nearby_basepoints",
     "nearby_shapes",
+    "nearby_poses",
     "perturb_vertices",
     "plot_diagram_overlay",
     "plot_bound_scatter",
@@ -407,8 +409,10 @@ def nearby_shapes(
     ----------
     mesh, other : Mesh, trimesh.Trimesh or (vertices, faces)
         Two embeddings of one triangulation (same vertex count, same faces),
-        e.g. ``other = perturb_vertices(mesh, 0.05)``. Vertex ``i`` of one
-        corresponds to vertex ``i`` of the other.
+        e.g. ``other = perturb_vertices(mesh, 0.05)``, or a humanoid and the
+        same body in another pose (``repose_humanoid``, see
+        :func:`nearby_poses`). Vertex ``i`` of one corresponds to vertex ``i``
+        of the other.
     basepoints : array_like of int, optional
         Default: ``n_basepoints`` distinct random vertices.
     n_basepoints, seed
@@ -451,6 +455,61 @@ def nearby_shapes(
     both = np.isfinite(D1) & np.isfinite(D2)
     sup = np.where(both, np.abs(D1 - D2), 0.0).max(axis=1)
     return StabilityReport("shapes", np.column_stack([bp, bp]), dist, sup, sup.copy(), {"essential": essential})
+
+
+def nearby_poses(
+    humanoid: Any,
+    pose: Any = "walk",
+    basepoints: Any = None,
+    *,
+    n_basepoints: int = 100,
+    seed: Any = None,
+    essential: str = "inf",
+    blend: float = 0.04,
+):
+    """Two poses of one body: :func:`nearby_shapes` on a humanoid and its reposed copy.
+
+    The copy is :func:`geodesic_tda.datasets.repose_humanoid` of ``humanoid``
+    (same vertices and faces, moved by skeletal skinning), so vertex ``x`` of
+    one is vertex ``x`` of the other and the stability theorem applies:
+    ``d_B(D_x, D'_x) <= ||d_x - d'_x||_inf``. A near-isometric deformation
+    keeps the bound, and so the diagrams, close.
+
+    Parameters
+    ----------
+    humanoid : LabeledMesh
+        A mesh from :func:`geodesic_tda.datasets.make_humanoid`.
+    pose : str or dict, default "walk"
+        The other pose (see :func:`~geodesic_tda.datasets.repose_humanoid`).
+    basepoints, n_basepoints, seed, essential
+        As in :func:`nearby_shapes` (``seed`` also draws ``pose="random"``).
+    blend : float, default 0.04
+        Width of the joint blending of the skinning.
+
+    Returns
+    -------
+    report : StabilityReport
+        ``kind == "shapes"``; ``metadata["pose"]`` and ``metadata["reposed_from"]``
+        name the two poses.
+    other : LabeledMesh
+        The reposed humanoid.
+
+    Examples
+    --------
+    >>> from geodesic_tda.datasets import make_humanoid
+    >>> from geodesic_tda.stability import nearby_poses
+    >>> h = make_humanoid(1200, seed=0)
+    >>> rep, walker = nearby_poses(h, "walk", n_basepoints=5, seed=0)
+    >>> rep.n_violations, walker.metadata["pose"]
+    (0, 'walk')
+    """
+    from .datasets import repose_humanoid
+
+    rng = _as_rng(seed)
+    other = repose_humanoid(humanoid, pose, seed=rng, blend=blend)
+    rep = nearby_shapes(humanoid, other, basepoints, n_basepoints=n_basepoints, seed=rng, essential=essential)
+    rep.metadata.update(pose=other.metadata["pose"], reposed_from=other.metadata["reposed_from"])
+    return rep, other
 
 
 def perturb_vertices(mesh: Any, noise: float = 0.05, *, seed: Any = None, smooth: bool = False):

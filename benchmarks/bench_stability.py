@@ -55,6 +55,7 @@ from geodesic_tda.stability import (  # noqa: E402
     basepoint_pairs,
     nearby_basepoints,
     nearby_poses,
+    nearby_remesh,
     nearby_shapes,
     perturb_vertices,
     plot_diagram_overlay,
@@ -112,16 +113,21 @@ def main(argv=None) -> int:
             rep = nearby_shapes(mesh, other, n_basepoints=args.pairs, seed=rng)
             entry["shapes"][label] = {**rep.summary(), "wall_s": time.perf_counter() - t}
             shape_reports[label] = rep
+        t = time.perf_counter()
+        rep_rm = nearby_remesh(mesh, n_basepoints=args.pairs, seed=rng)
+        entry["remesh"] = {**rep_rm.summary(), "wall_s": time.perf_counter() - t,
+                           "remesh": "every triangle split in four at its edge midpoints"}
         results[name] = entry
         reports[name] = (g, scale, rep_edges, rep_far, shape_reports)
         viol = entry["neighbours"]["n_violations"] + entry["distances"]["n_violations"] + sum(
-            s["n_violations"] for s in entry["shapes"].values())
+            s["n_violations"] for s in entry["shapes"].values()) + entry["remesh"]["n_violations"]
         print(
             f"{name:>16} ({mesh.n_vertices} v): violations {viol}; d_B/d(x,y) median "
             f"neighbours {entry['neighbours']['ratio_median']:.3f} "
             f"(tight {100 * entry['neighbours']['fraction_tight']:.0f}%), "
             f"spread {entry['distances']['ratio_median']:.3f}; d_B/||d_x-d'_x|| median "
             + ", ".join(f"{k} {v['ratio_median']:.3f}" for k, v in entry["shapes"].items())
+            + f", subdivided copy {entry['remesh']['ratio_median']:.3f}"
         )
 
     # two poses of one body
@@ -153,7 +159,8 @@ def main(argv=None) -> int:
         "bound": "d_B(D_x, D_y) <= ||d_x - d_y||_inf <= d(x, y); d_B(D_x, D'_x) <= ||d_x - d'_x||_inf",
         "diagrams": "essential class kept (essential='inf'); bottleneck with essential births matched",
         "perturbations": {k: {"noise_in_mean_edge_lengths": n, "smooth": s} for k, n, s in PERTURBATIONS},
-        "not_done": "remeshed copies through a vertex correspondence",
+        "remesh": "subdivided copy (1-to-4 midpoint split); bound over all its vertices against the "
+                  "original distance extended linearly to the midpoints (same diagram, same complex)",
         "results": results,
         "poses": poses,
         "machine": {"python": platform.python_version(), "platform": platform.platform()},

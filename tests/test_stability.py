@@ -368,3 +368,64 @@ def test_smaller_pose_change_gives_a_smaller_bound(humanoid):
     large, _ = nearby_poses(humanoid, "walk", bp)
     assert small.bound.mean() < large.bound.mean()
     assert small.n_violations == large.n_violations == 0
+
+
+# -- remeshing through the correspondence ----------------------------------------------------------
+
+
+def test_subdivided_copy_keeps_the_original_diagram_under_linear_extension():
+    """The claim nearby_remesh rests on: -d_x extended linearly to the midpoints
+    has, on the subdivided complex, the original diagram (GUDHI on both)."""
+    import gudhi
+    import trimesh
+
+    from geodesic_tda.stability import _distinct_edges, subdivided_copy
+
+    m = trimesh.creation.icosphere(subdivisions=2)
+    rng = np.random.default_rng(3)
+    v = m.vertices * (1 + 0.1 * rng.standard_normal((len(m.vertices), 1)))
+    sub = subdivided_copy((v, m.faces))
+    n = len(v)
+    assert sub.n_faces == 4 * len(m.faces) and np.array_equal(sub.vertices[:n], v)
+    g, h = gt.MeshGraph(v, m.faces), gt.MeshGraph(sub)
+    edges, _ = _distinct_edges(np.asarray(m.faces))
+    for x in (0, 7, 33):
+        d = g.distances([x])[0]
+        f_sub = -np.concatenate([d, 0.5 * (d[edges[:, 0]] + d[edges[:, 1]])])
+
+        def h0(values, graph_edges):
+            st = gudhi.SimplexTree()
+            for i, val in enumerate(values):
+                st.insert([i], float(val))
+            for a, b in graph_edges:
+                st.insert([int(a), int(b)], float(max(values[a], values[b])))
+            st.compute_persistence()
+            dg = st.persistence_intervals_in_dimension(0)
+            return dg[np.lexsort((dg[:, 1], dg[:, 0]))]
+
+        np.testing.assert_array_equal(h0(-d, g.edges), h0(f_sub, h.edges))
+
+
+@given(sphere_meshes())
+def test_nearby_remesh_bound_holds(mesh):
+    from geodesic_tda.stability import nearby_remesh
+
+    rep = nearby_remesh(mesh, n_basepoints=6, seed=0)
+    assert rep.n_violations == 0, rep.excess.max()
+
+
+def test_nearby_remesh_reports_the_correspondence_bound():
+    import trimesh
+
+    from geodesic_tda.stability import _distinct_edges, nearby_remesh, subdivided_copy
+
+    m = trimesh.creation.icosphere(subdivisions=2)
+    rep = nearby_remesh(m, n_basepoints=8, seed=1)
+    assert rep.kind == "remesh" and rep.pairs.shape == (8, 2)
+    g, h = gt.MeshGraph(m), gt.MeshGraph(subdivided_copy(m))
+    bp = rep.pairs[:, 0]
+    d = g.distances(bp)
+    edges, _ = _distinct_edges(np.asarray(m.faces))
+    extended = np.concatenate([d, 0.5 * (d[:, edges[:, 0]] + d[:, edges[:, 1]])], axis=1)
+    np.testing.assert_allclose(rep.bound, np.abs(extended - h.distances(bp)).max(axis=1), rtol=0, atol=1e-12)
+    assert rep.n_violations == 0

@@ -50,6 +50,8 @@ __all__ = [
     "plot_bound_scatter",
     "stability_figure",
     "save_figure",
+    "subdivided_copy",
+    "nearby_remesh",
     "run_stability_cli",
 ]
 
@@ -173,8 +175,10 @@ class StabilityReport:
     Attributes
     ----------
     kind : str
-        ``"basepoints"`` (pairs ``(x, y)`` of one mesh) or ``"shapes"`` (the
-        same vertex ``x`` on two meshes, so ``pairs[:, 0] == pairs[:, 1]``).
+        ``"basepoints"`` (pairs ``(x, y)`` of one mesh), ``"shapes"`` (the
+        same vertex ``x`` on two meshes, so ``pairs[:, 0] == pairs[:, 1]``) or
+        ``"remesh"`` (the same vertex on a mesh and its subdivided copy, see
+        :func:`nearby_remesh`).
     pairs : ndarray, shape (P, 2), int64
     distance : ndarray, shape (P,)
         ``d_B`` between the two diagrams of each pair.
@@ -455,6 +459,95 @@ def nearby_shapes(
     both = np.isfinite(D1) & np.isfinite(D2)
     sup = np.where(both, np.abs(D1 - D2), 0.0).max(axis=1)
     return StabilityReport("shapes", np.column_stack([bp, bp]), dist, sup, sup.copy(), {"essential": essential})
+
+
+def _distinct_edges(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct sorted edges of the faces, and for each face the index of its
+    edges ab, bc, ca (shape (3, m))."""
+    ab, bc, ca = (np.sort(faces[:, [i, (i + 1) % 3]], axis=1) for i in range(3))
+    edges, inverse = np.unique(np.concatenate([ab, bc, ca]), axis=0, return_inverse=True)
+    return edges, inverse.reshape(3, -1)
+
+
+def subdivided_copy(mesh: Any):
+    """A remeshed copy of ``mesh``: every triangle split in four at its edge midpoints.
+
+    The original vertices keep their indices ``0..n-1`` and vertex ``n + e``
+    is the midpoint of the ``e``-th distinct edge (edges sorted), which is the
+    correspondence between the two meshes. The surface is the same, the
+    triangulation and its edge graph are not.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from geodesic_tda.stability import subdivided_copy
+    >>> m = subdivided_copy(trimesh.creation.icosphere(subdivisions=1))
+    >>> m.n_vertices, m.n_faces
+    (162, 320)
+    """
+    from .mesh import Mesh, as_mesh
+
+    m = as_mesh(mesh)
+    f = m.faces
+    edges, edge_of_face = _distinct_edges(f)
+    m_ab, m_bc, m_ca = m.n_vertices + edge_of_face
+    faces = np.concatenate([
+        np.column_stack([f[:, 0], m_ab, m_ca]),
+        np.column_stack([f[:, 1], m_bc, m_ab]),
+        np.column_stack([f[:, 2], m_ca, m_bc]),
+        np.column_stack([m_ab, m_bc, m_ca]),
+    ])
+    vertices = np.concatenate([m.vertices, 0.5 * (m.vertices[edges[:, 0]] + m.vertices[edges[:, 1]])])
+    return Mesh(vertices, faces)
+
+
+def nearby_remesh(
+    mesh: Any,
+    basepoints: Any = None,
+    *,
+    n_basepoints: int = 100,
+    seed: Any = None,
+    essential: str = "inf",
+) -> StabilityReport:
+    """The same basepoint on a mesh and on a remeshed copy (:func:`subdivided_copy`),
+    compared through the vertex correspondence.
+
+    The original ``-d_x``, extended to the copy linearly (a midpoint takes the
+    mean of its edge's ends), has exactly the original H0 diagram on the
+    subdivided complex: a midpoint's value lies between its ends, so it creates
+    no component, and an inner edge only joins components its triangle's own
+    edges have already joined. Both functions then live on one complex and the
+    stability theorem applies: ``d_B(D_x, D'_x) <= bound``, where ``bound`` is
+    the largest difference between the copy's ``d'_x`` and that extension,
+    over all of the copy's vertices.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from geodesic_tda.stability import nearby_remesh
+    >>> rep = nearby_remesh(trimesh.creation.icosphere(subdivisions=2), n_basepoints=5, seed=0)
+    >>> rep.kind, rep.pairs.shape
+    ('remesh', (5, 2))
+    """
+    from ._validation import as_basepoints
+    from .mesh import as_mesh
+    from .persistence import MeshGraph
+
+    m1 = as_mesh(mesh)
+    m2 = subdivided_copy(m1)
+    if basepoints is None:
+        k = min(as_positive_int(n_basepoints, "n_basepoints"), m1.n_vertices)
+        basepoints = np.sort(_as_rng(seed).choice(m1.n_vertices, size=k, replace=False))
+    bp = as_basepoints(basepoints, m1.n_vertices)
+    g1, g2 = MeshGraph(m1), MeshGraph(m2)
+    D1, D2 = g1.distances(bp), g2.distances(bp)
+    edges, _ = _distinct_edges(m1.faces)
+    extended = np.concatenate([D1, 0.5 * (D1[:, edges[:, 0]] + D1[:, edges[:, 1]])], axis=1)
+    ds1, ds2 = g1.diagrams(bp, essential=essential), g2.diagrams(bp, essential=essential)
+    dist = np.array([diagram_distance(ds1[i], ds2[i]) for i in range(bp.size)])
+    both = np.isfinite(extended) & np.isfinite(D2)
+    sup = np.where(both, np.abs(extended - D2), 0.0).max(axis=1)
+    return StabilityReport("remesh", np.column_stack([bp, bp]), dist, sup, sup.copy(), {"essential": essential})
 
 
 def nearby_poses(

@@ -100,6 +100,33 @@ std::vector<int32_t> reverse_cuthill_mckee(int32_t n, const std::vector<int64_t>
     return order;
 }
 
+namespace {
+
+// A small fraction of the mean edge length (measured fastest: the current
+// bucket's heap then holds a few vertices; as the distances scanned are at
+// most the sum of the weights, at most E / kFraction buckets are visited per
+// run), widened if needed so that the ring stays small (at most kMaxRing
+// buckets) even with a few very long edges.
+void set_bucket_width(MeshGraph& g) {
+    constexpr double kFraction = 0.025;
+    constexpr double kMaxRing = 4096;
+    double sum = 0.0, longest = 0.0;
+    for (double x : g.w) {
+        sum += x;
+        longest = std::max(longest, x);
+    }
+    double width = g.w.empty() ? 0.0 : kFraction * sum / static_cast<double>(g.w.size());
+    width = std::max(width, longest / (kMaxRing - 4));
+    if (!(width > 0.0) || !std::isfinite(width) || !std::isfinite(longest / width)) return;
+    const double need = std::floor(longest / width) + 4;  // buckets spanned by [d, d + longest]
+    int32_t ring = 1;
+    while (ring < need) ring *= 2;
+    g.bucket_width = width;
+    g.bucket_ring = ring;
+}
+
+}  // namespace
+
 MeshGraph build_mesh_graph(const double* vertices, int64_t n_vertices, const int64_t* faces,
                            int64_t n_faces, bool reorder) {
     if (n_vertices <= 0) throw std::invalid_argument("the mesh has no vertices");
@@ -234,6 +261,7 @@ MeshGraph build_mesh_graph(const double* vertices, int64_t n_vertices, const int
             g.w[out++] = p.second;
         }
     }
+    set_bucket_width(g);
     return g;
 }
 

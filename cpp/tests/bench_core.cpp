@@ -1,7 +1,8 @@
 // Micro-benchmark of the core without Python: all-vertex Dijkstra alone and
 // Dijkstra + H0, on a bumpy torus grid or an ASCII OFF file.
 //   bench_core [nu nv | file.off] [threads]
-// Environment: REPS (best of, default 5), MODE=d (distances only) or c
+// Environment: REPS (best of, default 5), NBP (that many basepoints, evenly
+// strided, instead of all), MODE=d (distances only) or c
 // (diagrams only) to profile one side under callgrind.
 #include <algorithm>
 #include <chrono>
@@ -73,6 +74,11 @@ int main(int argc, char** argv) {
     auto t1 = std::chrono::steady_clock::now();
     std::vector<int64_t> bps(static_cast<size_t>(g.n));
     std::iota(bps.begin(), bps.end(), 0);
+    if (const char* nbp = std::getenv("NBP")) {  // an evenly strided subset, for callgrind
+        const size_t k = std::min(bps.size(), static_cast<size_t>(std::max(1, std::atoi(nbp))));
+        for (size_t i = 0; i < k; ++i) bps[i] = static_cast<int64_t>(i * bps.size() / k);
+        bps.resize(k);
+    }
     std::vector<double> dist(static_cast<size_t>(16) * g.n);
     auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
     double best_d = 1e300, best_h = 1e300;

@@ -1,4 +1,11 @@
-// Single-source Dijkstra over a MeshGraph with an indexed 4-ary heap.
+// Single-source Dijkstra over a MeshGraph with a two-level queue: tentative
+// distances are bucketed by floor(d / g.bucket_width) (a small fraction of the
+// mean edge length) in a ring of buckets; only the current bucket lives in an
+// indexed 4-ary heap, later ones are plain lists filled lazily (an improved
+// vertex that changes bucket is appended again; stale entries are skipped).
+// floor(d * inv) is monotone in d, so vertices still come out in exact
+// non-decreasing distance order, which the H0 sweep relies on; zero or tiny
+// edges just land in the current bucket's heap.
 //
 // A workspace holds O(V) buffers reused across sources. Per vertex it keeps
 // one 16-byte Node (distance, heap tag, auxiliary word) so that relaxing an edge
@@ -30,7 +37,6 @@ class DijkstraWorkspace {
     explicit DijkstraWorkspace(int32_t n)
         : nodes(static_cast<size_t>(n), Node{std::numeric_limits<double>::infinity(), kAbsent, 0}) {
         order.reserve(static_cast<size_t>(n));
-        heap_.reserve(256);
     }
 
     std::vector<Node> nodes;      // internal order
@@ -47,9 +53,28 @@ class DijkstraWorkspace {
         const int32_t* col = g.col.data();
         const double* w = g.w.data();
         Node* nd = nodes.data();
+        const double inv = g.bucket_width > 0.0 ? 1.0 / g.bucket_width : 0.0;
+        if (ring_.size() != static_cast<size_t>(g.bucket_ring))
+            ring_.assign(static_cast<size_t>(g.bucket_ring), {});
+        const int64_t mask = g.bucket_ring - 1;
+        int64_t cur = 0;  // the current bucket, floor(d * inv), that the heap holds
+        int64_t pending = 0;  // entries in the ring (some stale)
         nd[source].d = 0.0;
         push(source, 0.0, nd);
-        while (!heap_.empty()) {
+        for (;;) {
+            if (n_heap_ == 0) {
+                // Move on to the next non-empty bucket. An entry is live if its
+                // vertex is neither finished nor queued: its distance then lies
+                // in this bucket, as every earlier bucket has been emptied.
+                while (n_heap_ == 0 && pending > 0) {
+                    std::vector<int32_t>& b = ring_[static_cast<size_t>(++cur & mask)];
+                    pending -= static_cast<int64_t>(b.size());
+                    for (int32_t u : b)
+                        if (nd[u].tag == kAbsent) push(u, nd[u].d, nd);
+                    b.clear();
+                }
+                if (n_heap_ == 0) break;
+            }
             const int32_t v = heap_[0].v;
             const double dv = heap_[0].key;
             pop_top(nd);
@@ -76,11 +101,18 @@ class DijkstraWorkspace {
             // Pass 2: heap updates for the (few) improved neighbours.
             for (int32_t i = 0; i < n_improved; ++i) {
                 const int32_t u = improved[i];
+                const double du = nd[u].d;
+                const int64_t bu = static_cast<int64_t>(du * inv);
+                if (bu != cur) {  // a later bucket: append, heap it when it comes
+                    ring_[static_cast<size_t>(bu & mask)].push_back(u);
+                    ++pending;
+                    continue;
+                }
                 const int32_t tag = nd[u].tag;
                 if (tag == kAbsent)
-                    push(u, nd[u].d, nd);
+                    push(u, du, nd);
                 else
-                    sift_up(static_cast<size_t>(tag), Entry{nd[u].d, u}, nd);
+                    sift_up(static_cast<size_t>(tag), Entry{du, u}, nd);
             }
             if (RecordUpper) nd[v].aux = static_cast<int32_t>(upper);
         }
@@ -98,13 +130,18 @@ class DijkstraWorkspace {
         double key;
         int32_t v;
     };
+    static constexpr Entry kSentinel{std::numeric_limits<double>::infinity(), -1};
 
-    std::vector<Entry> heap_;
+    // The current bucket's heap: n_heap_ entries, then +inf sentinels so that
+    // every parent has four children in the array (branch-free pops).
+    std::vector<Entry> heap_ = std::vector<Entry>(64, kSentinel);
+    size_t n_heap_ = 0;
+    std::vector<std::vector<int32_t>> ring_;  // later buckets, lazily (stale entries skipped)
     std::vector<int32_t> improved_ = std::vector<int32_t>(64);
 
     void push(int32_t v, double key, Node* nd) {
-        heap_.push_back(Entry{key, v});
-        sift_up(heap_.size() - 1, Entry{key, v}, nd);
+        if (4 * n_heap_ + 8 > heap_.size()) heap_.resize(2 * heap_.size(), kSentinel);
+        sift_up(n_heap_++, Entry{key, v}, nd);
     }
 
     void sift_up(size_t i, Entry x, Node* nd) {
@@ -124,27 +161,22 @@ class DijkstraWorkspace {
     // children (a branch-free choice among four), then the last entry is
     // sifted up from there ("bottom-up" deletion: fewer comparisons).
     void pop_top(Node* nd) {
-        const Entry last = heap_.back();
-        heap_.pop_back();
-        const size_t n = heap_.size();
-        if (n == 0) return;
         Entry* h = heap_.data();
+        const size_t n = --n_heap_;
+        const Entry last = h[n];
+        h[n] = kSentinel;
+        if (n == 0) {
+            h[0] = kSentinel;
+            return;
+        }
         size_t i = 0;
-        for (;;) {
-            const size_t c = 4 * i + 1;
-            size_t best;
-            if (c + 3 < n) {
-                // index arithmetic on comparison results: no branches to mispredict
-                const size_t a = c + static_cast<size_t>(h[c + 1].key < h[c].key);
-                const size_t b = c + 2 + static_cast<size_t>(h[c + 3].key < h[c + 2].key);
-                const size_t pick = static_cast<size_t>(h[b].key < h[a].key);
-                best = a + pick * (b - a);
-            } else {
-                if (c >= n) break;
-                best = c;
-                for (size_t k = c + 1; k < n; ++k)
-                    if (h[k].key < h[best].key) best = k;
-            }
+        for (size_t c = 1; c < n; c = 4 * i + 1) {
+            // index arithmetic on comparison results: no branches to mispredict;
+            // a missing child is a sentinel, never the smallest
+            const size_t a = c + static_cast<size_t>(h[c + 1].key < h[c].key);
+            const size_t b = c + 2 + static_cast<size_t>(h[c + 3].key < h[c + 2].key);
+            const size_t pick = static_cast<size_t>(h[b].key < h[a].key);
+            const size_t best = a + pick * (b - a);
             h[i] = h[best];
             nd[h[i].v].tag = static_cast<int32_t>(i);
             i = best;

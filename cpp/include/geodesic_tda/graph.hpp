@@ -23,6 +23,13 @@ struct MeshGraph {
     std::vector<int32_t> col;
     std::vector<double> w;
 
+    // Dijkstra's two-level queue (dijkstra.hpp): distances are bucketed by
+    // floor(d / bucket_width) in a ring of bucket_ring (a power of two)
+    // buckets, enough for any edge. bucket_width 0 means one bucket (a plain
+    // heap), the fallback for degenerate weights.
+    double bucket_width = 0.0;
+    int32_t bucket_ring = 1;
+
     std::vector<int32_t> perm;     // internal -> original
     std::vector<int32_t> inv;      // original -> internal
     std::vector<int32_t> component;  // original vertex -> component id (0-based, by smallest vertex)

@@ -41,6 +41,7 @@ from geodesic_tda.segmentation import (
     VertexSegmenter,
     default_vectorizer,
     mesh_scale,
+    neighbourhood_features,
     smooth_probabilities,
 )
 from geodesic_tda.vectorize import BettiCurve, DiagramSelector, Landscape, Silhouette
@@ -152,9 +153,11 @@ def run_grid(data, configs, train_size, n_jobs, log):
                 seg = VertexSegmenter(vectorizer=vecs[vname], classifier=clfs[cname], normalize=normalize,
                                       train_size=train_size, random_state=0, n_jobs=n_jobs)
                 t0 = time.perf_counter()
-                seg.fit_signatures(sigs[:i] + sigs[i + 1:], labels[:i] + labels[i + 1:])
+                seg.fit_signatures(sigs[:i] + sigs[i + 1:], labels[:i] + labels[i + 1:],
+                                   [e[1] for e in entries[:i] + entries[i + 1:]])
                 t1 = time.perf_counter()
-                P = seg.predict_proba_signatures(sigs[i])
+                P = seg.predict_proba_signatures(sigs[i], entries[i][1]) if seg.neighbourhood else \
+                    seg.predict_proba_signatures(sigs[i])
                 t_pred += time.perf_counter() - t1
                 t_fit += t1 - t0
                 for sname, kw in SMOOTHINGS.items():
@@ -184,7 +187,9 @@ def whole_job(lm, n_jobs, train):
     t["signatures"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     X = seg.vectorizer_.transform(ds)
-    t["vectorize"] = time.perf_counter() - t0
+    if seg.neighbourhood:
+        X = neighbourhood_features(graph, X, seg.neighbourhood)
+    t["vectorize" + (" + neighbourhood" if seg.neighbourhood else "")] = time.perf_counter() - t0
     t0 = time.perf_counter()
     P = seg.classifier_.predict_proba(X)
     t["classify"] = time.perf_counter() - t0
@@ -224,6 +229,7 @@ def markdown(report) -> str:
         out.append(f"| {cat} | {r['mean_vertex_accuracy']:.3f} | {r['min_vertex_accuracy']:.3f} | "
                    f"{r['mean_face_accuracy']:.3f} | {TARGETS.get(cat, float('nan')):.2f} | {refs} |")
     out += ["", f"## Grid (leave-one-mesh-out, {report['grid_train_size']} training vertices per mesh)", "",
+            *([report["grid_note"], ""] if report.get("grid_note") else []),
             "| category | normalize | vectorizer | classifier | smoothing | mean | min |", "|---|---|---|---|---|---|---|"]
     for r in report["grid"]:
         out.append(f"| {r['category']} | {r['normalize']} | {r['vectorizer']} | {r['classifier']} | "
@@ -243,7 +249,8 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="3 grid rows instead of 9")
     ap.add_argument("--n-jobs", type=int, default=2)
     ap.add_argument("--grid-train-size", type=int, default=500)
-    ap.add_argument("--no-grid", action="store_true")
+    ap.add_argument("--no-grid", action="store_true",
+                    help="skip the grid and keep the grid of the previous results file")
     args = ap.parse_args(argv)
     if not ROOT.is_dir():
         print(f"skipped: the Labeled PSB sample is not at {ROOT}")
@@ -259,6 +266,11 @@ def main(argv=None):
     report = {"n_jobs": args.n_jobs, "defaults": defaults, "grid_train_size": args.grid_train_size,
               "signature_times": sig_times, "grid": [], "within_mesh": None,
               "leave_one_mesh_out": {}, "whole_job": None, "targets": TARGETS, "complete": False}
+    previous = RESULTS / "bench_segmentation.json"
+    if args.no_grid and previous.exists():  # keep the grid measured by an earlier run
+        old = json.loads(previous.read_text())
+        report["grid"], report["grid_train_size"] = old.get("grid", []), old.get("grid_train_size")
+        report["grid_note"] = "grid from an earlier run (--no-grid): its 'default' labels are the defaults of then"
 
     def save():  # after every stage, so an interrupted run keeps what it measured
         report["total_seconds"] = time.perf_counter() - t_start

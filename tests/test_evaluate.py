@@ -28,7 +28,10 @@ def humans():
 
 
 def seg():
+    # smaller neighbourhoods and smoothing than the defaults (tuned on 3k-15k-vertex meshes):
+    # these humanoids have 1000 vertices, and the steps count edges
     return VertexSegmenter(classifier=ExtraTreesClassifier(30, random_state=0), train_size=200,
+                           neighbourhood=(1, 4), smoothing_iter=20, smoothing_strength=0.9,
                            random_state=0, n_jobs=1)
 
 

@@ -23,6 +23,7 @@ from geodesic_tda.segmentation import (
     PersistentPoints,
     VertexSegmenter,
     mesh_scale,
+    neighbourhood_features,
     signatures,
     smooth_probabilities,
 )
@@ -162,14 +163,35 @@ def test_fit_predict_held_out_humanoid(humans):
     assert isinstance(seg.predict([test, test]), list)
 
 
-def test_fit_equals_fit_signatures(humans):
-    a = fast(smoothing="none").fit(humans[:2])
+@pytest.mark.parametrize("neighbourhood", [(), (2, 5)])
+def test_fit_equals_fit_signatures(humans, neighbourhood):
+    a = fast(smoothing="none", neighbourhood=neighbourhood).fit(humans[:2])
     sigs = [signatures(lm) for lm in humans[:2]]
-    b = fast(smoothing="none").fit_signatures(sigs, [lm.vertex_labels for lm in humans[:2]])
+    b = fast(smoothing="none", neighbourhood=neighbourhood).fit_signatures(
+        sigs, [lm.vertex_labels for lm in humans[:2]], humans[:2])
     for u, v in zip(a.train_vertices_, b.train_vertices_):
         assert np.array_equal(u, v)
     s = signatures(humans[2])
-    assert np.allclose(a.predict_proba(humans[2]), b.predict_proba_signatures(s))
+    assert np.allclose(a.predict_proba(humans[2]), b.predict_proba_signatures(s, humans[2]))
+    assert a.n_features_ == 271 * (1 + len(neighbourhood))  # 21 points + 5 x 50 landscape values
+
+
+def test_neighbourhood_features_against_dense_powers(humans):
+    lm = humans[0]
+    v, n = lm.mesh.vertices, lm.n_vertices
+    e = np.unique(np.sort(lm.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+    A = np.zeros((n, n))
+    A[e[:, 0], e[:, 1]] = A[e[:, 1], e[:, 0]] = 1.0 / np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1)
+    W = A / A.sum(axis=1, keepdims=True)
+    X = np.random.default_rng(0).normal(size=(n, 3))
+    got = neighbourhood_features(lm, X, (1, 3))
+    want = np.hstack([X, W @ X, np.linalg.matrix_power(W, 3) @ X])
+    assert np.allclose(got, want)
+    assert np.array_equal(neighbourhood_features(lm, X, ()), X)
+    with pytest.raises(ValueError, match="one row per vertex"):
+        neighbourhood_features(lm, X[:-1])
+    with pytest.raises(ValueError, match="steps must be increasing ints >= 1"):
+        neighbourhood_features(lm, X, (3, 1))
 
 
 def test_unlabelled_vertices_are_never_trained_on(humans):
@@ -199,7 +221,7 @@ def test_literature_pipeline_and_clone(humans):
     c.set_params(vectorizer__silhouette__resolution=20, smoothing_iter=5)
     assert seg.get_params()["vectorizer__silhouette__resolution"] == 30
     c.fit(humans[:1])
-    assert c.n_features_ == 20
+    assert c.n_features_ == 20 * 3  # the features and their averages at the 2 default scales
     assert c.vectorizer is not c.vectorizer_ and not hasattr(seg, "classifier_")
 
 
@@ -238,7 +260,23 @@ def test_segmenter_errors(humans):
     with pytest.raises(ValueError, match="needs a classifier whose fit takes sample_weight"):
         fast(classifier=KNeighborsClassifier(), balance="weight").fit([lm])
     with pytest.raises(ValueError, match="was normalized with 'area'"):
-        fast().fit_signatures([signatures(lm, normalize="area")], [lm.vertex_labels])
-    seg = fast(train_size=100).fit([lm])
+        fast(neighbourhood=()).fit_signatures([signatures(lm, normalize="area")], [lm.vertex_labels])
+    seg = fast(train_size=100, neighbourhood=()).fit([lm])
     with pytest.raises(ValueError, match="needs the signatures of every vertex"):
+        seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)
+    with pytest.raises(ValueError, match="neighbourhood must be increasing ints >= 1"):
+        fast(neighbourhood=(0, 4)).fit([lm])
+    with pytest.raises(TypeError, match="neighbourhood must be a tuple"):
+        fast(neighbourhood=4).fit([lm])
+    sig = signatures(lm)
+    with pytest.raises(ValueError, match="pass the meshes"):
+        fast().fit_signatures([sig], [lm.vertex_labels])
+    with pytest.raises(ValueError, match="1 signature sets and 2 meshes"):
+        fast().fit_signatures([sig], [lm.vertex_labels], [lm, lm])
+    with pytest.raises(ValueError, match="must hold the signature of every vertex"):
+        fast().fit_signatures([signatures(lm, [0, 1, 2])], [lm.vertex_labels[:3]], [lm])
+    seg = fast(train_size=100).fit([lm])
+    with pytest.raises(ValueError, match="needs the mesh"):
+        seg.predict_proba_signatures(sig)
+    with pytest.raises(ValueError, match="must hold the signature of every vertex"):
         seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)

@@ -289,7 +289,7 @@ def _cmd_demo(args, out) -> int:
           f"({1e6 * s.seconds / n_all:.0f} us per vertex)", file=out)
 
     with clock.step("training") as s:
-        segmenter.fit_signatures(sigs[:n_train], [m.vertex_labels for m in train])
+        segmenter.fit_signatures(sigs[:n_train], [m.vertex_labels for m in train], graphs[:n_train])
     n_used = sum(v.size for v in segmenter.train_vertices_)
     print(f"  trained a VertexSegmenter on {n_used} vertices of {n_train} mesh{'es' if n_train > 1 else ''} "
           f"in {_seconds(s.seconds)}", file=out)

@@ -379,7 +379,7 @@ def within_mesh(meshes: Any, segmenter: VertexSegmenter | None = None, *, train_
         y = np.full(n, -1, dtype=np.int64)
         y[train] = lm.vertex_labels[train]
         t = time.perf_counter()
-        seg.fit_signatures([ds], [y])
+        seg.fit_signatures([ds], [y], [graph])
         t_fit = time.perf_counter() - t
         t = time.perf_counter()
         pred = seg.predict_signatures(ds, graph)
@@ -411,7 +411,7 @@ def across_meshes(train: Any, test: Any, segmenter: VertexSegmenter | None = Non
             )
     tr = [cache.get(lm) for lm in train]
     t = time.perf_counter()
-    seg.fit_signatures([c[1] for c in tr], [lm.vertex_labels for lm in train])
+    seg.fit_signatures([c[1] for c in tr], [lm.vertex_labels for lm in train], [c[0] for c in tr])
     t_fit = time.perf_counter() - t
     scores = []
     for i, lm in enumerate(test):

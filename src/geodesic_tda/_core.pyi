@@ -4,9 +4,12 @@
 C++ core of geodesic_tda: mesh edge graph, Dijkstra, H0 persistence.
 """
 from __future__ import annotations
+
+import typing
+
 import numpy
 import numpy.typing
-import typing
+
 __all__: list[str] = ['Graph', 'landscapes', 'persistence_images', 'silhouettes']
 class Graph:
     """

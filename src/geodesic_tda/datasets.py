@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from ._validation import as_choice, as_positive_int
+from ._validation import describe as _describe
 from .diagrams import atomic_write
 from .mesh import Mesh, as_mesh, load_mesh
 
@@ -68,10 +69,6 @@ PSB_PART_NAMES: dict[str, tuple[str, ...]] = {
 }
 
 
-def _describe(x: Any) -> str:
-    if isinstance(x, np.ndarray):
-        return f"an array of shape {x.shape} and dtype {x.dtype}"
-    return f"{type(x).__name__} {x!r}"[:200]
 
 
 # --------------------------------------------------------------------------- records

@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 from sklearn.base import clone
 
+from ._validation import describe as _describe
 from .datasets import LabeledMesh, vertex_to_face_labels
 from .diagrams import DiagramSet
 from .mesh import as_mesh
@@ -61,10 +62,6 @@ __all__ = [
 ]
 
 
-def _describe(x: Any) -> str:
-    if isinstance(x, np.ndarray):
-        return f"an array of shape {x.shape} and dtype {x.dtype}"
-    return f"{type(x).__name__} {x!r}"[:200]
 
 
 def _labels(x: Any, name: str) -> np.ndarray:

@@ -55,6 +55,7 @@ from sklearn.pipeline import FeatureUnion, make_pipeline
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter
 
 from ._validation import as_choice, as_n_threads
+from ._validation import describe as _describe
 from .datasets import LabeledMesh
 from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
@@ -77,10 +78,6 @@ NORMALIZATIONS = ("diameter", "area", "none")
 SMOOTHINGS = ("vote", "crf", "none")
 
 
-def _describe(x: Any) -> str:
-    if isinstance(x, np.ndarray):
-        return f"an array of shape {x.shape} and dtype {x.dtype}"
-    return f"{type(x).__name__} {x!r}"[:200]
 
 
 def _as_graph(mesh: Any) -> MeshGraph:

@@ -137,7 +137,10 @@ class DiagramSet(Sequence):
         """Build a set from a list of ``(m_i, 2)`` arrays (empty ones allowed)."""
         arrays = []
         for i, d in enumerate(diagrams):
-            a = np.asarray(d, dtype=np.float64)
+            try:
+                a = np.asarray(d, dtype=np.float64)
+            except (TypeError, ValueError) as exc:
+                raise TypeError(f"diagram {i} is not an array of numbers: {exc}") from None
             if a.size == 0:
                 a = a.reshape(0, 2)
             if a.ndim != 2 or a.shape[1] != 2:

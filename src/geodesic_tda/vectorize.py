@@ -120,25 +120,11 @@ def _as_flat(X: Any, who: str) -> tuple[np.ndarray, np.ndarray]:
                 f"{who}: X must be a DiagramSet, a list of (m, 2) arrays or a (k, m, 2) array, "
                 f"got an array of shape {X.shape}"
             )
-        arrays = []
-        for i, d in enumerate(X):
-            try:
-                a = np.asarray(d, dtype=np.float64)
-            except (TypeError, ValueError) as exc:
-                raise TypeError(f"{who}: diagram {i} is not an array of numbers: {exc}") from None
-            if a.size == 0:
-                a = a.reshape(0, 2)
-            if a.ndim != 2 or a.shape[1] != 2:
-                raise ValueError(
-                    f"{who}: diagram {i} must have shape (m, 2) (birth, death), got shape {a.shape}"
-                )
-            arrays.append(a)
-        offsets = np.zeros(len(arrays) + 1, dtype=np.int64)
-        if arrays:
-            np.cumsum([a.shape[0] for a in arrays], out=offsets[1:])
-            pairs = np.concatenate(arrays, axis=0)
-        else:
-            pairs = np.empty((0, 2))
+        try:
+            flat = DiagramSet.from_list(X)
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"{who}: {exc}") from None
+        pairs, offsets = flat.pairs, flat.offsets
     # births finite, deaths finite or +inf: `> -inf` is False for nan and -inf alike
     if pairs.size and not (np.isfinite(pairs[:, 0]).all() and (pairs[:, 1] > -np.inf).all()):
         j = int(np.argmax(~np.isfinite(pairs[:, 0]) | ~(pairs[:, 1] > -np.inf)))

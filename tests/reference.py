@@ -157,3 +157,41 @@ def assert_same_diagram(got, expected, atol: float = 1e-9, rtol: float = 0.0, wh
         f"{expected.shape[0]}\n got={got.tolist()}\n expected={expected.tolist()}"
     )
     np.testing.assert_allclose(got, expected, atol=atol, rtol=rtol, err_msg=f"diagram{label}")
+
+
+def bottleneck_reference(a, b) -> float:
+    """Bottleneck distance by its definition, independent of GUDHI and of the
+    library's own matching code.
+
+    Points with infinite death are matched among themselves (sorted births;
+    inf if their counts differ). Finite points: the smallest candidate cost t
+    such that the assignment problem "points of a and diagonal copies of b"
+    against "points of b and diagonal copies of a", charging 1 for every pair
+    costing more than t, has a zero-cost solution (SciPy's Hungarian solver).
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    a, b = np.asarray(a, dtype=float).reshape(-1, 2), np.asarray(b, dtype=float).reshape(-1, 2)
+    ia, ib = np.isinf(a[:, 1]), np.isinf(b[:, 1])
+    if ia.sum() != ib.sum():
+        return float("inf")
+    essential = float(np.max(np.abs(np.sort(a[ia, 0]) - np.sort(b[ib, 0])), initial=0.0))
+    a, b = a[~ia], b[~ib]
+    n, m = len(a), len(b)
+    if n + m == 0:
+        return essential
+    big = np.inf
+    cost = np.full((n + m, m + n), big)
+    for i in range(n):
+        for j in range(m):
+            cost[i, j] = max(abs(a[i, 0] - b[j, 0]), abs(a[i, 1] - b[j, 1]))
+        cost[i, m + i] = (a[i, 1] - a[i, 0]) / 2
+    for j in range(m):
+        cost[n + j, j] = (b[j, 1] - b[j, 0]) / 2
+    cost[n:, m:] = 0.0
+    for t in np.unique(cost[np.isfinite(cost)]):  # increasing: the first that works
+        over = (cost > t).astype(float)
+        rows, cols = linear_sum_assignment(over)
+        if over[rows, cols].sum() == 0:
+            return max(float(t), essential)
+    raise AssertionError("unreachable: the largest candidate always admits a matching")

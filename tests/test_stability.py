@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
+from reference import bottleneck_reference, edge_graph, gudhi_diagram, reference_distances
 from strategies import sphere_meshes, torus_meshes
 
 import geodesic_tda as gt
@@ -29,30 +28,6 @@ gudhi = pytest.importorskip("gudhi")
 TOL = 1e-9
 
 
-# independent references, written here from the definitions: scipy for distances,
-# a gudhi SimplexTree lower-star filtration of -d for the diagrams
-def edge_graph(vertices, faces):
-    f = np.asarray(faces)
-    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
-    e = np.unique(e[e[:, 0] != e[:, 1]], axis=0)
-    return e, np.linalg.norm(vertices[e[:, 0]] - vertices[e[:, 1]], axis=1)
-
-
-def reference_distances(vertices, faces, sources):
-    e, w = edge_graph(np.asarray(vertices), faces)
-    n = len(vertices)
-    A = csr_matrix((w, (e[:, 0], e[:, 1])), shape=(n, n))
-    return dijkstra(A, directed=False, indices=np.asarray(sources))
-
-
-def gudhi_diagram(edges, d):
-    st_ = gudhi.SimplexTree()
-    st_.insert_batch(np.arange(len(d))[None, :], -d)
-    st_.insert_batch(edges.T, np.maximum(-d[edges[:, 0]], -d[edges[:, 1]]))
-    st_.compute_persistence(persistence_dim_max=False)
-    return np.asarray(st_.persistence_intervals_in_dimension(0)).reshape(-1, 2)
-
-
 def random_diagram(rng, n_essential=1, p=None):
     p = int(rng.integers(0, 9)) if p is None else p
     b = -rng.uniform(0.1, 3.0, size=p)
@@ -64,12 +39,14 @@ def random_diagram(rng, n_essential=1, p=None):
 # -- distances ----------------------------------------------------------------------------
 
 
-def test_bottleneck_matches_gudhi_with_essential_classes():
+def test_bottleneck_matches_the_definition_with_essential_classes():
+    # reference: tests/reference.py (Hungarian assignment); gudhi 3.13's bottleneck_distance
+    # returned wrong values on such small diagrams, so it is not the reference here
     rng = np.random.default_rng(0)
     for _ in range(40):
         k = int(rng.integers(0, 3))
         a, b = random_diagram(rng, k), random_diagram(rng, k)
-        assert diagram_distance(a, b) == pytest.approx(gudhi.bottleneck_distance(a, b, 0), rel=1e-12, abs=1e-15)
+        assert diagram_distance(a, b) == pytest.approx(bottleneck_reference(a, b), rel=1e-12, abs=1e-15)
     a, b = random_diagram(rng, 1), random_diagram(rng, 2)
     assert diagram_distance(a, b) == np.inf == gudhi.bottleneck_distance(a, b)
 
@@ -119,17 +96,6 @@ def test_distance_errors(args, kwargs, exc, match):
 # -- the bound on random meshes ---------------------------------------------------------------
 
 
-def close(diagram, essential):
-    """The engine's treatment of the essential class: keep it, drop it, or end it at 0."""
-    inf = np.isinf(diagram[:, 1])
-    if essential == "drop":
-        return diagram[~inf]
-    if essential == "finite":
-        diagram = diagram.copy()
-        diagram[inf, 1] = 0.0
-    return diagram
-
-
 def _check_basepoint_report(rep, vertices, faces):
     assert rep.n_violations == 0, rep.summary()
     assert np.all(rep.distance <= rep.sup_norm + TOL)
@@ -141,9 +107,8 @@ def _check_basepoint_report(rep, vertices, faces):
     for (x, y), dist in list(zip(rep.pairs, rep.distance))[:4]:
         dx, dy = reference_distances(vertices, faces, [x, y])
         ess = rep.metadata["essential"]
-        ref = gudhi.bottleneck_distance(
-            close(gudhi_diagram(edges, dx), ess), close(gudhi_diagram(edges, dy), ess), 0
-        )
+        # not gudhi.bottleneck_distance: its e=0 result can depend on the point order
+        ref = bottleneck_reference(gudhi_diagram(edges, dx, ess), gudhi_diagram(edges, dy, ess))
         assert dist == pytest.approx(ref, abs=1e-9)
 
 

@@ -58,8 +58,6 @@ __all__ = [
 _METRICS = ("bottleneck", "wasserstein")
 # a diagram distance above its bound by more than this is a bug (the bound is a theorem)
 _TOLERANCE = 1e-9
-# up to this many finite points in the two diagrams, the bottleneck distance is exact
-_EXACT_BOTTLENECK = 400
 
 
 def _describe(x: Any) -> str:
@@ -136,12 +134,7 @@ def diagram_distance(
     gaps = np.abs(np.sort(a[ea, 0]) - np.sort(b[eb, 0]))
     fa, fb = a[~ea], b[~eb]
     if metric == "bottleneck":
-        import gudhi
-
-        # exact algorithm (e=0) for small diagrams, where it is also the faster one;
-        # beyond that gudhi's default, exact but for the last bits of the mantissa
-        e = 0.0 if fa.shape[0] + fb.shape[0] <= _EXACT_BOTTLENECK else None
-        finite = float(gudhi.bottleneck_distance(fa, fb, e)) if (fa.size or fb.size) else 0.0
+        finite = _bottleneck_finite(fa, fb) if (fa.size or fb.size) else 0.0
         return max(finite, float(gaps.max())) if gaps.size else finite
     q = _as_order(order)
     p = _as_internal_p(internal_p)
@@ -151,6 +144,39 @@ def diagram_distance(
     if not gaps.size:
         return finite
     return float((finite**q + np.sum(gaps**q)) ** (1.0 / q))
+
+
+def _bottleneck_finite(a: np.ndarray, b: np.ndarray) -> float:
+    """Exact bottleneck distance between two finite diagrams.
+
+    The smallest candidate cost t (a pairwise L-inf distance or a half
+    persistence) for which "points of a + diagonal copies of b" and "points of
+    b + diagonal copies of a" have a perfect matching using edges of cost <= t
+    (binary search; Hopcroft-Karp from SciPy). Written here because
+    ``gudhi.bottleneck_distance`` (3.13) returned wrong values on small
+    diagrams, exact mode included (0.524 where brute force gives 0.403, and a
+    result that changed with the order of the points).
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import maximum_bipartite_matching
+
+    n, m = a.shape[0], b.shape[0]
+    cost = np.zeros((n + m, m + n))
+    cost[:n, :m] = np.max(np.abs(a[:, None, :] - b[None, :, :]), axis=2)
+    cost[:n, m:] = np.inf
+    cost[:n, m:][np.arange(n), np.arange(n)] = (a[:, 1] - a[:, 0]) / 2
+    cost[n:, :m] = np.inf
+    cost[n:, :m][np.arange(m), np.arange(m)] = (b[:, 1] - b[:, 0]) / 2
+    candidates = np.unique(cost[np.isfinite(cost)])
+    lo, hi = 0, candidates.size - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        match = maximum_bipartite_matching(sp.csr_matrix(cost <= candidates[mid]), perm_type="column")
+        if np.all(match >= 0):
+            hi = mid
+        else:
+            lo = mid + 1
+    return float(candidates[lo])
 
 
 def _as_order(order: Any) -> float:
@@ -437,9 +463,7 @@ def nearby_shapes(
     >>> rep.n_violations
     0
     """
-    from ._validation import as_basepoints
     from .mesh import as_mesh
-    from .persistence import MeshGraph
 
     m1, m2 = as_mesh(mesh), as_mesh(other, name="other")
     if m1.n_vertices != m2.n_vertices or not np.array_equal(m1.faces, m2.faces):
@@ -448,17 +472,35 @@ def nearby_shapes(
             f"{m1.n_vertices} and {m2.n_vertices} vertices, {m1.n_faces} and {m2.n_faces} faces; "
             "comparing remeshed shapes needs a vertex correspondence, which is not supported yet"
         )
+    bp = _sample_basepoints(basepoints, m1.n_vertices, n_basepoints, seed)
+    return _same_basepoints("shapes", m1, m2, bp, essential)
+
+
+def _sample_basepoints(basepoints: Any, n_vertices: int, n_basepoints: int, seed: Any) -> np.ndarray:
+    """``basepoints`` checked, or ``n_basepoints`` distinct random vertices, sorted."""
+    from ._validation import as_basepoints
+
     if basepoints is None:
-        k = min(as_positive_int(n_basepoints, "n_basepoints"), m1.n_vertices)
-        basepoints = np.sort(_as_rng(seed).choice(m1.n_vertices, size=k, replace=False))
-    bp = as_basepoints(basepoints, m1.n_vertices)
+        k = min(as_positive_int(n_basepoints, "n_basepoints"), n_vertices)
+        basepoints = np.sort(_as_rng(seed).choice(n_vertices, size=k, replace=False))
+    return as_basepoints(basepoints, n_vertices)
+
+
+def _same_basepoints(kind: str, m1, m2, bp: np.ndarray, essential: str, extend=None) -> StabilityReport:
+    """``d_B(D_x, D'_x)`` on two meshes against ``max |d_x - d'_x|``; ``extend``
+    maps the first mesh's distances onto the second's vertices (default: the
+    same vertices)."""
+    from .persistence import MeshGraph
+
     g1, g2 = MeshGraph(m1), MeshGraph(m2)
     D1, D2 = g1.distances(bp), g2.distances(bp)
+    if extend is not None:
+        D1 = extend(D1)
     ds1, ds2 = g1.diagrams(bp, essential=essential), g2.diagrams(bp, essential=essential)
     dist = np.array([diagram_distance(ds1[i], ds2[i]) for i in range(bp.size)])
     both = np.isfinite(D1) & np.isfinite(D2)
     sup = np.where(both, np.abs(D1 - D2), 0.0).max(axis=1)
-    return StabilityReport("shapes", np.column_stack([bp, bp]), dist, sup, sup.copy(), {"essential": essential})
+    return StabilityReport(kind, np.column_stack([bp, bp]), dist, sup, sup.copy(), {"essential": essential})
 
 
 def _distinct_edges(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -529,25 +571,16 @@ def nearby_remesh(
     >>> rep.kind, rep.pairs.shape
     ('remesh', (5, 2))
     """
-    from ._validation import as_basepoints
     from .mesh import as_mesh
-    from .persistence import MeshGraph
 
     m1 = as_mesh(mesh)
-    m2 = subdivided_copy(m1)
-    if basepoints is None:
-        k = min(as_positive_int(n_basepoints, "n_basepoints"), m1.n_vertices)
-        basepoints = np.sort(_as_rng(seed).choice(m1.n_vertices, size=k, replace=False))
-    bp = as_basepoints(basepoints, m1.n_vertices)
-    g1, g2 = MeshGraph(m1), MeshGraph(m2)
-    D1, D2 = g1.distances(bp), g2.distances(bp)
+    bp = _sample_basepoints(basepoints, m1.n_vertices, n_basepoints, seed)
     edges, _ = _distinct_edges(m1.faces)
-    extended = np.concatenate([D1, 0.5 * (D1[:, edges[:, 0]] + D1[:, edges[:, 1]])], axis=1)
-    ds1, ds2 = g1.diagrams(bp, essential=essential), g2.diagrams(bp, essential=essential)
-    dist = np.array([diagram_distance(ds1[i], ds2[i]) for i in range(bp.size)])
-    both = np.isfinite(extended) & np.isfinite(D2)
-    sup = np.where(both, np.abs(extended - D2), 0.0).max(axis=1)
-    return StabilityReport("remesh", np.column_stack([bp, bp]), dist, sup, sup.copy(), {"essential": essential})
+
+    def extend(D: np.ndarray) -> np.ndarray:  # linearly onto the midpoints
+        return np.concatenate([D, 0.5 * (D[:, edges[:, 0]] + D[:, edges[:, 1]])], axis=1)
+
+    return _same_basepoints("remesh", m1, subdivided_copy(m1), bp, essential, extend)
 
 
 def nearby_poses(

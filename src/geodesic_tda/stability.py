@@ -18,8 +18,10 @@ Both return a :class:`StabilityReport` saying how tight the bound is (the
 distribution of ``d_B / bound``). The figures are drawn with matplotlib's
 object API (no pyplot, no global backend change) and written atomically.
 
-Distances between diagrams (:func:`diagram_distance`) delegate the finite parts
-to ``gudhi.bottleneck_distance`` and ``gudhi.wasserstein.wasserstein_distance``.
+Distances between diagrams (:func:`diagram_distance`): the bottleneck distance of
+the finite parts is computed here, exactly, by bipartite matching
+(``gudhi.bottleneck_distance`` 3.13 gave wrong values on small diagrams); the
+Wasserstein distance is delegated to ``gudhi.wasserstein.wasserstein_distance``.
 Essential classes (death ``+inf``) can only be matched with each other: if the
 two diagrams have different numbers of them the distance is ``inf``; otherwise
 their births are matched in sorted order (optimal on a line), and the bottleneck
@@ -108,10 +110,9 @@ def diagram_distance(
     Returns
     -------
     float
-        ``inf`` when the numbers of essential classes differ. Finite parts are
-        computed by ``gudhi.bottleneck_distance`` (its exact algorithm for up to
-        400 points in all, else its default, exact up to the last bits of the
-        mantissa) or ``gudhi.wasserstein.wasserstein_distance``; the
+        ``inf`` when the numbers of essential classes differ. Finite parts: an
+        exact bottleneck distance by bipartite matching (see
+        :func:`_bottleneck_finite`), or ``gudhi.wasserstein.wasserstein_distance``; the
         essential classes add their sorted birth gaps (see the module notes).
 
     Examples

@@ -14,24 +14,13 @@
 #include <string>
 #include <vector>
 
+#include "check.hpp"
 #include "geodesic_tda/dijkstra.hpp"
 #include "geodesic_tda/graph.hpp"
 #include "geodesic_tda/persistence.hpp"
 
 namespace {
 
-int failures = 0;
-int checks = 0;
-
-#define CHECK(cond, msg)                                                              \
-    do {                                                                              \
-        ++checks;                                                                     \
-        if (!(cond)) {                                                                \
-            ++failures;                                                               \
-            std::fprintf(stderr, "FAIL %s:%d: %s (%s)\n", __FILE__, __LINE__, #cond, \
-                         std::string(msg).c_str());                                   \
-        }                                                                             \
-    } while (0)
 
 const double kInf = std::numeric_limits<double>::infinity();
 
@@ -237,6 +226,5 @@ int main() {
     test_random_soups();
     test_options_and_threads();
     test_errors();
-    std::printf("%d passed, %d failed\n", checks - failures, failures);
-    return failures == 0 ? 0 : 1;
+    return gtda_test::summary();
 }

@@ -15,22 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "check.hpp"
 #include "geodesic_tda/vectorize.hpp"
 
 namespace {
 
-int failures = 0;
-int checks = 0;
-
-#define CHECK(cond, msg)                                                              \
-    do {                                                                              \
-        ++checks;                                                                     \
-        if (!(cond)) {                                                                \
-            ++failures;                                                               \
-            std::fprintf(stderr, "FAIL %s:%d: %s (%s)\n", __FILE__, __LINE__, #cond, \
-                         std::string(msg).c_str());                                   \
-        }                                                                             \
-    } while (0)
 
 const double kInf = std::numeric_limits<double>::infinity();
 const double kPi = 3.14159265358979323846;
@@ -342,6 +331,5 @@ int main() {
     test_image_tails();
     test_thread_invariance();
     test_empty_and_errors();
-    std::printf("%d checks, %d failures\n", checks, failures);
-    return failures == 0 ? 0 : 1;
+    return gtda_test::summary();
 }

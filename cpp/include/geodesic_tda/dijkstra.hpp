@@ -7,12 +7,14 @@
 // non-decreasing distance order, which the H0 sweep relies on; zero or tiny
 // edges just land in the current bucket's heap.
 //
-// A workspace holds O(V) buffers reused across sources. Per vertex it keeps
-// one 16-byte Node (distance, heap tag, auxiliary word) so that relaxing an edge
-// touches a single cache line; after run(), `order` lists the reached
-// vertices in pop order (non-decreasing distance) and node(v).d their
-// distances (internal order; inf elsewhere). The H0 sweep (union_find.hpp)
-// then reuses the same nodes. reset() restores them in O(reached) time.
+// A workspace holds O(V + E) buffers reused across sources. Per vertex it
+// keeps one 16-byte Node (distance, heap tag) so that relaxing an edge touches
+// a single cache line; after run(), `order` lists the reached vertices in pop
+// order (non-decreasing distance) and node(v).d their distances (internal
+// order; inf elsewhere). run<true> also writes, for the H0 sweep
+// (union_find.hpp), the edge stream `upper`: per popped vertex v, one record
+// (v, u) for each neighbour u not finished yet, or (v, v) if there is none.
+// reset() restores the nodes in O(reached) time.
 #pragma once
 
 #include <cstdint>
@@ -25,8 +27,8 @@ namespace gtda {
 
 struct Node {
     double d;      // tentative / final distance
-    int32_t tag;   // Dijkstra: heap position, kAbsent or kDone; H0: union-find parent
-    int32_t aux;   // Dijkstra: mask of later-popped neighbours; H0: a root's eldest vertex
+    int32_t tag;   // heap position, kAbsent or kDone
+    int32_t aux;   // unused (padding to 16 bytes)
 };
 
 class DijkstraWorkspace {
@@ -41,12 +43,20 @@ class DijkstraWorkspace {
 
     std::vector<Node> nodes;      // internal order
     std::vector<int32_t> order;   // pop order (internal indices)
+    // With RecordUpper: in pop order of v, a record for each neighbour u of v
+    // popped after it (not finished when v was popped: the ones the H0 sweep
+    // meets before v), v in the high 32 bits and u in the low ones, or v in
+    // both if v has no such neighbour (a component is born there). Every edge
+    // of the reached part appears once, at its earlier-popped end; upper_end
+    // records are used.
+    std::vector<uint64_t> upper;
+    size_t upper_end = 0;
+
+    static uint64_t record(int32_t v, int32_t u) {
+        return (static_cast<uint64_t>(static_cast<uint32_t>(v)) << 32) | static_cast<uint32_t>(u);
+    }
 
     // Runs from internal vertex `source`; call reset() before the next run.
-    // With RecordUpper, each popped vertex of degree <= 32 gets in aux a bit
-    // mask of its adjacency slots whose neighbour was not finished yet (the
-    // neighbours popped after it, which the H0 sweep meets before it); bit
-    // (deg - 1 - slot) stands for slot, as the mask is built by shifting.
     template <bool RecordUpper = false>
     void run(const MeshGraph& g, int32_t source) {
         const int64_t* row = g.row.data();
@@ -59,6 +69,11 @@ class DijkstraWorkspace {
         const int64_t mask = g.bucket_ring - 1;
         int64_t cur = 0;  // the current bucket, floor(d * inv), that the heap holds
         int64_t pending = 0;  // entries in the ring (some stale)
+        // the stream holds each edge once plus at most one record per vertex;
+        // a vertex writes all its neighbours before keeping the upper ones
+        if (RecordUpper && upper.size() < g.col.size() + static_cast<size_t>(g.n) + 1)
+            upper.resize(g.col.size() + static_cast<size_t>(g.n) + 1);
+        uint64_t* up = RecordUpper ? upper.data() : nullptr;
         nd[source].d = 0.0;
         push(source, 0.0, nd);
         for (;;) {
@@ -83,8 +98,9 @@ class DijkstraWorkspace {
             // Pass 1, branch-free: lower tentative distances, note the
             // improved neighbours (and, for H0, the unfinished ones). A
             // finished vertex u has d(u) <= dv <= dv + w, so it never improves.
-            uint32_t upper = 0;
-            int32_t n_improved = 0;
+            int64_t n_upper = 0;
+            int64_t n_improved = 0;
+            const uint64_t high = record(v, 0);
             const int64_t begin = row[v], end = row[v + 1];
             if (end - begin > static_cast<int64_t>(improved_.size())) improved_.resize(end - begin);
             int32_t* improved = improved_.data();
@@ -92,14 +108,17 @@ class DijkstraWorkspace {
                 const int32_t u = col[e];
                 const double alt = dv + w[e];
                 Node& nu = nd[u];
-                if (RecordUpper) upper = (upper << 1) | static_cast<uint32_t>(nu.tag != kDone);
+                if (RecordUpper) {
+                    up[n_upper] = high | static_cast<uint32_t>(u);
+                    n_upper += nu.tag != kDone;
+                }
                 const bool better = alt < nu.d;
                 nu.d = better ? alt : nu.d;
                 improved[n_improved] = u;
                 n_improved += better;
             }
             // Pass 2: heap updates for the (few) improved neighbours.
-            for (int32_t i = 0; i < n_improved; ++i) {
+            for (int64_t i = 0; i < n_improved; ++i) {
                 const int32_t u = improved[i];
                 const double du = nd[u].d;
                 const int64_t bu = static_cast<int64_t>(du * inv);
@@ -114,8 +133,12 @@ class DijkstraWorkspace {
                 else
                     sift_up(static_cast<size_t>(tag), Entry{du, u}, nd);
             }
-            if (RecordUpper) nd[v].aux = static_cast<int32_t>(upper);
+            if (RecordUpper) {
+                up[n_upper] = high | static_cast<uint32_t>(v);  // kept only for a birth
+                up += n_upper + (n_upper == 0);
+            }
         }
+        if (RecordUpper) upper_end = static_cast<size_t>(up - upper.data());
     }
 
     void reset() {

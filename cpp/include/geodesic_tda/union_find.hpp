@@ -1,13 +1,15 @@
 // 0-dimensional persistence of f = -d over the reached part of a MeshGraph.
 //
 // Vertices are swept in the reverse of Dijkstra's pop order, i.e. by
-// increasing f = -d, so no sort is needed. The sweep reuses the Dijkstra
-// workspace's nodes: a node's tag becomes its union-find parent once the
-// vertex enters the filtration (tags < 0 mean "not yet"), and a root's aux is
-// the eldest vertex of its component, whose value is the component's birth.
-// Union by rank with path halving; the elder rule decides which component
-// dies at a merge. A vertex joining an existing component is pointed straight
-// at its root, so most finds take one step.
+// increasing f = -d, so no sort is needed: Dijkstra's edge stream (`upper`),
+// read backwards, gives each vertex v its neighbours already in the
+// filtration. Union-find on a compact parent array: union by rank, path
+// halving; the elder rule decides which component dies at a merge. A vertex
+// joining an existing component is pointed straight at its root, so most
+// finds take one step, and the common case (the neighbour's parent is a root,
+// and the one v already joined) runs without an unpredictable branch. The
+// arrays need no reset between runs: a vertex's entries are written when it
+// enters, before anything reads them.
 #pragma once
 
 #include <cstdint>
@@ -20,74 +22,66 @@ namespace gtda {
 
 class H0Workspace {
   public:
-    explicit H0Workspace(int32_t n) : rank_(static_cast<size_t>(n), 0) {}
+    explicit H0Workspace(int32_t n)
+        : parent_(static_cast<size_t>(n)), eldest_(static_cast<size_t>(n)), rank_(static_cast<size_t>(n)) {}
 
     // Appends the (birth, death) pairs with death - birth > min_persistence to
     // `out` (interleaved) and returns the birth of the essential class. Must be
     // called after DijkstraWorkspace::run<true> and before its reset().
     template <class DJ>
-    double run(const MeshGraph& g, DJ& dj, double min_persistence,
-               std::vector<double>& out) {
-        const int64_t* row = g.row.data();
-        const int32_t* col = g.col.data();
-        Node* nd = dj.nodes.data();
-        uint8_t* rank = rank_.data();
-        const std::vector<int32_t>& order = dj.order;
-        for (size_t k = order.size(); k-- > 0;) {
-            const int32_t v = order[k];
-            const int64_t begin = row[v];
-            const int64_t deg = row[v + 1] - begin;
-            int32_t rv = -1;  // root of v's component once v has joined one
-            if (deg <= 32) {
-                // Neighbours already in the filtration (popped after v), as a
-                // mask from Dijkstra: bit b stands for slot deg - 1 - b.
-                uint32_t upper = static_cast<uint32_t>(nd[v].aux);
-                const int32_t* last = col + begin + deg - 1;
-                if (upper) {
-                    rv = find(nd, nd[last[-__builtin_ctz(upper)]].tag);
-                    nd[v].tag = rv;  // v joins that component; its own dies at once
-                    upper &= upper - 1;
-                    while (upper) {
-                        const int32_t p = nd[last[-__builtin_ctz(upper)]].tag;
-                        upper &= upper - 1;
-                        if (p != rv) rv = meet(nd, rank, p, v, rv, min_persistence, out);
-                    }
-                }
-            } else {
-                for (int64_t e = begin; e < begin + deg; ++e) {
-                    const int32_t p = nd[col[e]].tag;
-                    if (p < 0 || p == rv) continue;
-                    if (rv < 0) {
-                        rv = find(nd, p);
-                        nd[v].tag = rv;
-                    } else {
-                        rv = meet(nd, rank, p, v, rv, min_persistence, out);
-                    }
-                }
+    double run(const MeshGraph&, DJ& dj, double min_persistence, std::vector<double>& out) {
+        const Node* nd = dj.nodes.data();
+        int32_t* parent = parent_.data();
+        const uint64_t* rec = dj.upper.data();
+        int32_t prev = -1;  // the vertex of the previous record
+        int32_t rv = -1;    // the root of prev's component
+        for (size_t m = dj.upper_end; m-- > 0;) {
+            const int32_t v = static_cast<int32_t>(rec[m] >> 32);
+            const int32_t u = static_cast<int32_t>(static_cast<uint32_t>(rec[m]));
+            if (u == v) {  // a component is born at v (rare)
+                parent[v] = v;
+                eldest_[static_cast<size_t>(v)] = v;
+                rank_[static_cast<size_t>(v)] = 0;
+                prev = v;
+                rv = v;
+                continue;
             }
-            if (rv < 0) {  // a component is born at v
-                nd[v].tag = v;
-                nd[v].aux = v;
-                rank[v] = 0;
+            const int32_t p = parent[u];
+            const bool first = v != prev;
+            prev = v;
+            // common case: p is a root, and it is the root v joined already
+            // (or v meets its first neighbour): no merge, no find
+            if ((parent[p] == p) & (first | (p == rv))) {
+                rv = p;
+                parent[v] = p;
+            } else if (first) {  // v joins that component; its own dies at once
+                rv = find(parent, p);
+                parent[v] = rv;
+            } else {
+                rv = meet(nd, p, v, rv, min_persistence, out);
             }
         }
+        const std::vector<int32_t>& order = dj.order;
         return order.empty() ? 0.0 : -nd[order.back()].d;
     }
 
   private:
-    std::vector<uint8_t> rank_;  // meaningful for roots only (set at birth)
+    std::vector<int32_t> parent_;  // union-find parent (vertices in the filtration)
+    std::vector<int32_t> eldest_;  // a root's eldest vertex, whose value is its birth
+    std::vector<uint8_t> rank_;    // meaningful for roots only
 
     // v, already in the component of root rv, meets a neighbour whose parent
     // is p (p != rv). If that neighbour is in another component, the two merge
     // at f(v) and the younger one (larger birth) dies. Returns the root of
     // v's component afterwards. Rare: kept out of the sweep's inner loop.
-    __attribute__((noinline)) static int32_t meet(Node* nd, uint8_t* rank, int32_t p, int32_t v,
-                                                  int32_t rv, double min_persistence,
-                                                  std::vector<double>& out) {
-        const int32_t ru = find(nd, p);
+    __attribute__((noinline)) int32_t meet(const Node* nd, int32_t p, int32_t v, int32_t rv,
+                                           double min_persistence, std::vector<double>& out) {
+        int32_t* parent = parent_.data();
+        uint8_t* rank = rank_.data();
+        const int32_t ru = find(parent, p);
         if (ru == rv) return rv;
         const double fv = -nd[v].d;
-        const int32_t eu = nd[ru].aux, ev = nd[rv].aux;
+        const int32_t eu = eldest_[static_cast<size_t>(ru)], ev = eldest_[static_cast<size_t>(rv)];
         const double bu = -nd[eu].d, bv = -nd[ev].d;
         const bool u_elder = bu < bv || (bu == bv && eu < ev);
         const double b_young = u_elder ? bv : bu;
@@ -102,18 +96,18 @@ class H0Workspace {
         } else if (rank[ru] == rank[rv]) {
             ++rank[ru];
         }
-        nd[child].tag = root;
-        nd[root].aux = u_elder ? eu : ev;
-        nd[v].tag = root;
+        parent[child] = root;
+        eldest_[static_cast<size_t>(root)] = u_elder ? eu : ev;
+        parent[v] = root;
         return root;
     }
 
     // Root of the tree holding a vertex whose parent is p (path halving).
-    static int32_t find(Node* nd, int32_t p) {
+    static int32_t find(int32_t* parent, int32_t p) {
         int32_t x = p;
-        while (nd[x].tag != x) {
-            const int32_t gp = nd[nd[x].tag].tag;
-            nd[x].tag = gp;
+        while (parent[x] != x) {
+            const int32_t gp = parent[parent[x]];
+            parent[x] = gp;
             x = gp;
         }
         return x;

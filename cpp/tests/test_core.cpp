@@ -120,12 +120,10 @@ std::vector<std::pair<double, double>> reference_h0(const Soup& s, const std::ve
     return pairs;
 }
 
-void test_random_soups() {
-    std::mt19937_64 rng(12345);
-    for (int trial = 0; trial < 300; ++trial) {
-        int n = 3 + static_cast<int>(rng() % 40);
-        int m = 1 + static_cast<int>(rng() % (3 * n));
-        Soup s = random_soup(rng, n, m, trial % 3 == 0);
+// Distances vs Floyd-Warshall and every diagram vs the Kruskal reference.
+void check_soup(const Soup& s, int trial) {
+    const int n = static_cast<int>(s.n());
+    {
         for (bool reorder : {false, true}) {
             gtda::MeshGraph g = gtda::build_mesh_graph(s.v.data(), s.n(), s.f.data(), s.m(), reorder);
             std::vector<double> ref = floyd(s);
@@ -161,6 +159,36 @@ void test_random_soups() {
                 }
             }
         }
+    }
+}
+
+void test_random_soups() {
+    std::mt19937_64 rng(12345);
+    for (int trial = 0; trial < 300; ++trial) {
+        int n = 3 + static_cast<int>(rng() % 40);
+        int m = 1 + static_cast<int>(rng() % (3 * n));
+        check_soup(random_soup(rng, n, m, trial % 3 == 0), trial);
+    }
+}
+
+// Soups that stress Dijkstra's bucket queue: coordinates on a coarse grid
+// (many equal edge lengths and distances, zero-length edges between
+// coincident vertices: big buckets, ties) and clusters of nearly coincident
+// vertices (edges far shorter than a bucket: the in-bucket heap).
+void test_bucket_stress() {
+    std::mt19937_64 rng(99);
+    for (int trial = 0; trial < 40; ++trial) {
+        int n = 20 + static_cast<int>(rng() % 200);
+        int m = n + static_cast<int>(rng() % (3 * n));
+        Soup s = random_soup(rng, n, m, false);
+        if (trial % 2 == 0) {
+            for (double& x : s.v) x = std::round(2.0 * x) / 2.0;  // 5 values per axis
+        } else {
+            std::uniform_real_distribution<double> tiny(-1e-4, 1e-4);
+            for (int64_t i = n / 2; i < n; ++i)  // the second half sits next to the first
+                for (int k = 0; k < 3; ++k) s.v[3 * i + k] = s.v[3 * (i - n / 2) + k] + tiny(rng);
+        }
+        check_soup(s, 1000 + trial);
     }
 }
 
@@ -224,6 +252,7 @@ void test_errors() {
 
 int main() {
     test_random_soups();
+    test_bucket_stress();
     test_options_and_threads();
     test_errors();
     return gtda_test::summary();

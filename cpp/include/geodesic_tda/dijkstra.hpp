@@ -1,11 +1,14 @@
 // Single-source Dijkstra over a MeshGraph with a two-level queue: tentative
 // distances are bucketed by floor(d / g.bucket_width) (a small fraction of the
-// mean edge length) in a ring of buckets; only the current bucket lives in an
-// indexed 4-ary heap, later ones are plain lists filled lazily (an improved
-// vertex that changes bucket is appended again; stale entries are skipped).
-// floor(d * inv) is monotone in d, so vertices still come out in exact
-// non-decreasing distance order, which the H0 sweep relies on; zero or tiny
-// edges just land in the current bucket's heap.
+// mean edge length) in a ring of buckets, later ones plain lists filled
+// lazily (an improved vertex that changes bucket is appended again; stale
+// entries are skipped). When the queue reaches a bucket, its live entries are
+// sorted (branch-free sorting networks: buckets hold a handful) and popped in
+// order. A vertex that enters or improves within the current bucket after
+// that (only across edges shorter than a bucket) goes to a small indexed
+// 4-ary heap, merged with the sorted list at each pop. floor(d * inv) is
+// monotone in d, so vertices come out in exact non-decreasing distance order,
+// which the H0 sweep relies on; zero or tiny edges just take the heap path.
 //
 // A workspace holds O(V + E) buffers reused across sources. Per vertex it
 // keeps one 16-byte Node (distance, heap tag) so that relaxing an edge touches
@@ -17,6 +20,7 @@
 // reset() restores the nodes in O(reached) time.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -35,9 +39,11 @@ class DijkstraWorkspace {
   public:
     static constexpr int32_t kAbsent = -1;
     static constexpr int32_t kDone = -2;
+    static constexpr int32_t kInBucket = -3;  // listed in the current bucket
 
     explicit DijkstraWorkspace(int32_t n)
-        : nodes(static_cast<size_t>(n), Node{std::numeric_limits<double>::infinity(), kAbsent, 0}) {
+        : nodes(static_cast<size_t>(n), Node{std::numeric_limits<double>::infinity(), kAbsent, 0}),
+          bucket_(static_cast<size_t>(n) + 8) {
         order.reserve(static_cast<size_t>(n));
     }
 
@@ -75,24 +81,47 @@ class DijkstraWorkspace {
             upper.resize(g.col.size() + static_cast<size_t>(g.n) + 1);
         uint64_t* up = RecordUpper ? upper.data() : nullptr;
         nd[source].d = 0.0;
-        push(source, 0.0, nd);
+        nd[source].tag = kInBucket;
+        Entry* cb = bucket_.data();  // the current bucket, sorted by distance
+        size_t pos = 0, n_cb = 1;
+        cb[0] = Entry{0.0, source};
         for (;;) {
-            if (n_heap_ == 0) {
+            // The next vertex is the nearer of the current bucket's next live
+            // entry and the heap's top (the heap holds what entered or moved
+            // within this bucket after it was sorted: rare, short edges).
+            while (pos < n_cb && nd[cb[pos].v].tag != kInBucket) ++pos;  // moved to the heap
+            int32_t v;
+            double dv;
+            if (pos < n_cb && (n_heap_ == 0 || !(heap_[0].key < cb[pos].key))) {
+                v = cb[pos].v;
+                dv = cb[pos].key;
+                ++pos;
+            } else if (n_heap_ != 0) {
+                v = heap_[0].v;
+                dv = heap_[0].key;
+                pop_top(nd);
+            } else {
                 // Move on to the next non-empty bucket. An entry is live if its
-                // vertex is neither finished nor queued: its distance then lies
+                // vertex is neither finished nor listed: its distance then lies
                 // in this bucket, as every earlier bucket has been emptied.
-                while (n_heap_ == 0 && pending > 0) {
-                    std::vector<int32_t>& b = ring_[static_cast<size_t>(++cur & mask)];
-                    pending -= static_cast<int64_t>(b.size());
-                    for (int32_t u : b)
-                        if (nd[u].tag == kAbsent) push(u, nd[u].d, nd);
-                    b.clear();
+                n_cb = 0;
+                pos = 0;
+                while (n_cb == 0 && pending > 0) {
+                    std::vector<int32_t>& bk = ring_[static_cast<size_t>(++cur & mask)];
+                    pending -= static_cast<int64_t>(bk.size());
+                    for (int32_t u : bk) {  // branch-free: skip stale or already listed ones
+                        const int32_t tag = nd[u].tag;
+                        const bool live = tag == kAbsent;
+                        cb[n_cb] = Entry{nd[u].d, u};
+                        n_cb += live;
+                        nd[u].tag = tag + static_cast<int32_t>(live) * (kInBucket - kAbsent);
+                    }
+                    bk.clear();
                 }
-                if (n_heap_ == 0) break;
+                if (n_cb == 0) break;
+                sort_bucket(cb, n_cb);
+                continue;
             }
-            const int32_t v = heap_[0].v;
-            const double dv = heap_[0].key;
-            pop_top(nd);
             nd[v].tag = kDone;
             order.push_back(v);
             // Pass 1, branch-free: lower tentative distances, note the
@@ -127,8 +156,10 @@ class DijkstraWorkspace {
                     ++pending;
                     continue;
                 }
+                // into the heap (a listed entry of the current bucket goes
+                // stale: its tag no longer says kInBucket), or up in the heap
                 const int32_t tag = nd[u].tag;
-                if (tag == kAbsent)
+                if (tag < 0)
                     push(u, du, nd);
                 else
                     sift_up(static_cast<size_t>(tag), Entry{du, u}, nd);
@@ -160,6 +191,39 @@ class DijkstraWorkspace {
     std::vector<Entry> heap_ = std::vector<Entry>(64, kSentinel);
     size_t n_heap_ = 0;
     std::vector<std::vector<int32_t>> ring_;  // later buckets, lazily (stale entries skipped)
+    std::vector<Entry> bucket_;  // the current bucket's entries (each vertex once), + 8 spare
+
+    // Sorts a bucket by distance: branch-free sorting networks (4 or 8
+    // inputs, padded with +inf sentinels) for the usual handful of entries,
+    // std::sort beyond.
+    static void order2(Entry& a, Entry& b) {
+        const double ka = a.key, kb = b.key;
+        const int32_t va = a.v, vb = b.v;
+        const int32_t flip = (va ^ vb) & -static_cast<int32_t>(kb < ka);  // arithmetic select:
+        a.key = std::min(ka, kb);                                          // compilers keep it
+        b.key = std::max(ka, kb);                                          // branch-free
+        a.v = va ^ flip;
+        b.v = vb ^ flip;
+    }
+    static void sort_bucket(Entry* b, size_t n) {
+        if (n <= 4) {
+            b[n] = b[n + 1] = b[n + 2] = kSentinel;
+            order2(b[0], b[1]);
+            order2(b[2], b[3]);
+            order2(b[0], b[2]);
+            order2(b[1], b[3]);
+            order2(b[1], b[2]);
+        } else if (n <= 8) {
+            for (size_t i = 0; i < 7; ++i) b[n + i] = kSentinel;
+            static constexpr unsigned char kNet[19][2] = {
+                {0, 2}, {1, 3}, {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}, {0, 1}, {2, 3},
+                {4, 5}, {6, 7}, {2, 4}, {3, 5}, {1, 4}, {3, 6}, {1, 2}, {3, 4}, {5, 6}};
+            for (const auto& c : kNet) order2(b[c[0]], b[c[1]]);
+        } else {
+            std::sort(b, b + n, [](const Entry& x, const Entry& y) { return x.key < y.key; });
+        }
+    }
+
     std::vector<int32_t> improved_ = std::vector<int32_t>(64);
 
     void push(int32_t v, double key, Node* nd) {

@@ -33,32 +33,34 @@ class H0Workspace {
         const Node* nd = dj.nodes.data();
         int32_t* parent = parent_.data();
         const uint64_t* rec = dj.upper.data();
-        int32_t prev = -1;  // the vertex of the previous record
-        int32_t rv = -1;    // the root of prev's component
+        uint32_t prev = ~0u;  // the vertex of the previous record
+        uint32_t rv = ~0u;    // the root of prev's component
+        // unsigned indices: no sign extensions in the loop
         for (size_t m = dj.upper_end; m-- > 0;) {
-            const int32_t v = static_cast<int32_t>(rec[m] >> 32);
-            const int32_t u = static_cast<int32_t>(static_cast<uint32_t>(rec[m]));
+            const uint32_t v = static_cast<uint32_t>(rec[m] >> 32);
+            const uint32_t u = static_cast<uint32_t>(rec[m]);
             if (u == v) {  // a component is born at v (rare)
-                parent[v] = v;
-                eldest_[static_cast<size_t>(v)] = v;
-                rank_[static_cast<size_t>(v)] = 0;
+                parent[v] = static_cast<int32_t>(v);
+                eldest_[v] = static_cast<int32_t>(v);
+                rank_[v] = 0;
                 prev = v;
                 rv = v;
                 continue;
             }
-            const int32_t p = parent[u];
+            const uint32_t p = static_cast<uint32_t>(parent[u]);
             const bool first = v != prev;
             prev = v;
             // common case: p is a root, and it is the root v joined already
             // (or v meets its first neighbour): no merge, no find
-            if ((parent[p] == p) & (first | (p == rv))) {
+            if ((static_cast<uint32_t>(parent[p]) == p) & (first | (p == rv))) {
                 rv = p;
-                parent[v] = p;
+                parent[v] = static_cast<int32_t>(p);
             } else if (first) {  // v joins that component; its own dies at once
-                rv = find(parent, p);
-                parent[v] = rv;
+                rv = static_cast<uint32_t>(find(parent, static_cast<int32_t>(p)));
+                parent[v] = static_cast<int32_t>(rv);
             } else {
-                rv = meet(nd, p, v, rv, min_persistence, out);
+                rv = static_cast<uint32_t>(meet(nd, static_cast<int32_t>(p), static_cast<int32_t>(v),
+                                                static_cast<int32_t>(rv), min_persistence, out));
             }
         }
         const std::vector<int32_t>& order = dj.order;

@@ -190,6 +190,12 @@ void test_bucket_stress() {
         }
         check_soup(s, 1000 + trial);
     }
+    // all vertices at one point: zero weights, so no buckets (a plain heap)
+    Soup flat = random_soup(rng, 30, 60, false);
+    for (double& x : flat.v) x = 0.25;
+    gtda::MeshGraph g = gtda::build_mesh_graph(flat.v.data(), flat.n(), flat.f.data(), flat.m(), true);
+    CHECK(g.bucket_width == 0.0, "zero weights: one bucket");
+    check_soup(flat, 2000);
 }
 
 void test_options_and_threads() {

@@ -102,13 +102,14 @@ std::vector<int32_t> reverse_cuthill_mckee(int32_t n, const std::vector<int64_t>
 
 namespace {
 
-// A small fraction of the mean edge length (measured fastest: the current
-// bucket's heap then holds a few vertices; as the distances scanned are at
+// A small fraction of the mean edge length (measured fastest among 0.025,
+// 0.05, 0.075 and 0.1 on 5k and 20k meshes: a bucket then holds a handful of
+// vertices, which a sorting network orders; as the distances scanned are at
 // most the sum of the weights, at most E / kFraction buckets are visited per
 // run), widened if needed so that the ring stays small (at most kMaxRing
 // buckets) even with a few very long edges.
 void set_bucket_width(MeshGraph& g) {
-    constexpr double kFraction = 0.025;
+    constexpr double kFraction = 0.05;
     constexpr double kMaxRing = 4096;
     double sum = 0.0, longest = 0.0;
     for (double x : g.w) {

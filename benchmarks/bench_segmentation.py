@@ -42,6 +42,7 @@ from geodesic_tda.segmentation import (
     default_vectorizer,
     mesh_scale,
     neighbourhood_features,
+    remove_islands,
     smooth_probabilities,
 )
 from geodesic_tda.vectorize import BettiCurve, DiagramSelector, Landscape, Silhouette
@@ -82,11 +83,12 @@ def classifiers(n_jobs: int) -> dict:
     }
 
 
-SMOOTHINGS = {
-    "none": dict(method="none"),
-    "vote 20 x 0.9 (default)": dict(method="vote", n_iter=20, strength=0.9),
-    "vote 100 x 0.98": dict(method="vote", n_iter=100, strength=0.98),
-    "crf 10 x 1.0": dict(method="crf", n_iter=10, strength=1.0),
+SMOOTHINGS = {  # (smooth_probabilities options, min_island)
+    "none": (dict(method="none"), 0.0),
+    "vote 20 x 0.9": (dict(method="vote", n_iter=20, strength=0.9), 0.0),
+    "vote 20 x 0.9 + islands 0.01 (default)": (dict(method="vote", n_iter=20, strength=0.9), 0.01),
+    "vote 100 x 0.98": (dict(method="vote", n_iter=100, strength=0.98), 0.0),
+    "crf 10 x 1.0": (dict(method="crf", n_iter=10, strength=1.0), 0.0),
 }
 
 
@@ -151,7 +153,8 @@ def run_grid(data, configs, train_size, n_jobs, log):
             t_fit = t_pred = 0.0
             for i in range(len(entries)):
                 seg = VertexSegmenter(vectorizer=vecs[vname], classifier=clfs[cname], normalize=normalize,
-                                      train_size=train_size, random_state=0, n_jobs=n_jobs)
+                                      train_size=train_size, random_state=0, n_jobs=n_jobs,
+                                      smoothing="none", min_island=0.0)
                 t0 = time.perf_counter()
                 seg.fit_signatures(sigs[:i] + sigs[i + 1:], labels[:i] + labels[i + 1:],
                                    [e[1] for e in entries[:i] + entries[i + 1:]])
@@ -160,9 +163,11 @@ def run_grid(data, configs, train_size, n_jobs, log):
                     seg.predict_proba_signatures(sigs[i])
                 t_pred += time.perf_counter() - t1
                 t_fit += t1 - t0
-                for sname, kw in SMOOTHINGS.items():
-                    Q = smooth_probabilities(entries[i][1], P, **kw)
-                    acc[sname].append(float((seg.classes_[Q.argmax(1)] == labels[i]).mean()))
+                for sname, (kw, min_island) in SMOOTHINGS.items():
+                    pred = smooth_probabilities(entries[i][1], P, **kw).argmax(1)
+                    if min_island:
+                        pred = remove_islands(entries[i][1], pred, min_island)
+                    acc[sname].append(float((seg.classes_[pred] == labels[i]).mean()))
             for sname, a in acc.items():
                 rows.append({"category": cat, "normalize": normalize, "vectorizer": vname,
                              "classifier": cname, "smoothing": sname, "mean": float(np.mean(a)),
@@ -197,11 +202,14 @@ def whole_job(lm, n_jobs, train):
     Q = smooth_probabilities(graph, P, method=seg.smoothing, n_iter=seg.smoothing_iter,
                              strength=seg.smoothing_strength)
     t["smooth"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    labels = remove_islands(graph, Q.argmax(1), seg.min_island) if seg.min_island else Q.argmax(1)
+    t["islands"] = time.perf_counter() - t0
     t["total"] = sum(t.values())
     t0 = time.perf_counter()
     pred = seg.predict(lm)
     t["predict() end to end"] = time.perf_counter() - t0
-    assert np.array_equal(pred, seg.classes_[Q.argmax(1)])
+    assert np.array_equal(pred, seg.classes_[labels])
     return {"mesh": f"Human {lm.id}", "n_vertices": lm.n_vertices,
             "accuracy": float((pred == lm.vertex_labels).mean()), "seconds": t}
 
@@ -228,6 +236,8 @@ def markdown(report) -> str:
         refs = " / ".join("-" if x is None else f"{x:.2f}" for x in ref)
         out.append(f"| {cat} | {r['mean_vertex_accuracy']:.3f} | {r['min_vertex_accuracy']:.3f} | "
                    f"{r['mean_face_accuracy']:.3f} | {TARGETS.get(cat, float('nan')):.2f} | {refs} |")
+    if report.get("notes"):
+        out += ["", report["notes"].strip()]
     out += ["", f"## Grid (leave-one-mesh-out, {report['grid_train_size']} training vertices per mesh)", "",
             *([report["grid_note"], ""] if report.get("grid_note") else []),
             "| category | normalize | vectorizer | classifier | smoothing | mean | min |", "|---|---|---|---|---|---|---|"]
@@ -251,6 +261,9 @@ def main(argv=None):
     ap.add_argument("--grid-train-size", type=int, default=500)
     ap.add_argument("--no-grid", action="store_true",
                     help="skip the grid and keep the grid of the previous results file")
+    ap.add_argument("--notes", type=Path, default=None,
+                    help="a markdown file (e.g. a screening of settings) to include in the results; "
+                         "kept from the previous results file when not given")
     args = ap.parse_args(argv)
     if not ROOT.is_dir():
         print(f"skipped: the Labeled PSB sample is not at {ROOT}")
@@ -271,6 +284,10 @@ def main(argv=None):
         old = json.loads(previous.read_text())
         report["grid"], report["grid_train_size"] = old.get("grid", []), old.get("grid_train_size")
         report["grid_note"] = "grid from an earlier run (--no-grid): its 'default' labels are the defaults of then"
+    if args.notes is not None:
+        report["notes"] = args.notes.read_text()
+    elif previous.exists():
+        report["notes"] = json.loads(previous.read_text()).get("notes")
 
     def save():  # after every stage, so an interrupted run keeps what it measured
         report["total_seconds"] = time.perf_counter() - t_start

@@ -24,6 +24,7 @@ from geodesic_tda.segmentation import (
     VertexSegmenter,
     mesh_scale,
     neighbourhood_features,
+    remove_islands,
     signatures,
     smooth_probabilities,
 )
@@ -147,6 +148,65 @@ def test_smoothing_errors(humans):
         smooth_probabilities(humans[0], P, n_iter=-1)
 
 
+def _nx_islands(mesh, labels):
+    """Label islands by networkx (the independent reference): list of vertex sets."""
+    import networkx as nx
+
+    g = nx.Graph()
+    g.add_nodes_from(range(labels.size))
+    e = MeshGraph(getattr(mesh, "mesh", mesh)).edges
+    g.add_edges_from(map(tuple, e[labels[e[:, 0]] == labels[e[:, 1]]]))
+    return [set(c) for c in nx.connected_components(g)]
+
+
+def test_remove_islands_against_networkx(humans):
+    lm = humans[0]
+    rng = np.random.default_rng(3)
+    noisy = 10 * lm.vertex_labels + 3  # labels need not be 0..c-1
+    flip = rng.random(noisy.size) < 0.2
+    noisy[flip] = 10 * rng.integers(0, lm.n_parts, flip.sum()) + 3
+    threshold = 0.01 * lm.n_vertices
+    out = remove_islands(lm, noisy, 0.01, max_rounds=50)
+    assert out.dtype == np.int64 and set(np.unique(out)) <= set(np.unique(noisy))
+    before = _nx_islands(lm, noisy)
+    big = [c for c in before if len(c) >= threshold]
+    assert big, "the test needs large islands"
+    for c in big:  # large islands only grow
+        idx = np.fromiter(c, dtype=np.int64)
+        assert np.all(out[idx] == noisy[idx])
+    after = _nx_islands(lm, out)
+    assert all(len(c) >= threshold for c in after), sorted(len(c) for c in after)[:5]
+    assert (out == 10 * lm.vertex_labels + 3).mean() > (noisy == 10 * lm.vertex_labels + 3).mean() + 0.1
+    assert np.array_equal(remove_islands(lm, out, 0.01), out)  # nothing left to remove
+    assert np.array_equal(remove_islands(lm, noisy, 0.0), noisy)
+
+
+def test_remove_islands_keeps_a_lone_component():
+    # a strip of 10 vertices with one outlier, and a separate triangle (a whole mesh component)
+    v = [[i, j, 0] for i in range(5) for j in range(2)] + [[9, 0, 0], [10, 0, 0], [9, 1, 0]]
+    f = [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)] + \
+        [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)] + [[10, 11, 12]]
+    y = [0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 2, 2, 2]
+    with pytest.warns(gt.persistence.SeveralComponentsWarning):
+        graph = MeshGraph(gt.Mesh(v, f))
+    assert remove_islands(graph, y, 0.3).tolist() == [0] * 10 + [2, 2, 2]
+
+
+def test_remove_islands_errors(humans):
+    lm = humans[0]
+    y = lm.vertex_labels
+    with pytest.raises(ValueError, match=rf"one label per vertex, shape \({lm.n_vertices},\), got shape"):
+        remove_islands(lm, y[:-1])
+    with pytest.raises(TypeError, match="labels must be integer vertex labels"):
+        remove_islands(lm, y + 0.5)
+    with pytest.raises(ValueError, match=r"min_size must be a fraction of the vertex count in \[0, 1\)"):
+        remove_islands(lm, y, 1.0)
+    with pytest.raises(ValueError, match="min_size must be a fraction"):
+        remove_islands(lm, y, -0.1)
+    with pytest.raises(ValueError, match="max_rounds must be an int >= 0"):
+        remove_islands(lm, y, 0.01, max_rounds=-1)
+
+
 # -- the segmenter -----------------------------------------------------------------------------
 def test_fit_predict_held_out_humanoid(humans):
     train, test = humans[:2], humans[2]
@@ -235,6 +295,18 @@ def test_grid_search(humans):
     assert gs.cv_results_["mean_test_score"].max() > 0.5
 
 
+def test_segmenter_island_removal(humans):
+    lm = humans[2]
+    seg = fast(min_island=0.05).fit(humans[:2])
+    P = seg.predict_proba(lm)
+    lab = P.argmax(axis=1)
+    assert np.array_equal(seg.predict(lm), seg.classes_[lab])
+    assert np.array_equal(remove_islands(lm, lab, 0.05), lab)  # nothing small is left
+    P0 = clone(seg).set_params(min_island=0.0).fit(humans[:2]).predict_proba(lm)
+    assert np.array_equal(remove_islands(lm, P0.argmax(axis=1), 0.05), lab)
+    assert np.allclose(np.sort(P, axis=1), np.sort(P0, axis=1))  # moved rows only swap two entries
+
+
 def test_segmenter_errors(humans):
     lm = humans[0]
     with pytest.raises(TypeError, match="wrap a single mesh in a list"):
@@ -255,6 +327,8 @@ def test_segmenter_errors(humans):
         fast(balance="equal").fit([lm])
     with pytest.raises(ValueError, match="smoothing must be one of"):
         fast(smoothing="median").fit([lm])
+    with pytest.raises(ValueError, match=r"min_island must be a fraction of the vertex count in \[0, 1\)"):
+        fast(min_island=1.5).fit([lm])
     with pytest.raises(ValueError, match="diagram_options may hold"):
         fast(diagram_options={"n_threads": 2}).fit([lm])
     with pytest.raises(ValueError, match="needs a classifier whose fit takes sample_weight"):
@@ -262,7 +336,7 @@ def test_segmenter_errors(humans):
     with pytest.raises(ValueError, match="was normalized with 'area'"):
         fast(neighbourhood=()).fit_signatures([signatures(lm, normalize="area")], [lm.vertex_labels])
     seg = fast(train_size=100, neighbourhood=()).fit([lm])
-    with pytest.raises(ValueError, match="needs the signatures of every vertex"):
+    with pytest.raises(ValueError, match="island removal need the signatures of every vertex"):
         seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)
     with pytest.raises(ValueError, match="neighbourhood must be increasing ints >= 1"):
         fast(neighbourhood=(0, 4)).fit([lm])

@@ -4,8 +4,9 @@ The signature of a vertex ``x`` is the H0 persistence diagram of ``-d_x``
 (:meth:`~geodesic_tda.MeshGraph.diagrams`). :class:`VertexSegmenter` learns the
 part label of a vertex from its vectorized signature (Carriere, Oudot and
 Ovsjanikov, SGP 2015): signatures of a random sample of the labelled vertices
-of the training meshes, a vectorizer, a classifier, and a smoothing of the
-predicted probabilities over the edge graph of the mesh to predict.
+of the training meshes, a vectorizer, a classifier, a smoothing of the
+predicted probabilities over the edge graph of the mesh to predict, and the
+removal of the small islands of the predicted labels (:func:`remove_islands`).
 
 Scale normalization
 -------------------
@@ -49,6 +50,7 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
 from sklearn.base import BaseEstimator, ClassifierMixin, TransformerMixin, clone
 from sklearn.ensemble import ExtraTreesClassifier
 from sklearn.pipeline import FeatureUnion, make_pipeline
@@ -70,6 +72,7 @@ __all__ = [
     "PersistentPoints",
     "default_vectorizer",
     "smooth_probabilities",
+    "remove_islands",
     "neighbourhood_features",
     "VertexSegmenter",
 ]
@@ -391,6 +394,81 @@ def smooth_probabilities(mesh: Any, proba: Any, *, method: str = "vote", n_iter:
     return Q / np.maximum(Q.sum(axis=1, keepdims=True), 1e-300)
 
 
+def _label_components(edges: np.ndarray, labels: np.ndarray) -> tuple[int, np.ndarray]:
+    """Connected components of the subgraph of the edges whose ends share a label."""
+    n = labels.size
+    same = edges[labels[edges[:, 0]] == labels[edges[:, 1]]]
+    A = sp.csr_matrix((np.ones(len(same)), (same[:, 0], same[:, 1])), shape=(n, n))
+    return connected_components(A, directed=False)
+
+
+def remove_islands(mesh: Any, labels: Any, min_size: float = 0.01, max_rounds: int = 10) -> np.ndarray:
+    """Relabel the small islands of a vertex labelling with the label around them.
+
+    An island is a connected component (over the edge graph of ``mesh``) of
+    vertices sharing one label. Every island of fewer than ``min_size *
+    n_vertices`` vertices next to a large island takes the label most of
+    its edges to large islands lead to (all small islands at once); this is
+    repeated, so clusters of small islands are absorbed from outside, until
+    no small island touches a large one, or ``max_rounds`` times. A small
+    island that is a whole connected component of the mesh, or lies among
+    small islands only, is kept.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    labels : array_like of int, shape (n_vertices,)
+    min_size : float, default 0.01
+        Fraction of the vertex count, in ``[0, 1)``; 0 changes nothing.
+    max_rounds : int, default 10
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import remove_islands
+    >>> strip = ([[i, j, 0] for i in range(5) for j in range(2)],
+    ...          [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)]
+    ...          + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)])
+    >>> remove_islands(strip, [0, 0, 0, 0, 1, 0, 0, 0, 0, 0], min_size=0.2).tolist()
+    [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    """
+    graph = _as_graph(mesh)
+    n = graph.n_vertices
+    lab = np.asarray(labels)
+    if lab.dtype == np.bool_ or not np.issubdtype(lab.dtype, np.integer):
+        raise TypeError(f"labels must be integer vertex labels, got {_describe(lab)}")
+    if lab.shape != (n,):
+        raise ValueError(f"labels must have one label per vertex, shape ({n},), got shape {lab.shape}")
+    if isinstance(min_size, bool) or not isinstance(min_size, numbers.Real) or not 0 <= min_size < 1:
+        raise ValueError(f"min_size must be a fraction of the vertex count in [0, 1), got {min_size!r}")
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 0:
+        raise ValueError(f"max_rounds must be an int >= 0, got {max_rounds!r}")
+    lab = lab.astype(np.int64)
+    edges = graph.edges
+    if min_size == 0 or n == 0 or edges.size == 0:
+        return lab
+    values, lab = np.unique(lab, return_inverse=True)  # labels 0..c-1 while voting
+    lab = lab.reshape(n)
+    for _ in range(int(max_rounds)):
+        n_comp, comp = _label_components(edges, lab)
+        small = np.bincount(comp, minlength=n_comp) < min_size * n
+        a = np.concatenate([edges[:, 0], edges[:, 1]])
+        b = np.concatenate([edges[:, 1], edges[:, 0]])
+        cross = (lab[a] != lab[b]) & small[comp[a]] & ~small[comp[b]]
+        if not cross.any():
+            break
+        votes = sp.csr_matrix((np.ones(int(cross.sum())), (comp[a[cross]], lab[b[cross]])),
+                              shape=(n_comp, values.size)).toarray()
+        voted = votes.sum(axis=1) > 0
+        new = np.where(voted, votes.argmax(axis=1), -1)
+        move = small[comp] & voted[comp]
+        lab[move] = new[comp[move]]
+    return values[lab]
+
+
 def neighbourhood_features(mesh: Any, X: Any, steps: Any = (4, 16)) -> np.ndarray:
     """Multi-scale features: ``X`` next to its averages over growing neighbourhoods.
 
@@ -485,10 +563,13 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         of the training meshes, not only of the sampled ones.
     smoothing : {"vote", "crf", "none"} or None, default "vote"
         ``None`` is ``"none"``.
-    smoothing_iter : int, default 100
-    smoothing_strength : float, default 0.98
-        100 x 0.98 beat 20 x 0.9 on Ant, Hand and Airplane (and lost 0.004
-        on Human) in the same benchmark.
+    smoothing_iter : int, default 20
+    smoothing_strength : float, default 0.9
+        20 x 0.9 against the earlier 100 x 0.98 (Labeled PSB, screening of
+        ``benchmarks/results/bench_segmentation.md``): within-mesh 5%
+        Human mean 0.956 -> 0.961, worst mesh 0.926 -> 0.935 (the wider
+        smoothing moves part boundaries); leave-one-mesh-out within 0.002
+        either way on Human, Hand, Airplane, -0.0015 on Ant.
     normalize : {"diameter", "area", "none"}, default "diameter"
         See :func:`mesh_scale`.
     train_size : float or int, default 2000
@@ -508,6 +589,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         Seeds the vertex sampling and the default classifier.
     n_jobs : int, optional
         Threads for the engine and for the default classifier.
+    min_island : float, default 0.01
+        After smoothing, islands of a predicted label smaller than this
+        fraction of the vertices take the label around them
+        (:func:`remove_islands`; 0 for none). The probabilities of such a
+        vertex's old and new label are exchanged, so ``predict`` stays the
+        argmax of ``predict_proba``. Leave-one-mesh-out screening: Hand
+        +0.005, Ant and Airplane +0.001, Human and within-mesh unchanged;
+        0.02 already erased true small parts.
 
     Attributes
     ----------
@@ -527,8 +616,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     """
 
     def __init__(self, vectorizer=None, classifier=None, neighbourhood=(4, 16), smoothing="vote",
-                 smoothing_iter=100, smoothing_strength=0.98, normalize="diameter", train_size=2000,
-                 balance=None, diagram_options=None, random_state=None, n_jobs=None):
+                 smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
+                 balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -541,6 +630,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.diagram_options = diagram_options
         self.random_state = random_state
         self.n_jobs = n_jobs
+        self.min_island = min_island
 
     # -- parameters ------------------------------------------------------------------------
     def _options(self) -> dict:
@@ -558,6 +648,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         as_choice("none" if self.smoothing is None else self.smoothing, SMOOTHINGS, "smoothing")
         if self.balance not in (None, "sample", "weight"):
             raise ValueError(f"balance must be None, 'sample' or 'weight', got {self.balance!r}")
+        m = self.min_island
+        if isinstance(m, bool) or not isinstance(m, numbers.Real) or not 0 <= m < 1:
+            raise ValueError(f"min_island must be a fraction of the vertex count in [0, 1), got {m!r}")
         t = self.train_size
         if isinstance(t, bool) or not isinstance(t, numbers.Real):
             raise TypeError(f"train_size must be a fraction in (0, 1] or an int >= 1, got {_describe(t)}")
@@ -781,9 +874,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def predict_proba_signatures(self, signatures, mesh=None):
         """Class probabilities from precomputed signatures of one mesh.
 
-        Smoothing is applied when ``mesh`` is given (its graph or the mesh)
-        and ``signatures`` has one diagram per vertex, in vertex order. With
-        ``neighbourhood`` the mesh and all-vertex signatures are required.
+        Smoothing and island removal (``min_island``) are applied when
+        ``mesh`` is given (its graph or the mesh); ``signatures`` must then
+        have one diagram per vertex, in vertex order. With ``neighbourhood``
+        the mesh and all-vertex signatures are required.
         """
         check_is_fitted(self, "classifier_")
         self._check_signatures(signatures, "signatures")
@@ -800,15 +894,23 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             raise ValueError(f"the vectorizer gave {X.shape[1]} features, the classifier was fit on {self.n_features_}")
         P = np.asarray(self.classifier_.predict_proba(X), dtype=np.float64)
         method = "none" if self.smoothing is None else self.smoothing
-        if mesh is None or method == "none":
+        if mesh is None or (method == "none" and not self.min_island):
             return P
         graph = _as_graph(mesh)
         if len(signatures) != graph.n_vertices or not np.array_equal(
             signatures.basepoints, np.arange(graph.n_vertices)
         ):
-            raise ValueError("smoothing needs the signatures of every vertex, in vertex order")
-        return smooth_probabilities(graph, P, method=method, n_iter=self.smoothing_iter,
-                                    strength=self.smoothing_strength)
+            raise ValueError("smoothing and island removal need the signatures of every vertex, in vertex "
+                             "order (or smoothing='none', min_island=0)")
+        Q = smooth_probabilities(graph, P, method=method, n_iter=self.smoothing_iter,
+                                 strength=self.smoothing_strength)
+        if self.min_island:
+            old = Q.argmax(axis=1)
+            new = remove_islands(graph, old, self.min_island)
+            rows = np.flatnonzero(new != old)
+            a, b = Q[rows, old[rows]], Q[rows, new[rows]]
+            Q[rows, old[rows]], Q[rows, new[rows]] = b, a
+        return Q
 
     def predict(self, mesh):
         """Part label of every vertex (a list of arrays for a list of meshes)."""

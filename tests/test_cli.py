@@ -322,6 +322,38 @@ def test_segment_gz_output(capsys, labelled_humanoids, tmp_path):
     assert text.splitlines()[0] in meshes[0].part_names
 
 
+@pytest.mark.parametrize("option, method, size", [("--sample", "sample", 300), ("--decimate", "decimate", 0.4)])
+def test_segment_big_mesh_routes_match_library(capsys, labelled_humanoids, tmp_path, option, method, size):
+    from geodesic_tda.datasets import LabeledMesh, read_face_labels, vertex_to_face_labels
+    from geodesic_tda.segmentation import VertexSegmenter
+    from geodesic_tda.transfer import predict_large
+
+    root, meshes = labelled_humanoids
+    out_labels = tmp_path / "pred.txt"
+    code, out, err = run(capsys, "segment", "--train", root / "0.off", "--train", root / "1.off",
+                         "--predict", root / "2.off", "-o", out_labels, "--train-size", 200, "--seed", 3,
+                         option, size)
+    assert code == 0, err
+    assert "labels transferred" in out
+    target = meshes[2]
+    got, _ = read_face_labels(out_labels, target.n_faces, target.part_names)
+    train = [LabeledMesh(m.mesh, m.face_labels, m.part_names) for m in meshes[:2]]
+    seg = VertexSegmenter(train_size=200, random_state=3).fit(train)
+    expected = predict_large(seg, target.mesh, method=method, size=size, random_state=3)
+    np.testing.assert_array_equal(got, vertex_to_face_labels(target, expected))
+
+
+def test_segment_big_mesh_bad_arguments(capsys, labelled_humanoids, tmp_path):
+    root, _ = labelled_humanoids
+    base = ["segment", "--train", root / "0.off", "--predict", root / "2.off", "-o", tmp_path / "o.txt"]
+    assert_usage_error(capsys, base + ["--sample", "0"], "argument --sample: must be a vertex count >= 1 or a fraction")
+    assert_usage_error(capsys, base + ["--decimate", "1.5"], "argument --decimate: must be a vertex count >= 1")
+    assert_usage_error(capsys, base + ["--sample", "10", "--decimate", "10"], "not allowed with argument")
+    assert_usage_error(capsys, base + ["--transfer", "nearest"], "--transfer needs --sample N or --decimate N")
+    assert_usage_error(capsys, base + ["--sample", "10", "--transfer", "map"], "--transfer map is the decimation")
+    assert not (tmp_path / "o.txt").exists()
+
+
 def test_segment_bad_arguments(capsys, labelled_humanoids, tmp_path):
     root, _ = labelled_humanoids
     lonely = write_off(tmp_path / "lonely.off", make_humanoid(1000, seed=9, return_labels=False))

@@ -6,8 +6,8 @@ diagram of the sublevel-set filtration of ``-d_x``, the negated geodesic
 
 The engine (:class:`MeshGraph`, :class:`DiagramSet`, :class:`Mesh`) is imported
 with the package; the layers above it (``vectorize``, ``datasets``,
-``segmentation``, ``evaluate``, ``stats``, ``stability``, ``parallel``,
-``plotting``), which pull in scikit-learn and matplotlib, load on first use:
+``segmentation``, ``transfer``, ``evaluate``, ``stats``, ``stability``,
+``parallel``, ``cache``, ``plotting``), which pull in scikit-learn and matplotlib, load on first use:
 ``gt.VertexSegmenter`` or ``gt.stats.mmd_test`` just work.
 """
 
@@ -28,6 +28,7 @@ _SUBMODULES = (
     "datasets",
     "plotting",
     "segmentation",
+    "transfer",
     "evaluate",
     "stats",
     "stability",
@@ -38,6 +39,9 @@ _SUBMODULES = (
 _LAZY_NAMES = {
     "VertexSegmenter": "segmentation",
     "signatures": "segmentation",
+    "predict_large": "transfer",
+    "decimate": "transfer",
+    "transfer_labels": "transfer",
     "compute_dataset": "parallel",
     "compute_to_disk": "parallel",
     "DiagramStore": "parallel",

@@ -8,6 +8,7 @@ Subcommands::
     geodesic-tda demo [--n-vertices 3000] [--out-dir DIR] [--seed S]
     geodesic-tda segment --train A.off:A_labels.txt [--train ...] --predict B.off -o B_labels.txt
                          [--png B.png] [--truth B_labels.txt]
+                         [--sample N | --decimate N] [--transfer map|nearest|geodesic]
     geodesic-tda evaluate --root DIR --category Human [--protocol within|loo|across] [--ids 1-10]
     geodesic-tda mmd A.off B.off [--basepoints 100] [--permutations 1000]
     geodesic-tda stability MESH [--pairs 200] [--noise 0.05] [--png FIG.png]
@@ -114,6 +115,20 @@ def _probability(text: str) -> float:
     if not 0.0 < v < 1.0:
         raise argparse.ArgumentTypeError(f"must be a number in (0, 1), got {text!r}")
     return v
+
+
+def _vertex_budget(text: str) -> int | float:
+    """A count of vertices (an integer >= 1) or a fraction of the mesh's (a number in (0, 1])."""
+    message = f"must be a vertex count >= 1 or a fraction in (0, 1], got {text!r}"
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(message) from None
+    if v.is_integer() and v >= 1:
+        return int(v)
+    if 0.0 < v < 1.0:
+        return v
+    raise argparse.ArgumentTypeError(message)
 
 
 def _threads(text: str) -> int:
@@ -397,7 +412,13 @@ def _cmd_segment(args, out) -> int:
     )
     from .mesh import load_mesh
     from .segmentation import VertexSegmenter
+    from .transfer import predict_large
 
+    if args.transfer is not None and args.sample is None and args.decimate is None:
+        raise UsageError("--transfer needs --sample N or --decimate N")
+    if args.transfer == "map" and args.sample is not None:
+        raise UsageError("--transfer map is the decimation's collapse map: use it with --decimate, "
+                         "or nearest/geodesic with --sample")
     output = _output_path(args.output, "output file")
     png = _output_path(args.png, "--png file") if args.png else None
     target_path = _existing_file(args.predict, "mesh file")
@@ -433,10 +454,20 @@ def _cmd_segment(args, out) -> int:
         segmenter.fit(train)
     print(f"trained on {sum(v.size for v in segmenter.train_vertices_)} vertices in {_seconds(s.seconds)}",
           file=out)
+    method = "sample" if args.sample is not None else "decimate" if args.decimate is not None else None
     with clock.step("prediction") as s:
-        vertex_labels = np.asarray(segmenter.predict(target))
+        if method is None:
+            vertex_labels = np.asarray(segmenter.predict(target))
+        else:
+            size = args.sample if method == "sample" else args.decimate
+            vertex_labels = predict_large(segmenter, target, method=method, size=size,
+                                          transfer=args.transfer, random_state=args.seed)
         face_labels = vertex_to_face_labels(target, vertex_labels)
-    print(f"predicted {target.n_vertices} vertices of {target_path.name} in {_seconds(s.seconds)}", file=out)
+    how = "" if method is None else (
+        f" (signing {'a sample of' if method == 'sample' else 'a decimated copy of'} {size} vertices, "
+        "labels transferred)")
+    print(f"predicted {target.n_vertices} vertices of {target_path.name}{how} in {_seconds(s.seconds)}",
+          file=out)
     write_face_labels(output, face_labels, names)
     print(f"written {output} (per-face labels, PSB format)", file=out)
 
@@ -615,6 +646,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--truth", metavar="LABELS.txt", help="the true labels of the predicted mesh: print the accuracy")
     p.add_argument("--train-size", type=_positive_int, metavar="N",
                    help="training vertices sampled per mesh (default: the segmenter's)")
+    big = p.add_mutually_exclusive_group()
+    big.add_argument("--sample", type=_vertex_budget, metavar="N",
+                     help="big meshes: sign only N random basepoints (a count, or a fraction such as 0.1) "
+                          "and transfer their labels to every vertex (the most accurate shortcut)")
+    big.add_argument("--decimate", type=_vertex_budget, metavar="N",
+                     help="big meshes: predict on a quadric-decimated copy of N vertices (the fastest)")
+    p.add_argument("--transfer", choices=("map", "nearest", "geodesic"), default=None,
+                   help="how --sample/--decimate results reach every vertex (default: geodesic voting for "
+                        "--sample, the decimation's collapse map for --decimate)")
     p.add_argument("--seed", type=_nonnegative_int, default=0, help="seed (default 0)")
     p.add_argument("--threads", type=_threads, default=None, metavar="N", help="threads (default: all cores)")
     p.set_defaults(run=_cmd_segment)

@@ -1,0 +1,708 @@
+"""Segment meshes too big to sign every vertex: predict on fewer, transfer to all.
+
+Signing every vertex of a mesh costs ``n`` Dijkstra sweeps of ``n`` vertices
+(about 11 minutes for 100k vertices on 2 cores). :func:`predict_large` signs
+fewer vertices and transfers the prediction to every vertex:
+
+* ``method="decimate"``: quadric-error edge collapse (:func:`decimate`) to
+  ``size`` vertices, the segmenter's classification (signatures of every
+  vertex, neighbourhood features over the small mesh) there, then its
+  class probabilities carried to the full mesh. The cost is that of a mesh
+  of ``size`` vertices. Signatures are divided by the geodesic diameter
+  (``normalize="diameter"``), which decimation keeps within a few percent,
+  so they are comparable with those the segmenter was trained on.
+* ``method="sample"``: signatures at ``size`` random basepoints of the full
+  mesh only (``size`` sweeps of ``n`` vertices). The segmenter's
+  neighbourhood features (averages of the feature vectors over growing
+  neighbourhoods of the edge graph) need the features of every vertex: here
+  each vertex takes the features of its geodesically nearest basepoint (a
+  geodesic Voronoi diagram, one multi-source Dijkstra sweep), the averages
+  are taken over the full mesh, read at the basepoints, and classified there.
+
+Unsmoothed probabilities, not labels, are transferred
+(:func:`transfer_labels`), then smoothed once, over the full mesh, with the
+segmenter's own smoothing
+(:func:`~geodesic_tda.segmentation.smooth_probabilities`), so part
+boundaries follow the fine mesh and the smoothing has the reach it was
+tuned for; the label is the most probable class. (Smoothing on the small
+mesh as well, as ``segmenter.predict_proba(small)`` does, cost 0.07 of
+accuracy at 10% of the vertices on a humanoid: 100 steps on a coarse mesh
+reach much further.)
+
+Transfers (``transfer=``)
+-------------------------
+* ``"map"`` (decimation only): each vertex takes the value of the small
+  vertex it was collapsed into, read from the collapse history; exact and
+  free, and it never jumps between parts that touch in space.
+* ``"nearest"``: the nearest source point in space (``k`` nearest with
+  inverse-distance weights for ``k > 1``), with a k-d tree.
+* ``"geodesic"``: each source point is snapped to its nearest target
+  vertex, and every target vertex takes the value of the snapped vertex
+  nearest along the target's edge graph (multi-source Dijkstra): geodesic
+  voting, immune to parts that touch in space.
+
+Examples
+--------
+>>> from sklearn.ensemble import ExtraTreesClassifier
+>>> from geodesic_tda.datasets import make_humanoid, make_humanoid_dataset
+>>> from geodesic_tda.segmentation import VertexSegmenter
+>>> from geodesic_tda.transfer import predict_large
+>>> seg = VertexSegmenter(classifier=ExtraTreesClassifier(50, random_state=0), train_size=300,
+...                       random_state=0, n_jobs=1).fit(make_humanoid_dataset(2, 1500, seed=1))
+>>> big = make_humanoid(4000, seed=7)
+>>> pred = predict_large(seg, big, method="sample", size=400, random_state=0)
+>>> pred.shape == (big.n_vertices,)
+True
+>>> bool((pred == big.vertex_labels).mean() > 0.6)
+True
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.sparse.csgraph as csgraph
+from scipy.spatial import cKDTree
+
+from . import segmentation as _segmentation
+from ._validation import as_basepoints, as_choice, as_n_threads, as_positive_int, as_vertices
+from ._validation import describe as _describe
+from .datasets import LabeledMesh
+from .mesh import Mesh, as_mesh
+from .persistence import MeshGraph
+from .segmentation import neighbourhood_features, signatures, smooth_probabilities
+
+__all__ = [
+    "TRANSFERS",
+    "LARGE_METHODS",
+    "DECIMATION_BACKENDS",
+    "Decimation",
+    "decimate",
+    "transfer_labels",
+    "geodesic_voronoi",
+    "predict_large",
+]
+
+TRANSFERS = ("nearest", "geodesic")
+LARGE_METHODS = ("decimate", "sample")
+DECIMATION_BACKENDS = ("auto", "fast-simplification", "numpy")
+
+_FEATURE_BLOCK = 64  # feature columns averaged at a time on the full mesh (bounds memory)
+
+
+def _mesh_of(mesh: Any, name: str) -> Mesh:
+    if isinstance(mesh, LabeledMesh):
+        return mesh.mesh
+    if isinstance(mesh, MeshGraph):
+        return mesh.mesh
+    try:
+        return as_mesh(mesh, name=name)
+    except TypeError as exc:
+        raise TypeError(f"{name}: {exc}") from None
+
+
+def _graph_of(mesh: Any, name: str) -> MeshGraph:
+    return mesh if isinstance(mesh, MeshGraph) else MeshGraph(_mesh_of(mesh, name))
+
+
+def _size(size: Any, n: int, name: str = "size") -> int:
+    """A vertex count from an int >= 1 or a fraction in (0, 1] of ``n``."""
+    if isinstance(size, bool) or not isinstance(size, numbers.Real):
+        raise TypeError(f"{name} must be an int >= 1 (vertices) or a fraction in (0, 1], got {_describe(size)}")
+    if isinstance(size, numbers.Integral):
+        if size < 1:
+            raise ValueError(f"{name} must be an int >= 1 (vertices) or a fraction in (0, 1], got {size}")
+        return min(int(size), n)
+    if not (np.isfinite(size) and 0 < size <= 1):
+        raise ValueError(f"{name} must be an int >= 1 (vertices) or a fraction in (0, 1], got {size}")
+    return max(1, int(round(float(size) * n)))
+
+
+# ---------------------------------------------------------------------------------------------
+# decimation
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Decimation:
+    """A decimated mesh and where each vertex of the original went.
+
+    Attributes
+    ----------
+    mesh : Mesh
+        The small mesh: no unused vertex, no face with a repeated vertex, no
+        repeated face.
+    vertex_map : ndarray of int64, shape (n_original,)
+        The small vertex each original vertex was collapsed into.
+    """
+
+    mesh: Mesh
+    vertex_map: np.ndarray
+
+    @property
+    def n_vertices(self) -> int:
+        return self.mesh.n_vertices
+
+
+def decimate(mesh: Any, size: Any, *, backend: str = "auto", aggressiveness: float = 7.0) -> Decimation:
+    """Quadric error edge collapse to about ``size`` vertices.
+
+    Garland and Heckbert's quadric error metric, through the
+    ``fast-simplification`` package (Fast-Quadric-Mesh-Simplification, MIT;
+    ``pip install fast-simplification``) when it is installed, else a plain
+    NumPy implementation (a heap of edge collapses to each edge's quadric
+    minimum, refusing collapses that would make the surface non-manifold
+    or turn a face over; about 20x slower). The collapse history gives the
+    small vertex each original vertex went to (:attr:`Decimation.vertex_map`).
+    Faces that collapsed to a repeated vertex or repeat another face, and
+    vertices no face uses, are dropped (their original vertices go to the
+    nearest kept vertex in space).
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    size : int or float
+        Vertices to keep: an int, or a fraction in ``(0, 1]`` of the mesh's.
+        The result is within a few vertices of it on closed meshes (the
+        target is set in faces, ``n_faces * size / n_vertices``).
+    backend : {"auto", "fast-simplification", "numpy"}, default "auto"
+        ``"auto"``: ``fast-simplification`` if it can be imported.
+    aggressiveness : float, default 7.0
+        ``fast-simplification``'s ``agg`` (0 slow and careful ... 10 fast).
+
+    Returns
+    -------
+    Decimation
+
+    Examples
+    --------
+    >>> from geodesic_tda.datasets import make_humanoid
+    >>> from geodesic_tda.transfer import decimate
+    >>> h = make_humanoid(1000, seed=0)
+    >>> d = decimate(h, 0.5)
+    >>> abs(d.n_vertices - 0.5 * h.n_vertices) < 0.02 * h.n_vertices
+    True
+    >>> d.vertex_map.shape == (h.n_vertices,), int(d.vertex_map.max()) < d.n_vertices
+    (True, True)
+    """
+    m = _mesh_of(mesh, "mesh")
+    n = m.n_vertices
+    target = _size(size, n)
+    if isinstance(aggressiveness, bool) or not isinstance(aggressiveness, numbers.Real) or \
+            not 0 <= aggressiveness <= 10:
+        raise ValueError(f"aggressiveness must be a number in [0, 10], got {aggressiveness!r}")
+    if target >= n:
+        return Decimation(m, np.arange(n, dtype=np.int64))
+    if target < 4:
+        raise ValueError(f"size must keep at least 4 vertices (a tetrahedron), got {target}")
+    backend = as_choice(backend, DECIMATION_BACKENDS, "backend")
+    if backend == "auto":
+        try:
+            import fast_simplification  # noqa: F401
+            backend = "fast-simplification"
+        except ImportError:
+            backend = "numpy"
+    if backend == "numpy":
+        v, f, vmap = _quadric_collapse(m.vertices, m.faces, target)
+        return _clean(v, f, vmap, m.name)
+    try:
+        import fast_simplification
+    except ImportError:
+        raise ImportError(
+            "backend='fast-simplification' needs the package: pip install fast-simplification "
+            "(or use backend='numpy')"
+        ) from None
+    target_faces = max(4, int(round(m.n_faces * target / n)))
+    _, _, collapses = fast_simplification.simplify(
+        np.array(m.vertices), np.array(m.faces), target_count=target_faces, agg=float(aggressiveness),
+        return_collapses=True,
+    )
+    # Replaying the collapses ourselves gives the same mesh as simplify() (the same
+    # optimal positions) plus the map from original to kept vertices.
+    v, f, vmap = fast_simplification.replay_simplification(np.array(m.vertices), np.array(m.faces),
+                                                           collapses)
+    return _clean(np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int64),
+                  np.asarray(vmap, dtype=np.int64), m.name)
+
+
+def _plane_quadrics(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Per-vertex sums of the area-weighted quadrics of the planes of their faces,
+    plus, on open edges, of planes through the edge perpendicular to its face."""
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    normal = np.cross(b - a, c - a)
+    twice_area = np.linalg.norm(normal, axis=1)
+    unit = normal / np.maximum(twice_area, 1e-300)[:, None]
+    planes = np.column_stack([unit, -(unit * a).sum(axis=1)])
+    K = 0.5 * twice_area[:, None, None] * planes[:, :, None] * planes[:, None, :]
+    Q = np.zeros((V.shape[0], 4, 4))
+    for corner in range(3):
+        np.add.at(Q, F[:, corner], K)
+    # open edges: a heavy plane perpendicular to the face keeps the border in place
+    half = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    owner = np.tile(np.arange(F.shape[0]), 3)
+    _, inv, count = np.unique(half, axis=0, return_inverse=True, return_counts=True)
+    border = count[inv.ravel()] == 1
+    if border.any():
+        e, fo = half[border], owner[border]
+        d = V[e[:, 1]] - V[e[:, 0]]
+        length = np.linalg.norm(d, axis=1)
+        side = np.cross(d, unit[fo])
+        side /= np.maximum(np.linalg.norm(side, axis=1), 1e-300)[:, None]
+        pl = np.column_stack([side, -(side * V[e[:, 0]]).sum(axis=1)])
+        KB = 10.0 * (length ** 2)[:, None, None] * pl[:, :, None] * pl[:, None, :]
+        np.add.at(Q, e[:, 0], KB)
+        np.add.at(Q, e[:, 1], KB)
+    return Q
+
+
+def _collapse_costs(Q: np.ndarray, V: np.ndarray, i: np.ndarray, j: np.ndarray):
+    """Quadric cost and position of collapsing each edge (i, j): the quadric's minimum
+    when its 3x3 part is well conditioned, else the best of both ends and the midpoint."""
+    Qs = Q[i] + Q[j]
+    A, b = Qs[:, :3, :3], Qs[:, :3, 3]
+    cand = np.stack([V[i], V[j], 0.5 * (V[i] + V[j])], axis=1)  # (k, 3, 3)
+    det = np.linalg.det(A)
+    scale = np.einsum("kii->k", A) ** 3 + 1e-300
+    good = np.abs(det) > 1e-10 * scale
+    if good.any():
+        x = np.linalg.solve(A[good], -b[good][:, :, None])[:, :, 0]
+        cand = np.concatenate([cand, np.zeros((cand.shape[0], 1, 3))], axis=1)
+        cand[good, 3] = x
+        cand[~good, 3] = cand[~good, 2]
+    h = np.concatenate([cand, np.ones(cand.shape[:2] + (1,))], axis=2)
+    cost = np.einsum("kcp,kpq,kcq->kc", h, Qs, h)
+    best = np.argmin(cost, axis=1)
+    rows = np.arange(i.size)
+    return np.maximum(cost[rows, best], 0.0), cand[rows, best], Qs
+
+
+def _quadric_collapse(vertices: np.ndarray, faces: np.ndarray, target: int):
+    """Garland-Heckbert edge collapse (pure NumPy + heapq), to ``target`` vertices.
+
+    A collapse is refused when it would make the surface non-manifold (the
+    edge's two ends share more neighbours than the edge has faces) or turn a
+    face over. Returns the vertices (dead ones included), the live faces and
+    the live vertex each original vertex went to.
+    """
+    import heapq
+
+    V = np.array(vertices, dtype=np.float64)
+    F = np.array(faces, dtype=np.int64)
+    n = V.shape[0]
+    Q = _plane_quadrics(V, F)
+    vfaces: list[set] = [set() for _ in range(n)]
+    for fi, tri in enumerate(F.tolist()):
+        for u in tri:
+            vfaces[u].add(fi)
+    alive_face = np.ones(F.shape[0], dtype=bool)
+    version = np.zeros(n, dtype=np.int64)
+    parent = np.arange(n)
+    edges = np.unique(np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1), axis=0)
+    cost, pos, _ = _collapse_costs(Q, V, edges[:, 0], edges[:, 1])
+    # (cost, a, b, version of a, version of b, position): a popped entry whose versions
+    # still match has its position and cost up to date
+    heap = [(c, a, b, 0, 0, tuple(x)) for c, (a, b), x in zip(cost.tolist(), edges.tolist(), pos.tolist())]
+    heapq.heapify(heap)
+
+    def neighbours(u):
+        return {w for fi in vfaces[u] for w in F[fi]} - {u}
+
+    live = n
+    while live > target and heap:
+        _, a, b, va, vb, x = heapq.heappop(heap)
+        if version[a] != va or version[b] != vb or version[a] < 0 or version[b] < 0:
+            continue
+        shared = vfaces[a] & vfaces[b]
+        na, nb = neighbours(a), neighbours(b)
+        if not shared or len(na & nb) != len(shared) or len(na | nb) < 5:
+            continue
+        x = np.array(x)
+        moved = np.array(sorted((vfaces[a] | vfaces[b]) - shared))
+        if moved.size:
+            tri = F[moved]
+            before = V[tri]
+            after = before.copy()
+            after[(tri == a) | (tri == b)] = x
+            n0 = np.cross(before[:, 1] - before[:, 0], before[:, 2] - before[:, 0])
+            n1 = np.cross(after[:, 1] - after[:, 0], after[:, 2] - after[:, 0])
+            if ((n0 * n1).sum(axis=1) <= 1e-12 * (n0 * n0).sum(axis=1)).any():
+                continue
+        # collapse b into a
+        for fi in shared:
+            alive_face[fi] = False
+            for u in F[fi]:
+                vfaces[u].discard(fi)
+        for fi in vfaces[b]:
+            row = F[fi]
+            row[row == b] = a
+            vfaces[a].add(fi)
+        vfaces[b] = set()
+        V[a], Q[a] = x, Q[a] + Q[b]
+        parent[b] = a
+        version[a] += 1
+        version[b] = -1
+        live -= 1
+        ks = np.array(sorted(neighbours(a)))
+        if ks.size:
+            c, pos, _ = _collapse_costs(Q, V, np.full(ks.size, a), ks)
+            for ck, k, xk in zip(c.tolist(), ks.tolist(), pos.tolist()):
+                heapq.heappush(heap, (ck, a, k, int(version[a]), int(version[k]), tuple(xk)))
+    root = parent.copy()
+    while True:
+        nxt = root[root]
+        if np.array_equal(nxt, root):
+            break
+        root = nxt
+    return V, F[alive_face], root
+
+
+def _clean(v: np.ndarray, f: np.ndarray, vmap: np.ndarray, name: str | None) -> Decimation:
+    """Drop degenerate and repeated faces and unused vertices; keep vmap valid."""
+    f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])]
+    if f.shape[0] == 0:
+        raise ValueError("decimation left no triangle: ask for more vertices")
+    _, first = np.unique(np.sort(f, axis=1), axis=0, return_index=True)
+    f = f[np.sort(first)]
+    used = np.zeros(v.shape[0], dtype=bool)
+    used[f.ravel()] = True
+    new = np.cumsum(used) - 1
+    if not used[vmap].all():  # an original vertex whose image lost all its faces
+        kept = np.flatnonzero(used)
+        lost = ~used[vmap]
+        _, j = cKDTree(v[kept]).query(v[vmap[lost]])
+        vmap = vmap.copy()
+        vmap[lost] = kept[j]
+    small = Mesh(v[used], new[f], name=None if name is None else f"{name}-decimated")
+    return Decimation(small, new[vmap].astype(np.int64))
+
+
+# ---------------------------------------------------------------------------------------------
+# transfers
+# ---------------------------------------------------------------------------------------------
+def _source_points(source: Any) -> np.ndarray:
+    if isinstance(source, (LabeledMesh, MeshGraph, Mesh)) or (
+        hasattr(source, "vertices") and hasattr(source, "faces")
+    ):
+        return _mesh_of(source, "source").vertices
+    if isinstance(source, (tuple, list)) and len(source) == 2 and np.ndim(source[0]) == 2:
+        return _mesh_of(source, "source").vertices
+    return as_vertices(source, "source")
+
+
+def _as_values(values: Any, n: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """(n, c) float weights to average and, for labels, the class of each column."""
+    arr = np.asarray(values)
+    if arr.dtype == np.bool_ or not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+        raise TypeError(f"values must be integer labels (n,) or probabilities (n, c), got {_describe(arr)}")
+    if arr.ndim not in (1, 2) or arr.shape[0] != n:
+        raise ValueError(
+            f"values must have one row per source point: shape ({n},) labels or ({n}, c) "
+            f"probabilities, got shape {arr.shape}"
+        )
+    if arr.ndim == 2:
+        arr = np.asarray(arr, dtype=np.float64)
+        if not np.isfinite(arr).all():
+            raise ValueError("values (probabilities) must be finite")
+        return arr, None
+    if not np.issubdtype(arr.dtype, np.integer):
+        if not (np.isfinite(arr).all() and np.array_equal(arr, np.round(arr))):
+            raise TypeError(
+                "values must be integer labels (n,) or probabilities (n, c); got a 1-D float array "
+                "with non-integer values"
+            )
+    arr = arr.astype(np.int64)
+    if arr.size and arr.min() < -1:
+        raise ValueError(f"labels must be >= 0, or -1 for unknown, got {int(arr.min())}")
+    classes, inverse = np.unique(arr, return_inverse=True)
+    onehot = np.zeros((n, classes.size))
+    onehot[np.arange(n), inverse] = 1.0
+    keep = classes >= 0
+    return onehot[:, keep], classes[keep]
+
+
+def geodesic_voronoi(mesh: Any, seeds: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The nearest seed of every vertex along the edge graph, and its distance.
+
+    One multi-source Dijkstra sweep (``scipy.sparse.csgraph.dijkstra`` with
+    ``min_only=True``).
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    seeds : array_like of int
+        Vertex indices (repeats allowed).
+
+    Returns
+    -------
+    nearest : ndarray of int64, shape (n_vertices,)
+        Index into ``seeds`` of the nearest seed (the first of equal seeds),
+        ``-1`` where no seed is reachable.
+    distance : ndarray of float64, shape (n_vertices,)
+        ``inf`` where no seed is reachable.
+
+    Examples
+    --------
+    >>> from geodesic_tda.transfer import geodesic_voronoi
+    >>> strip = ([[i, i % 2, 0] for i in range(6)], [[i, i + 1, i + 2] for i in range(4)])
+    >>> geodesic_voronoi(strip, [0, 5])[0].tolist()
+    [0, 0, 0, 1, 1, 1]
+    """
+    graph = _graph_of(mesh, "mesh")
+    seeds = as_basepoints(seeds, graph.n_vertices, "seeds")
+    unique, first = np.unique(seeds, return_index=True)
+    dist, _, src = csgraph.dijkstra(graph.to_scipy(), directed=False, indices=unique,
+                                    return_predecessors=True, min_only=True)
+    lookup = np.full(graph.n_vertices, -1, dtype=np.int64)
+    lookup[unique] = first
+    nearest = np.where(src >= 0, lookup[np.maximum(src, 0)], -1)
+    return nearest.astype(np.int64), np.asarray(dist, dtype=np.float64)
+
+
+def transfer_labels(source: Any, values: Any, target: Any, *, method: str = "nearest",
+                    k: int = 1) -> np.ndarray:
+    """Carry per-point labels or probabilities from ``source`` to every vertex of ``target``.
+
+    Parameters
+    ----------
+    source : (n, 3) array of points, or a mesh (its vertices)
+        Where the values are known, in the space of ``target``.
+    values : array_like, shape (n,) of int, or (n, c) of float
+        Labels (``-1``: unknown, never transferred) or class probabilities
+        (any per-point weights, averaged as they are).
+    target : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    method : {"nearest", "geodesic"}, default "nearest"
+        ``"nearest"``: the ``k`` nearest source points in space, weighted by
+        ``1 / distance`` (only the coincident ones when some coincide).
+        ``"geodesic"``: each source point is snapped to its nearest target
+        vertex; every target vertex takes the average of the points snapped
+        to its nearest snapped vertex along the edge graph
+        (:func:`geodesic_voronoi`). Vertices no snapped vertex reaches (a
+        component without source point) fall back to ``"nearest"``.
+    k : int, default 1
+        Neighbours for ``"nearest"`` (``"geodesic"`` takes only 1).
+
+    Returns
+    -------
+    ndarray
+        ``(n_target,)`` labels (a weighted vote; ties go to the smaller
+        label) for 1-D ``values``, ``(n_target, c)`` averaged probabilities
+        for 2-D ``values``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.transfer import transfer_labels
+    >>> strip = ([[i, i % 2, 0] for i in range(6)], [[i, i + 1, i + 2] for i in range(4)])
+    >>> transfer_labels([[0.1, 0, 0], [4.9, 1, 0]], [3, 7], strip, method="geodesic").tolist()
+    [3, 3, 3, 7, 7, 7]
+    >>> transfer_labels([[0, 0, 0], [5, 1, 0]], [[1.0, 0.0], [0.0, 1.0]], strip, k=2)[2].round(3)  # 1/2 : 1/sqrt(10)
+    array([0.613, 0.387])
+    """
+    method = as_choice(method, TRANSFERS, "method")
+    k = as_positive_int(k, "k")
+    if method == "geodesic" and k != 1:
+        raise ValueError(f"k={k} is for method='nearest'; method='geodesic' takes the nearest seed only")
+    points = _source_points(source)
+    weights, classes = _as_values(values, points.shape[0])
+    known = weights.sum(axis=1) > 0 if classes is not None else np.ones(points.shape[0], dtype=bool)
+    if not known.any():
+        raise ValueError("values: no source point has a known label (all are -1)")
+    points, weights = points[known], weights[known]
+    if method == "nearest":
+        tm = _mesh_of(target, "target")
+        out = _nearest(points, weights, tm.vertices, k)
+    else:
+        graph = _graph_of(target, "target")
+        tv = graph.mesh.vertices
+        _, snapped = cKDTree(tv).query(points)
+        unique, inverse = np.unique(snapped, return_inverse=True)
+        seed_values = np.zeros((unique.size, weights.shape[1]))
+        np.add.at(seed_values, inverse, weights)
+        counts = np.bincount(inverse, minlength=unique.size).astype(np.float64)
+        seed_values /= counts[:, None]
+        nearest, _ = geodesic_voronoi(graph, unique)
+        out = np.empty((tv.shape[0], weights.shape[1]))
+        reached = nearest >= 0
+        out[reached] = seed_values[nearest[reached]]
+        if not reached.all():
+            out[~reached] = _nearest(points, weights, tv[~reached], 1)
+    if classes is None:
+        return out
+    return classes[np.argmax(out, axis=1)]
+
+
+def _nearest(points: np.ndarray, weights: np.ndarray, query: np.ndarray, k: int) -> np.ndarray:
+    k = min(k, points.shape[0])
+    d, j = cKDTree(points).query(query, k=k)
+    if k == 1:
+        return weights[j]
+    d, j = np.atleast_2d(d), np.atleast_2d(j)
+    zero = d == 0
+    w = np.where(zero.any(axis=1, keepdims=True), zero.astype(np.float64), 1.0 / np.where(zero, 1.0, d))
+    w /= w.sum(axis=1, keepdims=True)
+    return np.einsum("qk,qkc->qc", w, weights[j])
+
+
+# ---------------------------------------------------------------------------------------------
+# prediction on big meshes
+# ---------------------------------------------------------------------------------------------
+def _steps(segmenter) -> tuple[int, ...]:
+    steps = segmenter.neighbourhood
+    return () if steps is None else tuple(int(s) for s in steps)
+
+
+def _smooth(segmenter, graph: MeshGraph, P: np.ndarray) -> np.ndarray:
+    """The segmenter's post-processing of probabilities, as its predict_proba does it:
+    smoothing, then (segmenters with ``min_island``) removal of small label islands."""
+    method = "none" if segmenter.smoothing is None else segmenter.smoothing
+    if method != "none":
+        P = smooth_probabilities(graph, P, method=method, n_iter=segmenter.smoothing_iter,
+                                 strength=segmenter.smoothing_strength)
+    min_island = getattr(segmenter, "min_island", 0)
+    remove_islands = getattr(_segmentation, "remove_islands", None)
+    if min_island and remove_islands is not None:
+        P = np.array(P, dtype=np.float64)
+        old = P.argmax(axis=1)
+        new = remove_islands(graph, old, min_island)
+        rows = np.flatnonzero(new != old)  # swap so the label stays the argmax
+        a, b = P[rows, old[rows]], P[rows, new[rows]]
+        P[rows, old[rows]], P[rows, new[rows]] = b, a
+    return P
+
+
+def _classify(segmenter, X: np.ndarray) -> np.ndarray:
+    if X.shape[1] != segmenter.n_features_:
+        raise ValueError(f"the vectorizer gave {X.shape[1]} features, the classifier was fit on "
+                         f"{segmenter.n_features_}")
+    return np.asarray(segmenter.classifier_.predict_proba(X), dtype=np.float64)
+
+
+def _signatures(segmenter, graph: MeshGraph, basepoints, n_threads: int):
+    opts = dict(segmenter.diagram_options or {})
+    return signatures(graph, basepoints, normalize=segmenter.normalize, n_threads=n_threads, **opts)
+
+
+def _mesh_proba(segmenter, graph: MeshGraph, n_threads: int) -> np.ndarray:
+    """Unsmoothed class probabilities of every vertex (all-vertex signatures)."""
+    X = np.asarray(segmenter.vectorizer_.transform(_signatures(segmenter, graph, None, n_threads)),
+                   dtype=np.float64)
+    steps = _steps(segmenter)
+    return _classify(segmenter, neighbourhood_features(graph, X, steps) if steps else X)
+
+
+def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np.ndarray,
+                  n_threads: int) -> np.ndarray:
+    """Unsmoothed class probabilities at ``basepoints`` of the full mesh.
+
+    ``owner``: the index into ``basepoints`` of each vertex's nearest basepoint.
+    """
+    ds = _signatures(segmenter, graph, basepoints, n_threads)
+    X = np.asarray(segmenter.vectorizer_.transform(ds), dtype=np.float64)
+    steps = _steps(segmenter)
+    if not steps:
+        return _classify(segmenter, X)
+    # Every vertex takes its basepoint's features; the neighbourhood averages are
+    # taken over the full mesh, a block of columns at a time, and read at the basepoints.
+    parts: list[list[np.ndarray]] = [[] for _ in steps]
+    for lo in range(0, X.shape[1], _FEATURE_BLOCK):
+        block = X[owner, lo:lo + _FEATURE_BLOCK]
+        avg = neighbourhood_features(graph, block, steps)[basepoints]
+        w = block.shape[1]
+        for i in range(len(steps)):
+            parts[i].append(avg[:, w * (i + 1): w * (i + 2)])
+    return _classify(segmenter, np.hstack([X] + [np.hstack(p) for p in parts]))
+
+
+def _owners(graph: MeshGraph, basepoints: np.ndarray) -> np.ndarray:
+    """Index into ``basepoints`` of each vertex's geodesically nearest basepoint
+    (the nearest in space for a component without basepoint)."""
+    owner, _ = geodesic_voronoi(graph, basepoints)
+    lost = owner < 0
+    if lost.any():
+        _, j = cKDTree(graph.mesh.vertices[basepoints]).query(graph.mesh.vertices[lost])
+        owner[lost] = j
+    return owner
+
+
+def predict_large(segmenter: Any, mesh: Any, *, method: str = "decimate", size: Any = 5000,
+                  transfer: str | None = None, smooth: bool = True, random_state: Any = None,
+                  return_proba: bool = False) -> np.ndarray:
+    """Part label of every vertex of ``mesh``, signing only ``size`` vertices.
+
+    Parameters
+    ----------
+    segmenter : VertexSegmenter
+        Fitted (trained on meshes of any size: signatures are normalized).
+        Its ``n_jobs`` sets the engine's threads.
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    method : {"decimate", "sample"}, default "decimate"
+        Predict on a quadric-decimated copy of ``size`` vertices
+        (:func:`decimate`), or at ``size`` random basepoints of the mesh
+        itself (see the module's documentation).
+    size : int or float, default 5000
+        Vertices to sign: an int, or a fraction in ``(0, 1]`` of the mesh's.
+        A mesh no bigger than ``size`` is predicted whole, as
+        ``segmenter.predict_proba`` does (the same probabilities).
+    transfer : {"map", "nearest", "geodesic"}, optional
+        How values reach every vertex (:func:`transfer_labels`); ``"map"``,
+        the collapse history, is for ``"decimate"`` only. Default ``"map"``
+        for ``"decimate"``, ``"geodesic"`` for ``"sample"``.
+    smooth : bool, default True
+        Post-process the transferred probabilities over the full mesh as
+        the segmenter's ``predict_proba`` does (its smoothing, and its
+        removal of small label islands where it has ``min_island``); the
+        only smoothing: False gives the classifier's raw probabilities,
+        transferred.
+    random_state : int, Generator or None
+        The basepoints of ``"sample"``.
+    return_proba : bool, default False
+        Return the ``(n_vertices, n_classes)`` probabilities (columns in the
+        order of ``segmenter.classes_``) instead of labels.
+
+    Returns
+    -------
+    ndarray
+        ``(n_vertices,)`` labels from ``segmenter.classes_``, or
+        probabilities with ``return_proba``.
+    """
+    from sklearn.utils.validation import check_is_fitted
+
+    if not (hasattr(segmenter, "predict_proba") and hasattr(segmenter, "neighbourhood")):
+        raise TypeError(f"segmenter must be a fitted VertexSegmenter, got {_describe(segmenter)}")
+    check_is_fitted(segmenter, "classifier_")
+    method = as_choice(method, LARGE_METHODS, "method")
+    if transfer is None:
+        transfer = "map" if method == "decimate" else "geodesic"
+    allowed = ("map",) + TRANSFERS if method == "decimate" else TRANSFERS
+    transfer = as_choice(transfer, allowed, "transfer")
+    for name, flag in (("smooth", smooth), ("return_proba", return_proba)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise TypeError(f"{name} must be True or False, got {_describe(flag)}")
+    n_threads = as_n_threads(segmenter.n_jobs, "segmenter.n_jobs")
+    graph = _graph_of(mesh, "mesh")
+    n = graph.n_vertices
+    m = _size(size, n)
+    if m >= n:
+        P = _mesh_proba(segmenter, graph, n_threads)
+    elif method == "decimate":
+        dec = decimate(graph.mesh, m)
+        P_small = _mesh_proba(segmenter, MeshGraph(dec.mesh), n_threads)
+        if transfer == "map":
+            P = P_small[dec.vertex_map]
+        else:
+            P = transfer_labels(dec.mesh.vertices, P_small, graph, method=transfer)
+    else:
+        rng = np.random.default_rng(random_state)
+        basepoints = np.sort(rng.choice(n, size=m, replace=False))
+        owner = _owners(graph, basepoints)
+        P_s = _sample_proba(segmenter, graph, basepoints, owner, n_threads)
+        if transfer == "geodesic":  # the basepoints are vertices: their own Voronoi cells
+            P = P_s[owner]
+        else:
+            P = transfer_labels(graph.mesh.vertices[basepoints], P_s, graph, method="nearest")
+    if smooth:
+        P = _smooth(segmenter, graph, P)
+    if return_proba:
+        return P
+    return np.asarray(segmenter.classes_)[np.argmax(P, axis=1)]

@@ -15,13 +15,15 @@
 // a single cache line; after run(), `order` lists the reached vertices in pop
 // order (non-decreasing distance) and node(v).d their distances (internal
 // order; inf elsewhere). run<true> also writes, for the H0 sweep
-// (union_find.hpp), the edge stream `upper`: per popped vertex v, one record
-// (v, u) for each neighbour u not finished yet, or (v, v) if there is none.
-// reset() restores the nodes in O(reached) time.
+// (union_find.hpp), the edge stream `upper`: per popped vertex v, a 4-byte
+// record u for each neighbour u not finished yet, or v itself if there is
+// none; the high bit marks v's last record. reset() restores the nodes in
+// O(reached) time.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <limits>
 #include <vector>
 
@@ -43,24 +45,22 @@ class DijkstraWorkspace {
 
     explicit DijkstraWorkspace(int32_t n)
         : nodes(static_cast<size_t>(n), Node{std::numeric_limits<double>::infinity(), kAbsent, 0}),
-          bucket_(static_cast<size_t>(n) + 8) {
+          bucket_(64) {
         order.reserve(static_cast<size_t>(n));
     }
 
     std::vector<Node> nodes;      // internal order
     std::vector<int32_t> order;   // pop order (internal indices)
-    // With RecordUpper: in pop order of v, a record for each neighbour u of v
-    // popped after it (not finished when v was popped: the ones the H0 sweep
-    // meets before v), v in the high 32 bits and u in the low ones, or v in
-    // both if v has no such neighbour (a component is born there). Every edge
-    // of the reached part appears once, at its earlier-popped end; upper_end
-    // records are used.
-    std::vector<uint64_t> upper;
+    // With RecordUpper: in pop order of v, a record u for each neighbour u of
+    // v popped after it (not finished when v was popped: the ones the H0
+    // sweep meets before v), or v itself if it has no such neighbour (a
+    // component is born there); kLast (the high bit) is set on v's last
+    // record, so a backward reader meets it first and knows a new vertex
+    // begins: the next of `order`, read backwards. Every edge of the reached
+    // part appears once, at its earlier-popped end; upper_end records are used.
+    static constexpr uint32_t kLast = 0x80000000u;
+    const uint32_t* upper() const { return upper_.get(); }
     size_t upper_end = 0;
-
-    static uint64_t record(int32_t v, int32_t u) {
-        return (static_cast<uint64_t>(static_cast<uint32_t>(v)) << 32) | static_cast<uint32_t>(u);
-    }
 
     // Runs from internal vertex `source`; call reset() before the next run.
     template <bool RecordUpper = false>
@@ -76,10 +76,13 @@ class DijkstraWorkspace {
         int64_t cur = 0;  // the current bucket, floor(d * inv), that the heap holds
         int64_t pending = 0;  // entries in the ring (some stale)
         // the stream holds each edge once plus at most one record per vertex;
-        // a vertex writes all its neighbours before keeping the upper ones
-        if (RecordUpper && upper.size() < g.col.size() + static_cast<size_t>(g.n) + 1)
-            upper.resize(g.col.size() + static_cast<size_t>(g.n) + 1);
-        uint64_t* up = RecordUpper ? upper.data() : nullptr;
+        // a vertex writes all its neighbours before keeping the upper ones.
+        // Not initialised: only what a run writes is read.
+        if (RecordUpper && upper_capacity_ < g.col.size() + static_cast<size_t>(g.n) + 1) {
+            upper_capacity_ = g.col.size() + static_cast<size_t>(g.n) + 1;
+            upper_.reset(new uint32_t[upper_capacity_]);
+        }
+        uint32_t* up = RecordUpper ? upper_.get() : nullptr;
         nd[source].d = 0.0;
         nd[source].tag = kInBucket;
         Entry* cb = bucket_.data();  // the current bucket, sorted by distance
@@ -109,6 +112,10 @@ class DijkstraWorkspace {
                 while (n_cb == 0 && pending > 0) {
                     std::vector<int32_t>& bk = ring_[static_cast<size_t>(++cur & mask)];
                     pending -= static_cast<int64_t>(bk.size());
+                    if (bk.size() + 8 > bucket_.size()) {  // room for the entries and padding
+                        bucket_.resize(std::max(2 * bucket_.size(), bk.size() + 8));
+                        cb = bucket_.data();
+                    }
                     for (int32_t u : bk) {  // branch-free: skip stale or already listed ones
                         const int32_t tag = nd[u].tag;
                         const bool live = tag == kAbsent;
@@ -129,7 +136,6 @@ class DijkstraWorkspace {
             // finished vertex u has d(u) <= dv <= dv + w, so it never improves.
             int64_t n_upper = 0;
             int64_t n_improved = 0;
-            const uint64_t high = record(v, 0);
             const int64_t begin = row[v], end = row[v + 1];
             if (end - begin > static_cast<int64_t>(improved_.size())) improved_.resize(end - begin);
             int32_t* improved = improved_.data();
@@ -138,7 +144,7 @@ class DijkstraWorkspace {
                 const double alt = dv + w[e];
                 Node& nu = nd[u];
                 if (RecordUpper) {
-                    up[n_upper] = high | static_cast<uint32_t>(u);
+                    up[n_upper] = static_cast<uint32_t>(u);
                     n_upper += nu.tag != kDone;
                 }
                 const bool better = alt < nu.d;
@@ -165,11 +171,13 @@ class DijkstraWorkspace {
                     sift_up(static_cast<size_t>(tag), Entry{du, u}, nd);
             }
             if (RecordUpper) {
-                up[n_upper] = high | static_cast<uint32_t>(v);  // kept only for a birth
-                up += n_upper + (n_upper == 0);
+                up[n_upper] = static_cast<uint32_t>(v);  // kept only for a birth
+                n_upper += n_upper == 0;
+                up[n_upper - 1] |= kLast;
+                up += n_upper;
             }
         }
-        if (RecordUpper) upper_end = static_cast<size_t>(up - upper.data());
+        if (RecordUpper) upper_end = static_cast<size_t>(up - upper_.get());
     }
 
     void reset() {
@@ -192,6 +200,8 @@ class DijkstraWorkspace {
     size_t n_heap_ = 0;
     std::vector<std::vector<int32_t>> ring_;  // later buckets, lazily (stale entries skipped)
     std::vector<Entry> bucket_;  // the current bucket's entries (each vertex once), + 8 spare
+    std::unique_ptr<uint32_t[]> upper_;  // the H0 edge stream (see upper())
+    size_t upper_capacity_ = 0;
 
     // Sorts a bucket by distance: branch-free sorting networks (4 or 8
     // inputs, padded with +inf sentinels) for the usual handful of entries,

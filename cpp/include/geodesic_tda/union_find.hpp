@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "geodesic_tda/dijkstra.hpp"
@@ -22,8 +23,11 @@ namespace gtda {
 
 class H0Workspace {
   public:
+    // Not initialised: a vertex's entries are written before they are read.
     explicit H0Workspace(int32_t n)
-        : parent_(static_cast<size_t>(n)), eldest_(static_cast<size_t>(n)), rank_(static_cast<size_t>(n)) {}
+        : parent_(new int32_t[static_cast<size_t>(n)]),
+          eldest_(new int32_t[static_cast<size_t>(n)]),
+          rank_(new uint8_t[static_cast<size_t>(n)]) {}
 
     // Appends the (birth, death) pairs with death - birth > min_persistence to
     // `out` (interleaved) and returns the birth of the essential class. Must be
@@ -31,25 +35,26 @@ class H0Workspace {
     template <class DJ>
     double run(const MeshGraph&, DJ& dj, double min_persistence, std::vector<double>& out) {
         const Node* nd = dj.nodes.data();
-        int32_t* parent = parent_.data();
-        const uint64_t* rec = dj.upper.data();
-        uint32_t prev = ~0u;  // the vertex of the previous record
-        uint32_t rv = ~0u;    // the root of prev's component
+        int32_t* parent = parent_.get();
+        const uint32_t* rec = dj.upper();
+        const int32_t* order = dj.order.data();
+        size_t k = dj.order.size();  // order[k] is the vertex of the current records
+        uint32_t rv = ~0u;           // the root of its component
         // unsigned indices: no sign extensions in the loop
         for (size_t m = dj.upper_end; m-- > 0;) {
-            const uint32_t v = static_cast<uint32_t>(rec[m] >> 32);
-            const uint32_t u = static_cast<uint32_t>(rec[m]);
+            const uint32_t x = rec[m];
+            const bool first = (x & DJ::kLast) != 0;  // v's first record in this order
+            k -= first;
+            const uint32_t v = static_cast<uint32_t>(order[k]);
+            const uint32_t u = x & ~DJ::kLast;
             if (u == v) {  // a component is born at v (rare)
                 parent[v] = static_cast<int32_t>(v);
                 eldest_[v] = static_cast<int32_t>(v);
                 rank_[v] = 0;
-                prev = v;
                 rv = v;
                 continue;
             }
             const uint32_t p = static_cast<uint32_t>(parent[u]);
-            const bool first = v != prev;
-            prev = v;
             // common case: p is a root, and it is the root v joined already
             // (or v meets its first neighbour): no merge, no find
             if ((static_cast<uint32_t>(parent[p]) == p) & (first | (p == rv))) {
@@ -63,14 +68,13 @@ class H0Workspace {
                                                 static_cast<int32_t>(rv), min_persistence, out));
             }
         }
-        const std::vector<int32_t>& order = dj.order;
-        return order.empty() ? 0.0 : -nd[order.back()].d;
+        return dj.order.empty() ? 0.0 : -nd[dj.order.back()].d;
     }
 
   private:
-    std::vector<int32_t> parent_;  // union-find parent (vertices in the filtration)
-    std::vector<int32_t> eldest_;  // a root's eldest vertex, whose value is its birth
-    std::vector<uint8_t> rank_;    // meaningful for roots only
+    std::unique_ptr<int32_t[]> parent_;  // union-find parent (vertices in the filtration)
+    std::unique_ptr<int32_t[]> eldest_;  // a root's eldest vertex, whose value is its birth
+    std::unique_ptr<uint8_t[]> rank_;    // meaningful for roots only
 
     // v, already in the component of root rv, meets a neighbour whose parent
     // is p (p != rv). If that neighbour is in another component, the two merge
@@ -78,8 +82,8 @@ class H0Workspace {
     // v's component afterwards. Rare: kept out of the sweep's inner loop.
     __attribute__((noinline)) int32_t meet(const Node* nd, int32_t p, int32_t v, int32_t rv,
                                            double min_persistence, std::vector<double>& out) {
-        int32_t* parent = parent_.data();
-        uint8_t* rank = rank_.data();
+        int32_t* parent = parent_.get();
+        uint8_t* rank = rank_.get();
         const int32_t ru = find(parent, p);
         if (ru == rv) return rv;
         const double fv = -nd[v].d;

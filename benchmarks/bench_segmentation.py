@@ -250,7 +250,8 @@ def markdown(report) -> str:
     out += ["", f"## Whole job on one mesh ({j['mesh']}, {j['n_vertices']} vertices)", "",
             "| stage | seconds |", "|---|---|"]
     out += [f"| {k} | {v:.2f} |" for k, v in j["seconds"].items()]
-    out += ["", "target: < 10 s", ""]
+    load = f" (1-min load average {j['load_average']:.1f} when it ran)" if "load_average" in j else ""
+    out += ["", f"target: < 10 s{load}", ""]
     return "\n".join(out)
 
 
@@ -264,12 +265,33 @@ def main(argv=None):
     ap.add_argument("--notes", type=Path, default=None,
                     help="a markdown file (e.g. a screening of settings) to include in the results; "
                          "kept from the previous results file when not given")
+    ap.add_argument("--whole-job-only", action="store_true",
+                    help="only time the whole job again (e.g. on a quiet machine); keep the accuracy "
+                         "tables of the previous results file")
     args = ap.parse_args(argv)
     if not ROOT.is_dir():
         print(f"skipped: the Labeled PSB sample is not at {ROOT}")
         return 0
     log = lambda s: print(s, flush=True)  # noqa: E731
     t_start = time.perf_counter()
+    previous = RESULTS / "bench_segmentation.json"
+    if args.whole_job_only:
+        if not previous.exists():
+            print(f"--whole-job-only needs a previous results file, {previous} is missing")
+            return 1
+        report = json.loads(previous.read_text())
+        data, _ = load_all(["Human"], args.n_jobs)
+        humans = data["Human"]
+        lm_job = next(e[0] for e in humans if e[0].id == 2)
+        job = whole_job(lm_job, args.n_jobs, [e[0] for e in humans if e[0].id != 2][:3])
+        job["load_average"] = os.getloadavg()[0]
+        log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
+            + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
+        report["whole_job"] = job
+        atomic_write(RESULTS / "bench_segmentation.json",
+                     lambda f: f.write(json.dumps(report, indent=1, default=float).encode()))
+        atomic_write(RESULTS / "bench_segmentation.md", lambda f: f.write(markdown(report).encode()))
+        return 0
     data, sig_times = load_all(CATEGORIES, args.n_jobs)
     log(f"signatures ready ({time.perf_counter() - t_start:.0f}s; cache {CACHE})")
     seg = VertexSegmenter(random_state=0, n_jobs=args.n_jobs)
@@ -279,7 +301,6 @@ def main(argv=None):
     report = {"n_jobs": args.n_jobs, "defaults": defaults, "grid_train_size": args.grid_train_size,
               "signature_times": sig_times, "grid": [], "within_mesh": None,
               "leave_one_mesh_out": {}, "whole_job": None, "targets": TARGETS, "complete": False}
-    previous = RESULTS / "bench_segmentation.json"
     if args.no_grid and previous.exists():  # keep the grid measured by an earlier run
         old = json.loads(previous.read_text())
         report["grid"], report["grid_train_size"] = old.get("grid", []), old.get("grid_train_size")
@@ -309,6 +330,7 @@ def main(argv=None):
         save()
     lm_job = next(e[0] for e in humans if e[0].id == 2)
     job = whole_job(lm_job, args.n_jobs, [e[0] for e in humans if e[0].id != 2][:3])
+    job["load_average"] = os.getloadavg()[0]
     log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
         + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
     report["whole_job"] = job

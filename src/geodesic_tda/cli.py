@@ -412,7 +412,7 @@ def _cmd_segment(args, out) -> int:
     )
     from .mesh import load_mesh
     from .segmentation import VertexSegmenter
-    from .transfer import predict_large
+    from .transfer import _size, predict_large
 
     if args.transfer is not None and args.sample is None and args.decimate is None:
         raise UsageError("--transfer needs --sample N or --decimate N")
@@ -463,9 +463,12 @@ def _cmd_segment(args, out) -> int:
             vertex_labels = predict_large(segmenter, target, method=method, size=size,
                                           transfer=args.transfer, random_state=args.seed)
         face_labels = vertex_to_face_labels(target, vertex_labels)
-    how = "" if method is None else (
-        f" (signing {'a sample of' if method == 'sample' else 'a decimated copy of'} {size} vertices, "
-        "labels transferred)")
+    if method is None:
+        how = ""
+    else:
+        count = _size(size, target.n_vertices)
+        how = (f" (signing {count} sampled basepoints" if method == "sample" else
+               f" (signing a decimated copy of {count} vertices") + ", labels transferred)"
     print(f"predicted {target.n_vertices} vertices of {target_path.name}{how} in {_seconds(s.seconds)}",
           file=out)
     write_face_labels(output, face_labels, names)

@@ -214,6 +214,24 @@ def whole_job(lm, n_jobs, train):
             "accuracy": float((pred == lm.vertex_labels).mean()), "seconds": t}
 
 
+def timed_whole_job(humans, n_jobs, log) -> dict:
+    """The whole job on Human 2, trained on three other Human meshes, with the load it ran under."""
+    lm_job = next(e[0] for e in humans if e[0].id == 2)
+    job = whole_job(lm_job, n_jobs, [e[0] for e in humans if e[0].id != 2][:3])
+    job["load_average"] = os.getloadavg()[0]
+    log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
+        + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
+    return job
+
+
+def write_results(report) -> None:
+    """bench_segmentation.json and .md under benchmarks/results, atomically."""
+    RESULTS.mkdir(exist_ok=True)
+    atomic_write(RESULTS / "bench_segmentation.json",
+                 lambda f: f.write(json.dumps(report, indent=1, default=float).encode()))
+    atomic_write(RESULTS / "bench_segmentation.md", lambda f: f.write(markdown(report).encode()))
+
+
 def markdown(report) -> str:
     out = ["# Segmentation benchmark (Labeled PSB sample)", "",
            f"Machine: {os.cpu_count()} cores (shared), n_jobs={report['n_jobs']}. "
@@ -281,16 +299,8 @@ def main(argv=None):
             return 1
         report = json.loads(previous.read_text())
         data, _ = load_all(["Human"], args.n_jobs)
-        humans = data["Human"]
-        lm_job = next(e[0] for e in humans if e[0].id == 2)
-        job = whole_job(lm_job, args.n_jobs, [e[0] for e in humans if e[0].id != 2][:3])
-        job["load_average"] = os.getloadavg()[0]
-        log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
-            + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
-        report["whole_job"] = job
-        atomic_write(RESULTS / "bench_segmentation.json",
-                     lambda f: f.write(json.dumps(report, indent=1, default=float).encode()))
-        atomic_write(RESULTS / "bench_segmentation.md", lambda f: f.write(markdown(report).encode()))
+        report["whole_job"] = timed_whole_job(data["Human"], args.n_jobs, log)
+        write_results(report)
         return 0
     data, sig_times = load_all(CATEGORIES, args.n_jobs)
     log(f"signatures ready ({time.perf_counter() - t_start:.0f}s; cache {CACHE})")
@@ -312,10 +322,7 @@ def main(argv=None):
 
     def save():  # after every stage, so an interrupted run keeps what it measured
         report["total_seconds"] = time.perf_counter() - t_start
-        RESULTS.mkdir(exist_ok=True)
-        atomic_write(RESULTS / "bench_segmentation.json",
-                     lambda f: f.write(json.dumps(report, indent=1, default=float).encode()))
-        atomic_write(RESULTS / "bench_segmentation.md", lambda f: f.write(markdown(report).encode()))
+        write_results(report)
 
     humans = data["Human"]
     w = within_mesh([e[0] for e in humans], seg, train_fraction=0.05, random_state=0,
@@ -328,12 +335,7 @@ def main(argv=None):
         log(format_table(r))
         report["leave_one_mesh_out"][cat] = r.as_dict()
         save()
-    lm_job = next(e[0] for e in humans if e[0].id == 2)
-    job = whole_job(lm_job, args.n_jobs, [e[0] for e in humans if e[0].id != 2][:3])
-    job["load_average"] = os.getloadavg()[0]
-    log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
-        + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
-    report["whole_job"] = job
+    report["whole_job"] = timed_whole_job(humans, args.n_jobs, log)
     save()
     if not args.no_grid:
         for config in grid_configs(args.quick):

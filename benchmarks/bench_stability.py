@@ -183,6 +183,23 @@ def _edge_lengths(v, f):
     return np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1)
 
 
+def _shape_panel(ax, shapes, scale, label_format, title):
+    """Bottleneck distance against the sup-norm bound for nearby shapes, one colour per perturbation."""
+    top = max(float(max(r.bound.max(), r.distance.max())) / scale for r in shapes.values()) * 1.05
+    ax.plot([0, top], [0, top], color="k", lw=1, label="$y = x$ (the bound)")
+    for label, rep in shapes.items():
+        sc = _scaled(rep, scale)
+        ax.scatter(sc.bound, sc.distance, s=8, alpha=0.5,
+                   label=f"{label_format.format(label)} (median ratio {sc.summary()['ratio_median']:.2f})")
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_aspect("equal")
+    ax.set_xlim(0, top)
+    ax.set_ylim(0, top)
+    ax.set_xlabel("$\\|d_x - d'_x\\|_\\infty$ / sqrt(area)")
+    ax.set_ylabel("$d_B(D_x, D'_x)$ / sqrt(area)")
+    ax.set_title(title, fontsize=10)
+
+
 def figure(reports: dict, path: Path, poses) -> None:
     from matplotlib.figure import Figure
 
@@ -210,35 +227,12 @@ def figure(reports: dict, path: Path, poses) -> None:
     a1.set_title("nearby basepoints: bottleneck distance against the bound", fontsize=10)
     a1.legend(fontsize=7, loc="upper left")
     # nearby shapes on the first mesh, every perturbation
-    shapes = reports[name][4]
-    top = max(float(max(r.bound.max(), r.distance.max())) / scale for r in shapes.values()) * 1.05
-    a2.plot([0, top], [0, top], color="k", lw=1, label="$y = x$ (the bound)")
-    for label, rep in shapes.items():
-        sc = _scaled(rep, scale)
-        a2.scatter(sc.bound, sc.distance, s=8, alpha=0.5,
-                   label=f"{label} (median ratio {sc.summary()['ratio_median']:.2f})")
-    a2.legend(fontsize=8, loc="upper left")
-    a2.set_aspect("equal")
-    a2.set_xlim(0, top)
-    a2.set_ylim(0, top)
-    a2.set_xlabel("$\\|d_x - d'_x\\|_\\infty$ / sqrt(area)")
-    a2.set_ylabel("$d_B(D_x, D'_x)$ / sqrt(area)")
-    a2.set_title(f"{name}, perturbed copies (noise in mean edge lengths)", fontsize=10)
+    _shape_panel(a2, reports[name][4], scale, "{}",
+                 f"{name}, perturbed copies (noise in mean edge lengths)")
     # two poses of one humanoid
     hscale, pose_reports = poses
-    top = max(float(max(r.bound.max(), r.distance.max())) / hscale for r in pose_reports.values()) * 1.05
-    a3.plot([0, top], [0, top], color="k", lw=1, label="$y = x$ (the bound)")
-    for label, rep in pose_reports.items():
-        sc = _scaled(rep, hscale)
-        a3.scatter(sc.bound, sc.distance, s=8, alpha=0.5,
-                   label=f"neutral -> {label} (median ratio {sc.summary()['ratio_median']:.2f})")
-    a3.legend(fontsize=8, loc="upper left")
-    a3.set_aspect("equal")
-    a3.set_xlim(0, top)
-    a3.set_ylim(0, top)
-    a3.set_xlabel("$\\|d_x - d'_x\\|_\\infty$ / sqrt(area)")
-    a3.set_ylabel("$d_B(D_x, D'_x)$ / sqrt(area)")
-    a3.set_title("two poses of one humanoid (same triangulation, skinned)", fontsize=10)
+    _shape_panel(a3, pose_reports, hscale, "neutral -> {}",
+                 "two poses of one humanoid (same triangulation, skinned)")
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
     atomic_write(path, lambda fh: fh.write(buf.getvalue()))

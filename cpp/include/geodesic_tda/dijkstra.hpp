@@ -23,8 +23,8 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "geodesic_tda/graph.hpp"
@@ -33,7 +33,7 @@ namespace gtda {
 
 struct Node {
     double d;      // tentative / final distance
-    int32_t tag;   // heap position, kAbsent or kDone
+    int32_t tag;   // heap position, kAbsent, kInBucket or kDone
     int32_t aux;   // unused (padding to 16 bytes)
 };
 
@@ -73,7 +73,7 @@ class DijkstraWorkspace {
         if (ring_.size() != static_cast<size_t>(g.bucket_ring))
             ring_.assign(static_cast<size_t>(g.bucket_ring), {});
         const int64_t mask = g.bucket_ring - 1;
-        int64_t cur = 0;  // the current bucket, floor(d * inv), that the heap holds
+        int64_t cur = 0;  // the current bucket, floor(d * inv): the sorted list and the heap
         int64_t pending = 0;  // entries in the ring (some stale)
         // the stream holds each edge once plus at most one record per vertex;
         // a vertex writes all its neighbours before keeping the upper ones.

@@ -890,9 +890,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             X = self._features(signatures, graph)
         else:
             X = np.asarray(self.vectorizer_.transform(signatures), dtype=np.float64)
-        if X.shape[1] != self.n_features_:
-            raise ValueError(f"the vectorizer gave {X.shape[1]} features, the classifier was fit on {self.n_features_}")
-        P = np.asarray(self.classifier_.predict_proba(X), dtype=np.float64)
+        P = self._probabilities(X)
         method = "none" if self.smoothing is None else self.smoothing
         if mesh is None or (method == "none" and not self.min_island):
             return P
@@ -902,6 +900,19 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         ):
             raise ValueError("smoothing and island removal need the signatures of every vertex, in vertex "
                              "order (or smoothing='none', min_island=0)")
+        return self._postprocess(graph, P)
+
+    def _probabilities(self, X):
+        """The classifier's probabilities for feature rows ``X`` (checked against the fit)."""
+        if X.shape[1] != self.n_features_:
+            raise ValueError(f"the vectorizer gave {X.shape[1]} features, the classifier was fit on {self.n_features_}")
+        return np.asarray(self.classifier_.predict_proba(X), dtype=np.float64)
+
+    def _postprocess(self, graph, P):
+        """Every vertex's probabilities ``P`` smoothed over the mesh, then small label islands
+        (``min_island``) relabelled by swapping the two labels' probabilities, so that the
+        label stays the argmax."""
+        method = "none" if self.smoothing is None else self.smoothing
         Q = smooth_probabilities(graph, P, method=method, n_iter=self.smoothing_iter,
                                  strength=self.smoothing_strength)
         if self.min_island:

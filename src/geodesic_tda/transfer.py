@@ -67,13 +67,12 @@ import numpy as np
 import scipy.sparse.csgraph as csgraph
 from scipy.spatial import cKDTree
 
-from . import segmentation as _segmentation
 from ._validation import as_basepoints, as_choice, as_n_threads, as_positive_int, as_vertices
 from ._validation import describe as _describe
 from .datasets import LabeledMesh
 from .mesh import Mesh, as_mesh
 from .persistence import MeshGraph
-from .segmentation import neighbourhood_features, signatures, smooth_probabilities
+from .segmentation import neighbourhood_features, signatures
 
 __all__ = [
     "TRANSFERS",
@@ -547,37 +546,6 @@ def _nearest(points: np.ndarray, weights: np.ndarray, query: np.ndarray, k: int)
 # ---------------------------------------------------------------------------------------------
 # prediction on big meshes
 # ---------------------------------------------------------------------------------------------
-def _steps(segmenter) -> tuple[int, ...]:
-    steps = segmenter.neighbourhood
-    return () if steps is None else tuple(int(s) for s in steps)
-
-
-def _smooth(segmenter, graph: MeshGraph, P: np.ndarray) -> np.ndarray:
-    """The segmenter's post-processing of probabilities, as its predict_proba does it:
-    smoothing, then (segmenters with ``min_island``) removal of small label islands."""
-    method = "none" if segmenter.smoothing is None else segmenter.smoothing
-    if method != "none":
-        P = smooth_probabilities(graph, P, method=method, n_iter=segmenter.smoothing_iter,
-                                 strength=segmenter.smoothing_strength)
-    min_island = getattr(segmenter, "min_island", 0)
-    remove_islands = getattr(_segmentation, "remove_islands", None)
-    if min_island and remove_islands is not None:
-        P = np.array(P, dtype=np.float64)
-        old = P.argmax(axis=1)
-        new = remove_islands(graph, old, min_island)
-        rows = np.flatnonzero(new != old)  # swap so the label stays the argmax
-        a, b = P[rows, old[rows]], P[rows, new[rows]]
-        P[rows, old[rows]], P[rows, new[rows]] = b, a
-    return P
-
-
-def _classify(segmenter, X: np.ndarray) -> np.ndarray:
-    if X.shape[1] != segmenter.n_features_:
-        raise ValueError(f"the vectorizer gave {X.shape[1]} features, the classifier was fit on "
-                         f"{segmenter.n_features_}")
-    return np.asarray(segmenter.classifier_.predict_proba(X), dtype=np.float64)
-
-
 def _signatures(segmenter, graph: MeshGraph, basepoints, n_threads: int):
     opts = dict(segmenter.diagram_options or {})
     return signatures(graph, basepoints, normalize=segmenter.normalize, n_threads=n_threads, **opts)
@@ -585,10 +553,7 @@ def _signatures(segmenter, graph: MeshGraph, basepoints, n_threads: int):
 
 def _mesh_proba(segmenter, graph: MeshGraph, n_threads: int) -> np.ndarray:
     """Unsmoothed class probabilities of every vertex (all-vertex signatures)."""
-    X = np.asarray(segmenter.vectorizer_.transform(_signatures(segmenter, graph, None, n_threads)),
-                   dtype=np.float64)
-    steps = _steps(segmenter)
-    return _classify(segmenter, neighbourhood_features(graph, X, steps) if steps else X)
+    return segmenter._probabilities(segmenter._features(_signatures(segmenter, graph, None, n_threads), graph))
 
 
 def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np.ndarray,
@@ -599,9 +564,9 @@ def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np
     """
     ds = _signatures(segmenter, graph, basepoints, n_threads)
     X = np.asarray(segmenter.vectorizer_.transform(ds), dtype=np.float64)
-    steps = _steps(segmenter)
+    steps = segmenter._steps()
     if not steps:
-        return _classify(segmenter, X)
+        return segmenter._probabilities(X)
     # Every vertex takes its basepoint's features; the neighbourhood averages are
     # taken over the full mesh, a block of columns at a time, and read at the basepoints.
     parts: list[list[np.ndarray]] = [[] for _ in steps]
@@ -611,7 +576,7 @@ def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np
         w = block.shape[1]
         for i in range(len(steps)):
             parts[i].append(avg[:, w * (i + 1): w * (i + 2)])
-    return _classify(segmenter, np.hstack([X] + [np.hstack(p) for p in parts]))
+    return segmenter._probabilities(np.hstack([X] + [np.hstack(p) for p in parts]))
 
 
 def _owners(graph: MeshGraph, basepoints: np.ndarray) -> np.ndarray:
@@ -702,7 +667,7 @@ def predict_large(segmenter: Any, mesh: Any, *, method: str = "decimate", size: 
         else:
             P = transfer_labels(graph.mesh.vertices[basepoints], P_s, graph, method="nearest")
     if smooth:
-        P = _smooth(segmenter, graph, P)
+        P = segmenter._postprocess(graph, P)
     if return_proba:
         return P
     return np.asarray(segmenter.classes_)[np.argmax(P, axis=1)]

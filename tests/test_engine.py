@@ -222,6 +222,45 @@ def test_distances_match_scipy(mesh):
     np.testing.assert_array_equal(got[:, :], g.distances(np.arange(len(v))[::-1])[::-1])
 
 
+@given(meshes(), st.sampled_from([1, 3, 20]))
+def test_distance_profile_matches_numpy_quantiles(mesh, n_levels):
+    # the definition: numpy's quantiles and mean of the SciPy distances to the reached vertices
+    v, f = mesh
+    g = graph_of(v, f)
+    d = reference_distances(v, f, np.arange(len(v)))
+    levels = np.arange(1, n_levels + 1) / n_levels
+    got = g.distance_profile(None, n_levels)
+    assert got.shape == (len(v), n_levels + 1)
+    for x in range(len(v)):
+        reached = d[x][np.isfinite(d[x])]
+        expected = np.append(np.quantile(reached, levels), reached.mean())
+        np.testing.assert_allclose(got[x], expected, rtol=1e-12, atol=1e-12, err_msg=describe(v, f))
+    odd = np.array([0.0, 0.37, 0.5, 0.999, 1.0])
+    x = len(v) - 1
+    reached = d[x][np.isfinite(d[x])]
+    np.testing.assert_allclose(g.distance_profile(x, odd)[0, :-1], np.quantile(reached, odd),
+                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(got, g.distance_profile(None, n_levels, n_threads=1))
+
+
+def test_distance_profile_errors():
+    g = gt.MeshGraph(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]))
+    with pytest.raises(ValueError, match=r"levels must lie in \[0, 1\], got 1.5"):
+        g.distance_profile(0, [0.5, 1.5])
+    with pytest.raises(ValueError, match="levels must be a non-empty 1-D"):
+        g.distance_profile(0, [])
+    with pytest.raises(ValueError, match="levels must be a non-empty 1-D"):
+        g.distance_profile(0, [[0.5]])
+    with pytest.raises(ValueError, match="levels must be >= 1, got 0"):
+        g.distance_profile(0, 0)
+    with pytest.raises(TypeError, match="levels must be an int or a sequence of numbers"):
+        g.distance_profile(0, "half")
+    with pytest.raises(ValueError, match=r"levels must lie in \[0, 1\], got nan"):
+        g.distance_profile(0, [np.nan])
+    with pytest.raises(IndexError, match="basepoints"):
+        g.distance_profile(3)
+
+
 @given(meshes(), st.sampled_from([0.0, 0.0, 0.01, 0.2]))
 def test_diagrams_match_gudhi(mesh, min_persistence):
     v, f = mesh

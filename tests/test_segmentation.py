@@ -236,6 +236,25 @@ def test_fit_equals_fit_signatures(humans, neighbourhood):
     assert a.n_features_ == 271 * (1 + len(neighbourhood))  # 21 points + 5 x 50 landscape values
 
 
+@pytest.mark.parametrize("neighbourhood", [(), (2, 5)])
+def test_distance_profile_features(humans, neighbourhood):
+    # the profile columns are the SciPy distances' quantiles and mean over the diameter
+    lm = humans[0]
+    kw = dict(smoothing="none", neighbourhood=neighbourhood, distance_profile=4)
+    seg = fast(**kw).fit(humans[:2])
+    assert seg.n_features_ == (271 + 5) * (1 + len(neighbourhood))
+    graph = MeshGraph(lm.mesh)
+    sig = signatures(graph)
+    d = dijkstra(graph.to_scipy(), indices=np.arange(0, graph.n_vertices, 97)) / mesh_scale(lm)
+    expected = np.column_stack([np.quantile(d, [0.25, 0.5, 0.75, 1.0], axis=1).T, d.mean(axis=1)])
+    got = seg._vectors(sig, graph)[::97, -5:]
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+    b = fast(**kw).fit_signatures([signatures(m) for m in humans[:2]], [m.vertex_labels for m in humans[:2]],
+                                  humans[:2])
+    assert np.allclose(seg.predict_proba(humans[2]), b.predict_proba_signatures(signatures(humans[2]), humans[2]))
+    assert (seg.predict(humans[2]) == humans[2].vertex_labels).mean() > 0.7
+
+
 def test_neighbourhood_features_against_dense_powers(humans):
     lm = humans[0]
     v, n = lm.mesh.vertices, lm.n_vertices
@@ -350,7 +369,16 @@ def test_segmenter_errors(humans):
     with pytest.raises(ValueError, match="must hold the signature of every vertex"):
         fast().fit_signatures([signatures(lm, [0, 1, 2])], [lm.vertex_labels[:3]], [lm])
     seg = fast(train_size=100).fit([lm])
-    with pytest.raises(ValueError, match="needs the mesh"):
+    with pytest.raises(ValueError, match="averages features over each mesh: pass the mesh"):
         seg.predict_proba_signatures(sig)
+    with pytest.raises(ValueError, match="distance_profile must be an int >= 0"):
+        fast(distance_profile=-1).fit([lm])
+    with pytest.raises(ValueError, match="distance_profile must be an int >= 0"):
+        fast(distance_profile=2.5).fit([lm])
+    with pytest.raises(ValueError, match="distance_profile=4 reads distances on each mesh: pass the meshes"):
+        fast(neighbourhood=(), distance_profile=4).fit_signatures([sig], [lm.vertex_labels])
+    profiled = fast(train_size=100, neighbourhood=(), distance_profile=4).fit([lm])
+    with pytest.raises(ValueError, match="distance_profile=4 reads distances on each mesh: pass the mesh"):
+        profiled.predict_proba_signatures(sig)
     with pytest.raises(ValueError, match="must hold the signature of every vertex"):
         seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)

@@ -123,6 +123,25 @@ PYBIND11_MODULE(_core, m) {
             py::arg("basepoints"), py::arg("n_threads") = 1,
             "Geodesic distances, (k, n) float64, inf where unreachable.")
         .def(
+            "distance_profiles",
+            [](const MeshGraph& g, const IndexArray& basepoints, const DoubleArray& levels, int n_threads) {
+                std::vector<int64_t> bp = read_basepoints(basepoints);
+                if (levels.ndim() != 1)
+                    throw std::invalid_argument("levels must be one-dimensional, got " +
+                                                std::to_string(levels.ndim()) + " dimensions");
+                std::vector<double> lv(levels.data(), levels.data() + levels.size());
+                const auto k = static_cast<py::ssize_t>(bp.size());
+                py::array_t<double> out({k, static_cast<py::ssize_t>(lv.size() + 1)});
+                double* dst = out.mutable_data();
+                {
+                    py::gil_scoped_release release;
+                    gtda::compute_distance_profiles(g, bp, lv, dst, n_threads);
+                }
+                return out;
+            },
+            py::arg("basepoints"), py::arg("levels"), py::arg("n_threads") = 1,
+            "Quantiles of d_x over the reached vertices at `levels`, then their mean: (k, L + 1).")
+        .def(
             "diagrams",
             [](const MeshGraph& g, const IndexArray& basepoints, int n_threads,
                const std::string& essential, double min_persistence, int64_t max_pairs) {

@@ -133,4 +133,37 @@ void compute_distances(const MeshGraph& g, const std::vector<int64_t>& basepoint
         });
 }
 
+void compute_distance_profiles(const MeshGraph& g, const std::vector<int64_t>& basepoints,
+                               const std::vector<double>& levels, double* out, int n_threads) {
+    check_basepoints(g, basepoints);
+    for (double q : levels) {
+        if (!(q >= 0.0 && q <= 1.0))
+            throw std::invalid_argument("quantile levels must lie in [0, 1], got " + std::to_string(q));
+    }
+    const int64_t k = static_cast<int64_t>(basepoints.size());
+    const size_t width = levels.size() + 1;
+    parallel_blocks<Dijkstra>(
+        k, kBlock, n_threads, [&]() { return Dijkstra(g.n); },
+        [&](Dijkstra& ws, int64_t i) {
+            ws.run(g, g.inv[static_cast<size_t>(basepoints[i])]);
+            const std::vector<int32_t>& order = ws.order;  // non-decreasing distance
+            const size_t m = order.size();                 // >= 1: the basepoint itself
+            auto d = [&](size_t j) { return ws.nodes[static_cast<size_t>(order[j])].d; };
+            double* row = out + static_cast<size_t>(i) * width;
+            for (size_t l = 0; l < levels.size(); ++l) {
+                const double h = static_cast<double>(m - 1) * levels[l];
+                const size_t lo = std::min(static_cast<size_t>(h), m - 1);
+                const size_t hi = std::min(lo + 1, m - 1);
+                const double t = h - static_cast<double>(lo);
+                const double a = d(lo), b = d(hi);
+                // numpy's lerp: exact at both ends
+                row[l] = t >= 0.5 ? b - (b - a) * (1.0 - t) : a + (b - a) * t;
+            }
+            double sum = 0.0;
+            for (size_t j = 0; j < m; ++j) sum += d(j);
+            row[levels.size()] = sum / static_cast<double>(m);
+            ws.reset();
+        });
+}
+
 }  // namespace gtda

@@ -136,6 +136,27 @@ void check_soup(const Soup& s, int trial) {
                 CHECK(ok, "distance mismatch, trial " + std::to_string(trial));
                 if (!ok) break;
             }
+            // profiles: quantiles (numpy's linear rule) and mean of the sorted reached distances
+            const std::vector<double> levels{0.0, 0.3, 0.5, 0.95, 1.0};
+            std::vector<double> prof(static_cast<size_t>(n) * (levels.size() + 1));
+            gtda::compute_distance_profiles(g, bps, levels, prof.data(), 1 + trial % 2);
+            for (int b = 0; b < n; ++b) {
+                std::vector<double> r;
+                for (int j = 0; j < n; ++j)
+                    if (ref[static_cast<size_t>(b) * n + j] < kInf) r.push_back(ref[static_cast<size_t>(b) * n + j]);
+                std::sort(r.begin(), r.end());
+                const double* row = &prof[static_cast<size_t>(b) * (levels.size() + 1)];
+                for (size_t l = 0; l < levels.size(); ++l) {
+                    const double h = levels[l] * static_cast<double>(r.size() - 1);
+                    const size_t lo = static_cast<size_t>(std::floor(h));
+                    const double want = lo + 1 < r.size() ? r[lo] + (h - lo) * (r[lo + 1] - r[lo]) : r[lo];
+                    CHECK(std::fabs(row[l] - want) <= 1e-12, "profile quantile, trial " + std::to_string(trial));
+                }
+                double mean = 0.0;
+                for (double x : r) mean += x;
+                mean /= static_cast<double>(r.size());
+                CHECK(std::fabs(row[levels.size()] - mean) <= 1e-12, "profile mean, trial " + std::to_string(trial));
+            }
             gtda::DiagramOptions opt;
             gtda::DiagramBatch batch = gtda::compute_diagrams(g, bps, opt, 1 + trial % 4);
             CHECK(batch.offsets.size() == bps.size() + 1, "offsets size");
@@ -251,6 +272,14 @@ void test_errors() {
         threw = true;
     }
     CHECK(threw, "basepoint out of range must throw");
+    threw = false;
+    try {
+        double out[2];
+        gtda::compute_distance_profiles(g, {0}, {1.5}, out, 1);
+    } catch (const std::invalid_argument&) {
+        threw = true;
+    }
+    CHECK(threw, "quantile level outside [0, 1] must throw");
     CHECK(g.n_edges == 3 && g.n_components == 1, "triangle graph");
 }
 

@@ -193,3 +193,20 @@ def as_positive_int(value: Any, name: str) -> int:
     if v < 1:
         raise ValueError(f"{name} must be >= 1, got {v}")
     return v
+
+
+def as_levels(levels: Any, name: str = "levels") -> np.ndarray:
+    """Quantile levels: an int ``N`` >= 1 (``1/N, ..., 1``) or a non-empty 1-D array in [0, 1]."""
+    if isinstance(levels, numbers.Integral) and not isinstance(levels, bool):
+        n = as_positive_int(levels, name)
+        return np.arange(1, n + 1, dtype=np.float64) / n
+    try:
+        arr = np.asarray(levels, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an int or a sequence of numbers in [0, 1], got "
+                        f"{_describe(levels)}") from None
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D sequence of quantile levels, got shape {arr.shape}")
+    if not np.all((arr >= 0.0) & (arr <= 1.0)):
+        raise ValueError(f"{name} must lie in [0, 1], got {arr[~((arr >= 0.0) & (arr <= 1.0))][0]}")
+    return np.ascontiguousarray(arr)

@@ -33,6 +33,7 @@ from . import _core
 from ._validation import (
     as_basepoints,
     as_choice,
+    as_levels,
     as_n_threads,
     as_nonnegative_float,
     as_positive_int,
@@ -153,6 +154,41 @@ class MeshGraph:
         """
         bp = as_basepoints(basepoints, self.n_vertices)
         return self._graph.distances(bp, as_n_threads(n_threads))
+
+    def distance_profile(self, basepoints: Any = None, levels: Any = 20, *,
+                         n_threads: int | None = None) -> np.ndarray:
+        """Quantiles and mean of each basepoint's geodesic distances.
+
+        Row ``b`` holds ``np.quantile(d, levels)`` (numpy's default "linear"
+        method), then ``d.mean()``, where ``d`` are the distances from
+        ``basepoints[b]`` to the vertices it reaches (itself included). It
+        costs one Dijkstra run per basepoint, nothing is stored per vertex:
+        the quantiles are read off Dijkstra's pop order, which is sorted.
+
+        Parameters
+        ----------
+        basepoints : int or array_like of int, optional
+            Vertex indices; ``None`` (default) means every vertex.
+        levels : int or array_like of float, default 20
+            Quantile levels in [0, 1]; an int ``N`` means ``1/N, 2/N, ..., 1``.
+        n_threads : int, optional
+            Threads to spread basepoints over; default all cores.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(k, len(levels) + 1)`` float64.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from geodesic_tda import MeshGraph
+        >>> g = MeshGraph(np.array([[0., 0, 0], [1, 0, 0], [0, 2, 0]]), np.array([[0, 1, 2]]))
+        >>> g.distance_profile(0, levels=[0.0, 0.5, 1.0])
+        array([[0., 1., 2., 1.]])
+        """
+        bp = as_basepoints(basepoints, self.n_vertices)
+        return self._graph.distance_profiles(bp, as_levels(levels), as_n_threads(n_threads))
 
     def diagrams(
         self,

@@ -589,6 +589,15 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         Seeds the vertex sampling and the default classifier.
     n_jobs : int, optional
         Threads for the engine and for the default classifier.
+    distance_profile : int, default 0
+        With ``N > 0``, append to each vertex's vectorized signature the
+        profile of its geodesic distances (:meth:`MeshGraph.distance_profile`:
+        the quantiles at levels ``1/N, ..., 1`` and the mean, divided by the
+        mesh's scale), before the neighbourhood averages. It needs a mesh
+        (not only signatures) and costs one more Dijkstra run per vertex.
+        Leave-one-mesh-out on the Labeled PSB (``N = 20``, see
+        ``benchmarks/results/bench_segmentation.md``) it lifts Hand a lot
+        and Airplane a little but costs Human: an option, off by default.
     min_island : float, default 0.01
         After smoothing, islands of a predicted label smaller than this
         fraction of the vertices take the label around them
@@ -617,7 +626,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def __init__(self, vectorizer=None, classifier=None, neighbourhood=(4, 16), smoothing="vote",
                  smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
-                 balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01):
+                 balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
+                 distance_profile=0):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -631,6 +641,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.random_state = random_state
         self.n_jobs = n_jobs
         self.min_island = min_island
+        self.distance_profile = distance_profile
 
     # -- parameters ------------------------------------------------------------------------
     def _options(self) -> dict:
@@ -659,8 +670,19 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
         elif not 0 < t <= 1:
             raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
+        dp = self.distance_profile
+        if isinstance(dp, bool) or not isinstance(dp, numbers.Integral) or dp < 0:
+            raise ValueError(f"distance_profile must be an int >= 0 (quantile levels; 0: off), got {dp!r}")
         self._steps()
         self._options()
+
+    def _needs_mesh(self) -> str:
+        """Why features need the mesh beside the signatures ('' if they do not)."""
+        if self._steps():
+            return f"neighbourhood={self._steps()!r} averages features over each mesh"
+        if self.distance_profile:
+            return f"distance_profile={self.distance_profile!r} reads distances on each mesh"
+        return ""
 
     def _steps(self) -> tuple:
         steps = () if self.neighbourhood is None else self.neighbourhood
@@ -747,7 +769,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             if steps:  # neighbourhood averages need the signatures of every vertex
                 items.append((signatures(graph, normalize=self.normalize, **opts), y[idx], idx, graph))
             else:
-                items.append((signatures(graph, idx, normalize=self.normalize, **opts), y[idx], None, None))
+                items.append((signatures(graph, idx, normalize=self.normalize, **opts), y[idx], None, graph))
             chosen.append(idx)
         self._fit_vectors(items, rng)
         self.train_vertices_ = chosen
@@ -777,11 +799,12 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         if not signatures or len(signatures) != len(labels):
             raise ValueError(f"got {len(signatures)} signature sets and {len(labels)} label arrays")
         steps = self._steps()
-        if steps:
+        why = self._needs_mesh()
+        if why:
             if meshes is None:
                 raise ValueError(
-                    f"neighbourhood={steps!r} averages features over each mesh: pass the meshes "
-                    "(fit_signatures(signatures, labels, meshes)) or set neighbourhood=()"
+                    f"{why}: pass the meshes (fit_signatures(signatures, labels, meshes)), or set "
+                    "neighbourhood=() and distance_profile=0"
                 )
             meshes = list(meshes)
             if len(meshes) != len(signatures):
@@ -799,7 +822,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 self._check_all_vertices(ds, graph, f"signatures[{i}]")
                 items.append((ds, y[idx], idx, graph))
             else:
-                items.append((ds.subset(idx), y[idx], None, None))
+                items.append((ds.subset(idx), y[idx], None, _as_graph(meshes[i]) if why else None))
             chosen.append(ds.basepoints[idx])
         self._fit_vectors(items, rng)
         self.train_vertices_ = chosen
@@ -822,9 +845,22 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 f"vertex order, to average features over neighbourhoods; got {len(ds)} diagrams"
             )
 
-    def _features(self, ds, graph):
-        """Vectorized signatures, with their neighbourhood averages when ``neighbourhood``."""
+    def _vectors(self, ds, graph):
+        """Vectorized signatures, with the distance profiles of their basepoints when
+        ``distance_profile``."""
         X = np.asarray(self.vectorizer_.transform(ds), dtype=np.float64)
+        if not self.distance_profile:
+            return X
+        scale = ds.metadata.get("scale")
+        if scale is None:
+            scale = mesh_scale(graph, self.normalize)
+        n_threads = self._options()["n_threads"]
+        profile = graph.distance_profile(ds.basepoints, self.distance_profile, n_threads=n_threads)
+        return np.hstack([X, profile / scale])
+
+    def _features(self, ds, graph):
+        """:meth:`_vectors`, with their neighbourhood averages when ``neighbourhood``."""
+        X = self._vectors(ds, graph)
         steps = self._steps()
         return neighbourhood_features(graph, X, steps) if steps else X
 
@@ -836,6 +872,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.vectorizer_.fit(sample, y)
         if self._steps():
             X = np.vstack([self._features(ds, graph)[idx] for ds, _, idx, graph in items])
+        elif self.distance_profile:
+            X = np.vstack([self._vectors(ds, graph) for ds, _, _, graph in items])
         else:
             X = np.asarray(self.vectorizer_.transform(sample), dtype=np.float64)
         if self.classifier is None:
@@ -881,12 +919,13 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         """
         check_is_fitted(self, "classifier_")
         self._check_signatures(signatures, "signatures")
-        if self._steps():
+        why = self._needs_mesh()
+        if why:
             if mesh is None:
-                raise ValueError(f"neighbourhood={self._steps()!r} needs the mesh: "
-                                 "predict_proba_signatures(signatures, mesh)")
+                raise ValueError(f"{why}: pass the mesh, predict_proba_signatures(signatures, mesh)")
             graph = _as_graph(mesh)
-            self._check_all_vertices(signatures, graph, "signatures")
+            if self._steps():
+                self._check_all_vertices(signatures, graph, "signatures")
             X = self._features(signatures, graph)
         else:
             X = np.asarray(self.vectorizer_.transform(signatures), dtype=np.float64)

@@ -563,7 +563,7 @@ def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np
     ``owner``: the index into ``basepoints`` of each vertex's nearest basepoint.
     """
     ds = _signatures(segmenter, graph, basepoints, n_threads)
-    X = np.asarray(segmenter.vectorizer_.transform(ds), dtype=np.float64)
+    X = segmenter._vectors(ds, graph)
     steps = segmenter._steps()
     if not steps:
         return segmenter._probabilities(X)

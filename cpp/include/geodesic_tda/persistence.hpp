@@ -36,6 +36,14 @@ DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& ba
 void compute_distances(const MeshGraph& g, const std::vector<int64_t>& basepoints,
                        double* out, int n_threads);
 
+// Distance profile of each basepoint x: the quantiles of d_x over the
+// vertices x reaches at the given levels (in [0, 1], numpy's "linear"
+// definition), then their mean. Read off Dijkstra's pop order, which is
+// sorted by distance, so a profile costs a Dijkstra run and O(levels) more.
+// `out` has k * (levels.size() + 1) entries, row b for basepoints[b].
+void compute_distance_profiles(const MeshGraph& g, const std::vector<int64_t>& basepoints,
+                               const std::vector<double>& levels, double* out, int n_threads);
+
 // Runs fn(index) for index in [0, count) on n_threads threads, in blocks of
 // `block` consecutive indices handed out dynamically; `make_state` builds one
 // per-thread state passed to fn. Rethrows the first exception.

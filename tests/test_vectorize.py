@@ -445,3 +445,17 @@ def test_persistence_image_with_long_rows_matches_gudhi():
 def test_cpp_kernels_check_their_arguments(call, match):
     with pytest.raises(ValueError, match=match):
         call(V._KERNELS)
+
+
+@pytest.mark.parametrize("last", [V.TopologicalVector(threshold=3), V.DiagramSelector(use=True), V.Clamping(0.0, 1.0)])
+def test_pipelines_ending_in_a_stateless_transformer_transform(last):
+    # they learn nothing; scikit-learn must still count such a pipeline as fitted
+    X = [np.array([[0.0, 1.0], [0.0, 10.0]]), np.array([[0.0, 2.0]])]
+    first = V.Landscape(resolution=5) if isinstance(last, V.Clamping) else V.DiagramSelector(use=True)
+    pipe = make_pipeline(first, last).fit(X)
+    expected = last.transform(first.fit(X).transform(X))
+    got = pipe.transform(X)
+    if isinstance(last, V.DiagramSelector):
+        assert all(np.array_equal(a, b) for a, b in zip(got, expected))
+    else:
+        np.testing.assert_array_equal(got, expected)

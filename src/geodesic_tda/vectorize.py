@@ -456,6 +456,20 @@ def _piecewise_linear_sums(pairs, offsets, grid, weights):
 # ---------------------------------------------------------------------------------------------
 # vectorizers
 # ---------------------------------------------------------------------------------------------
+class _Stateless:
+    """For transformers that learn nothing: tells scikit-learn they need no fit, so a
+    pipeline ending in one counts as fitted (``check_is_fitted`` looks for learned
+    ``*_`` attributes otherwise)."""
+
+    def __sklearn_tags__(self):  # scikit-learn >= 1.6
+        tags = super().__sklearn_tags__()
+        tags.requires_fit = False
+        return tags
+
+    def _more_tags(self):  # earlier versions
+        return {"requires_fit": False, "stateless": True}
+
+
 class Landscape(BaseEstimator, TransformerMixin):
     """Persistence landscapes (Bubenik 2015), sampled on a regular grid.
 
@@ -825,7 +839,7 @@ def _pair_values(b, d, h, T):
     return val
 
 
-class TopologicalVector(BaseEstimator, TransformerMixin):
+class TopologicalVector(_Stateless, TransformerMixin, BaseEstimator):
     """The sorted-distance signature of Carriere, Oudot and Ovsjanikov (SGP 2015).
 
     For every pair of distinct points p, q of a diagram,
@@ -922,7 +936,7 @@ class TopologicalVector(BaseEstimator, TransformerMixin):
 # ---------------------------------------------------------------------------------------------
 # preprocessing
 # ---------------------------------------------------------------------------------------------
-class DiagramSelector(BaseEstimator, TransformerMixin):
+class DiagramSelector(_Stateless, TransformerMixin, BaseEstimator):
     """Keep the finite points (death < ``limit``) or the essential ones (death >= ``limit``).
 
     Same parameters and behaviour as ``gudhi.representations.DiagramSelector``:
@@ -993,7 +1007,7 @@ class DiagramSelector(BaseEstimator, TransformerMixin):
         return self.transform([diag])[0]
 
 
-class Clamping(BaseEstimator, TransformerMixin):
+class Clamping(_Stateless, TransformerMixin, BaseEstimator):
     """Clip values into ``[minimum, maximum]``: a scaler for :class:`DiagramScaler`.
 
     ``DiagramScaler(use=True, scalers=[([1], Clamping(maximum=0.0))])`` turns

@@ -304,7 +304,9 @@ def test_plot_diagrams_overlay():
     "call, exc, match",
     [
         (lambda: plot_diagram(np.zeros((3, 3))), ValueError, r"diagram must be an \(m, 2\) array"),
-        (lambda: plot_diagram(np.array([[np.nan, 1.0]])), ValueError, "NaN or infinite births"),
+        (lambda: plot_diagram(np.array([[np.nan, 1.0]])), ValueError, "diagram contains NaN"),
+        (lambda: plot_diagram(np.array([[-1.0, -np.inf]])), ValueError, "diagram has a death at -inf"),
+        (lambda: plot_diagram(np.array([[-np.inf, 0.0]])), ValueError, "diagram has an infinite birth"),
         (lambda: plot_diagram([["a", "b"]]), TypeError, "diagram must be an"),
         (lambda: plot_diagrams([]), ValueError, "diagrams is empty"),
         (lambda: plot_diagrams("abc"), TypeError, "diagrams must be a DiagramSet or a list"),

@@ -78,11 +78,11 @@ def test_distance_of_the_essential_part_is_the_sorted_birth_gap():
 @pytest.mark.parametrize(
     "args, kwargs, exc, match",
     [
-        ((np.zeros((2, 3)), np.zeros((1, 2))), {}, ValueError, "diagram_1 must be a \\(p, 2\\)"),
+        ((np.zeros((2, 3)), np.zeros((1, 2))), {}, ValueError, "diagram_1 must be an \\(m, 2\\)"),
         ((np.zeros((1, 2)), [[np.nan, 0.0]]), {}, ValueError, "diagram_2 contains NaN"),
         ((np.zeros((1, 2)), [[-np.inf, 0.0]]), {}, ValueError, "infinite birth"),
         ((np.zeros((1, 2)), [[0.0, -np.inf]]), {}, ValueError, "death at -inf"),
-        ((np.zeros((1, 2)), "diagram"), {}, TypeError, "diagram_2 must be a \\(p, 2\\)"),
+        ((np.zeros((1, 2)), "diagram"), {}, TypeError, "diagram_2 must be an \\(m, 2\\)"),
         ((np.zeros((1, 2)), np.zeros((1, 2)), "hausdorff"), {}, ValueError, "metric must be one of"),
         ((np.zeros((1, 2)), np.zeros((1, 2)), "wasserstein"), {"order": 0.5}, ValueError, "order must be"),
         ((np.zeros((1, 2)), np.zeros((1, 2)), "wasserstein"), {"internal_p": 0}, ValueError, "internal_p must be"),

@@ -210,3 +210,23 @@ def as_levels(levels: Any, name: str = "levels") -> np.ndarray:
     if not np.all((arr >= 0.0) & (arr <= 1.0)):
         raise ValueError(f"{name} must lie in [0, 1], got {arr[~((arr >= 0.0) & (arr <= 1.0))][0]}")
     return np.ascontiguousarray(arr)
+
+
+def as_diagram(d: Any, name: str = "diagram") -> np.ndarray:
+    """Return ``d`` as a float64 ``(m, 2)`` array of (birth, death) pairs: no NaN, finite
+    births, deaths finite or +inf (essential classes); an empty input gives ``(0, 2)``."""
+    try:
+        a = np.asarray(d, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an (m, 2) array of (birth, death) pairs, got {_describe(d)}") from None
+    if a.size == 0:
+        a = a.reshape(0, 2)
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise ValueError(f"{name} must be an (m, 2) array of (birth, death) pairs, got shape {a.shape}")
+    if np.isnan(a).any():
+        raise ValueError(f"{name} contains NaN")
+    if not np.isfinite(a[:, 0]).all():
+        raise ValueError(f"{name} has an infinite birth: only deaths may be +inf (essential classes)")
+    if (a[:, 1] == -np.inf).any():
+        raise ValueError(f"{name} has a death at -inf: only deaths may be +inf (essential classes)")
+    return a

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ._validation import as_diagram
 from ._validation import describe as _describe
 from .diagrams import DiagramSet, atomic_write
 from .mesh import as_mesh
@@ -392,18 +393,6 @@ def plot_mesh(
 # -- diagrams ---------------------------------------------------------------------------------
 
 
-def _as_diagram(d: Any, name: str) -> np.ndarray:
-    try:
-        a = np.asarray(d, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be an (m, 2) array of (birth, death) pairs, got {_describe(d)}") from None
-    if a.size == 0:
-        a = a.reshape(0, 2)
-    if a.ndim != 2 or a.shape[1] != 2:
-        raise ValueError(f"{name} must be an (m, 2) array of (birth, death) pairs, got shape {a.shape}")
-    if np.isnan(a).any() or np.isinf(a[:, 0]).any():
-        raise ValueError(f"{name} has NaN or infinite births: only deaths may be inf")
-    return a
 
 
 def _new_2d_axes(ax, figsize):
@@ -486,7 +475,7 @@ def plot_diagram(
     >>> ax.get_xlabel(), ax.get_ylabel()
     ('birth', 'death')
     """
-    d = _as_diagram(diagram, "diagram")
+    d = as_diagram(diagram, "diagram")
     ax = _new_2d_axes(ax, figsize)
     return _draw_diagrams(ax, [d], [label], [color], title, size)
 
@@ -530,12 +519,12 @@ def plot_diagrams(
     ['x = 4', 'x = 9']
     """
     if isinstance(diagrams, DiagramSet):
-        arrays = [_as_diagram(d, f"diagrams[{i}]") for i, d in enumerate(diagrams)]
+        arrays = [as_diagram(d, f"diagrams[{i}]") for i, d in enumerate(diagrams)]
         default = [f"x = {b}" for b in diagrams.basepoints.tolist()]
     elif isinstance(diagrams, (str, bytes)) or not isinstance(diagrams, (Sequence, np.ndarray)):
         raise TypeError(f"diagrams must be a DiagramSet or a list of (m, 2) arrays, got {_describe(diagrams)}")
     else:
-        arrays = [_as_diagram(d, f"diagrams[{i}]") for i, d in enumerate(diagrams)]
+        arrays = [as_diagram(d, f"diagrams[{i}]") for i, d in enumerate(diagrams)]
         default = [f"diagram {i}" for i in range(len(arrays))]
     if not arrays:
         raise ValueError("diagrams is empty: give at least one diagram")

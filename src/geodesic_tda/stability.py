@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_choice, as_positive_int
+from ._validation import as_choice, as_diagram, as_positive_int
 from .plotting import save_figure  # one atomic figure writer for the package
 
 __all__ = [
@@ -68,22 +68,6 @@ def _describe(x: Any) -> str:
     return type(x).__name__
 
 
-def _as_diagram(d: Any, name: str) -> np.ndarray:
-    try:
-        a = np.asarray(d, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a (p, 2) array of (birth, death) pairs, got {_describe(d)}") from None
-    if a.size == 0:
-        a = a.reshape(0, 2)
-    if a.ndim != 2 or a.shape[1] != 2:
-        raise ValueError(f"{name} must be a (p, 2) array of (birth, death) pairs, got shape {a.shape}")
-    if np.isnan(a).any():
-        raise ValueError(f"{name} contains NaN")
-    if not np.isfinite(a[:, 0]).all():
-        raise ValueError(f"{name} has an infinite birth: only deaths may be +inf (essential classes)")
-    if (a[:, 1] == -np.inf).any():
-        raise ValueError(f"{name} has a death at -inf: only deaths may be +inf (essential classes)")
-    return a
 
 
 def diagram_distance(
@@ -126,8 +110,8 @@ def diagram_distance(
     >>> diagram_distance(a, b[1:])
     inf
     """
-    a = _as_diagram(diagram_1, "diagram_1")
-    b = _as_diagram(diagram_2, "diagram_2")
+    a = as_diagram(diagram_1, "diagram_1")
+    b = as_diagram(diagram_2, "diagram_2")
     as_choice(metric, _METRICS, "metric")
     ea, eb = np.isinf(a[:, 1]), np.isinf(b[:, 1])
     if ea.sum() != eb.sum():
@@ -718,7 +702,7 @@ def plot_diagram_overlay(
     >>> len(ax.collections)
     2
     """
-    a, b = _as_diagram(diagram_1, "diagram_1"), _as_diagram(diagram_2, "diagram_2")
+    a, b = as_diagram(diagram_1, "diagram_1"), as_diagram(diagram_2, "diagram_2")
     ax = _new_axes(ax)
     both = np.vstack([a, b])
     fin = both[np.isfinite(both)]

@@ -401,6 +401,16 @@ def _part_order(names_seen: list[tuple[str, ...]]) -> tuple[str, ...]:
     return union
 
 
+def _segmenter(args):
+    """The VertexSegmenter of the segment and evaluate commands' options."""
+    from .segmentation import VertexSegmenter
+
+    options = dict(random_state=args.seed, n_jobs=args.threads, distance_profile=args.distance_profile)
+    if args.train_size is not None:
+        options["train_size"] = args.train_size
+    return VertexSegmenter(**options)
+
+
 def _cmd_segment(args, out) -> int:
     from . import plotting
     from .datasets import (
@@ -411,7 +421,6 @@ def _cmd_segment(args, out) -> int:
         write_face_labels,
     )
     from .mesh import load_mesh
-    from .segmentation import VertexSegmenter
     from .transfer import _size, predict_large
 
     if args.transfer is not None and args.sample is None and args.decimate is None:
@@ -446,10 +455,7 @@ def _cmd_segment(args, out) -> int:
           f"({sum(m.n_vertices for m in train)} vertices, parts: {', '.join(names)}) and "
           f"{target_path.name} ({target.n_vertices} vertices) in {_seconds(s.seconds)}", file=out)
 
-    options = dict(random_state=args.seed, n_jobs=args.threads)
-    if args.train_size is not None:
-        options["train_size"] = args.train_size
-    segmenter = VertexSegmenter(**options)
+    segmenter = _segmenter(args)
     with clock.step("training") as s:
         segmenter.fit(train)
     print(f"trained on {sum(v.size for v in segmenter.train_vertices_)} vertices in {_seconds(s.seconds)}",
@@ -508,7 +514,6 @@ def _cmd_evaluate(args, out) -> int:
     from .datasets import load_labeled_psb
     from .diagrams import atomic_write
     from .evaluate import across_meshes, format_table, leave_one_mesh_out, within_mesh
-    from .segmentation import VertexSegmenter
 
     root = Path(args.root)
     if not root.is_dir():
@@ -527,10 +532,7 @@ def _cmd_evaluate(args, out) -> int:
     meshes = load_labeled_psb(root, args.category, ids=ids)
     print(f"read {len(meshes)} {meshes[0].category} meshes (ids {', '.join(str(m.id) for m in meshes)}) "
           f"in {_seconds(time.perf_counter() - t0)}", file=out)
-    options = dict(random_state=args.seed, n_jobs=args.threads)
-    if args.train_size is not None:
-        options["train_size"] = args.train_size
-    segmenter = VertexSegmenter(**options)
+    segmenter = _segmenter(args)
     t1 = time.perf_counter()
     if args.protocol == "within":
         result = within_mesh(meshes, segmenter, train_fraction=args.train_fraction or 0.05, random_state=args.seed)
@@ -649,6 +651,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--truth", metavar="LABELS.txt", help="the true labels of the predicted mesh: print the accuracy")
     p.add_argument("--train-size", type=_positive_int, metavar="N",
                    help="training vertices sampled per mesh (default: the segmenter's)")
+    p.add_argument("--distance-profile", type=_nonnegative_int, default=0, metavar="N",
+                   help="add N quantiles and the mean of each vertex's geodesic distances to its features "
+                        "(VertexSegmenter distance_profile; 20 helps Hand-like shapes; default 0: off)")
     big = p.add_mutually_exclusive_group()
     big.add_argument("--sample", type=_vertex_budget, metavar="N",
                      help="big meshes: sign only N random basepoints (a count, or a fraction such as 0.1) "
@@ -676,6 +681,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="for --protocol within: fraction of the vertices to train on (default 0.05)")
     p.add_argument("--train-size", type=_positive_int, metavar="N",
                    help="training vertices per mesh for loo/across (default: the segmenter's)")
+    p.add_argument("--distance-profile", type=_nonnegative_int, default=0, metavar="N",
+                   help="add N quantiles and the mean of each vertex's geodesic distances to its features "
+                        "(VertexSegmenter distance_profile; 20 helps Hand-like shapes; default 0: off)")
     p.add_argument("--confusion", action="store_true", help="also print the per-part confusion matrix")
     p.add_argument("--json", metavar="OUT.json", help="write the scores as JSON")
     p.add_argument("--seed", type=_nonnegative_int, default=0, help="seed (default 0)")

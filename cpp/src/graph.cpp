@@ -126,6 +126,95 @@ void set_bucket_width(MeshGraph& g) {
     g.bucket_ring = ring;
 }
 
+// Puts each row of the internal CSR (sorted by index on entry) in the order
+// of its vertex's link and sets g.link (graph.hpp). The link of v is the graph
+// of the opposite edges (b, c) of its faces (v, b, c); walks follow it from an
+// unvisited neighbour, the ends of paths first (so a manifold vertex's row is
+// a single walk, closed around an interior vertex), to unvisited link
+// neighbours as long as there is one, then start again.
+void order_links(MeshGraph& g, const int64_t* faces, int64_t n_faces) {
+    const size_t n = static_cast<size_t>(g.n);
+    auto for_each_corner = [&](auto&& fn) {  // (v, b, c) for each corner v of a proper face
+        for (int64_t f = 0; f < n_faces; ++f) {
+            const int32_t a = g.inv[faces[3 * f]], b = g.inv[faces[3 * f + 1]];
+            const int32_t c = g.inv[faces[3 * f + 2]];
+            if (a == b || b == c || a == c) continue;
+            fn(a, b, c);
+            fn(b, c, a);
+            fn(c, a, b);
+        }
+    };
+    std::vector<int64_t> start(n + 1, 0);
+    for_each_corner([&](int32_t v, int32_t, int32_t) { ++start[static_cast<size_t>(v) + 1]; });
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<std::pair<int32_t, int32_t>> opposite(static_cast<size_t>(start[n]));
+    {
+        std::vector<int64_t> fill(start.begin(), start.end() - 1);
+        for_each_corner([&](int32_t v, int32_t b, int32_t c) { opposite[fill[v]++] = {b, c}; });
+    }
+    g.link.assign(n, 0);
+    std::vector<std::pair<int32_t, int32_t>> ledges;  // link edges between row positions
+    std::vector<int64_t> lrow;                        // their CSR by first position
+    std::vector<int32_t> by_links, walk, new_col;
+    std::vector<char> seen;
+    std::vector<double> new_w;
+    for (size_t v = 0; v < n; ++v) {
+        const int64_t b = g.row[v];
+        const int32_t deg = static_cast<int32_t>(g.row[v + 1] - b);
+        const int32_t* nb = g.col.data() + b;
+        auto position = [&](int32_t u) {
+            return static_cast<int32_t>(std::lower_bound(nb, nb + deg, u) - nb);
+        };
+        ledges.clear();
+        for (int64_t k = start[v]; k < start[v + 1]; ++k) {
+            const int32_t i = position(opposite[k].first), j = position(opposite[k].second);
+            ledges.emplace_back(i, j);
+            ledges.emplace_back(j, i);
+        }
+        std::sort(ledges.begin(), ledges.end());
+        ledges.erase(std::unique(ledges.begin(), ledges.end()), ledges.end());
+        lrow.assign(static_cast<size_t>(deg) + 1, 0);
+        for (const auto& e : ledges) ++lrow[static_cast<size_t>(e.first) + 1];
+        std::partial_sum(lrow.begin(), lrow.end(), lrow.begin());
+        by_links.clear();  // the ends of paths (fewer than two link edges) first
+        for (int pass = 0; pass < 2; ++pass)
+            for (int32_t x = 0; x < deg; ++x)
+                if ((lrow[x + 1] - lrow[x] < 2) == (pass == 0)) by_links.push_back(x);
+        seen.assign(static_cast<size_t>(deg), 0);
+        walk.clear();
+        uint32_t link = 0;
+        for (int32_t s : by_links) {
+            if (seen[s]) continue;
+            for (int32_t x = s; x >= 0;) {
+                seen[x] = 1;
+                walk.push_back(x);
+                const int32_t from = x;
+                x = -1;
+                for (int64_t k = lrow[from]; k < lrow[from + 1]; ++k) {
+                    const int32_t y = ledges[static_cast<size_t>(k)].second;
+                    if (!seen[y]) {
+                        x = y;
+                        if (walk.size() < 16) link |= 1u << walk.size();
+                        break;
+                    }
+                }
+            }
+        }
+        // the link closes: the last neighbour is joined to the first
+        if (deg >= 2 && std::binary_search(ledges.begin(), ledges.end(), std::make_pair(walk.back(), walk.front())))
+            link |= 1;
+        new_col.clear();
+        new_w.clear();
+        for (int32_t i : walk) {
+            new_col.push_back(nb[i]);
+            new_w.push_back(g.w[static_cast<size_t>(b + i)]);
+        }
+        std::copy(new_col.begin(), new_col.end(), g.col.begin() + b);
+        std::copy(new_w.begin(), new_w.end(), g.w.begin() + b);
+        g.link[v] = deg <= 16 ? static_cast<uint16_t>(link) : 0;  // longer rows: not used
+    }
+}
+
 }  // namespace
 
 MeshGraph build_mesh_graph(const double* vertices, int64_t n_vertices, const int64_t* faces,
@@ -241,7 +330,7 @@ MeshGraph build_mesh_graph(const double* vertices, int64_t n_vertices, const int
     g.inv.assign(static_cast<size_t>(n), 0);
     for (int32_t k = 0; k < n; ++k) g.inv[g.perm[k]] = k;
 
-    // Internal CSR with neighbours sorted by internal index.
+    // Internal CSR with neighbours sorted by internal index, then in link order.
     g.row.assign(static_cast<size_t>(n) + 1, 0);
     for (int32_t k = 0; k < n; ++k) {
         int32_t v = g.perm[k];
@@ -262,6 +351,7 @@ MeshGraph build_mesh_graph(const double* vertices, int64_t n_vertices, const int
             g.w[out++] = p.second;
         }
     }
+    order_links(g, faces, n_faces);
     set_bucket_width(g);
     return g;
 }

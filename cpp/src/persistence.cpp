@@ -20,7 +20,7 @@ struct Workspace {
     H0Workspace h0;
     std::vector<double> finite;  // this basepoint's finite pairs
     std::vector<int64_t> idx;
-    explicit Workspace(int32_t n) : dijkstra(n), h0(n) {}
+    explicit Workspace(const MeshGraph& g) : dijkstra(g), h0(g.n) {}
 };
 
 void check_basepoints(const MeshGraph& g, const std::vector<int64_t>& basepoints) {
@@ -75,7 +75,7 @@ DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& ba
     const double inf = std::numeric_limits<double>::infinity();
 
     parallel_blocks<Workspace>(
-        k, kBlock, n_threads, [&]() { return Workspace(g.n); },
+        k, kBlock, n_threads, [&]() { return Workspace(g); },
         [&](Workspace& ws, int64_t i) {
             const int32_t src = g.inv[static_cast<size_t>(basepoints[i])];
             ws.dijkstra.run<true>(g, src);

@@ -219,6 +219,52 @@ void test_bucket_stress() {
     check_soup(flat, 2000);
 }
 
+// Meshes whose links are cycles and paths, where the H0 recording keeps one
+// neighbour per run along the link (dijkstra.hpp): a torus grid (closed
+// links), a flat grid (paths on the boundary, many tied distances), the same
+// jittered, and a fan whose centre has 40 neighbours (a hub: no link mask).
+Soup grid(int nx, int ny, bool torus, double jitter, std::mt19937_64& rng) {
+    Soup s;
+    std::uniform_real_distribution<double> noise(-jitter, jitter);
+    const double pi = std::acos(-1.0);
+    for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+            if (torus) {
+                const double a = 2 * pi * i / nx, b = 2 * pi * j / ny;
+                s.v.insert(s.v.end(), {(2 + 0.7 * std::cos(b)) * std::cos(a),
+                                       (2 + 0.7 * std::cos(b)) * std::sin(a), 0.7 * std::sin(b)});
+            } else {
+                s.v.insert(s.v.end(), {i + noise(rng), j + noise(rng), 0.0});
+            }
+        }
+    }
+    const int cx = torus ? nx : nx - 1, cy = torus ? ny : ny - 1;
+    for (int j = 0; j < cy; ++j) {
+        for (int i = 0; i < cx; ++i) {
+            const int64_t a = j * nx + i, b = j * nx + (i + 1) % nx;
+            const int64_t c = ((j + 1) % ny) * nx + i, d = ((j + 1) % ny) * nx + (i + 1) % nx;
+            s.f.insert(s.f.end(), {a, b, d, a, d, c});
+        }
+    }
+    return s;
+}
+
+void test_manifolds() {
+    std::mt19937_64 rng(5);
+    check_soup(grid(12, 9, true, 0.0, rng), 3000);
+    check_soup(grid(13, 11, false, 0.0, rng), 3001);
+    check_soup(grid(13, 11, false, 0.2, rng), 3002);
+    Soup fan;
+    std::uniform_real_distribution<double> radius(0.5, 1.5);
+    fan.v = {0.0, 0.0, 0.0};
+    for (int k = 0; k < 40; ++k) {
+        const double a = 2 * std::acos(-1.0) * k / 40, r = radius(rng);
+        fan.v.insert(fan.v.end(), {r * std::cos(a), r * std::sin(a), 0.1 * r});
+        fan.f.insert(fan.f.end(), {0, 1 + k, 1 + (k + 1) % 40});
+    }
+    check_soup(fan, 3003);
+}
+
 void test_options_and_threads() {
     std::mt19937_64 rng(7);
     Soup s = random_soup(rng, 200, 500, false);
@@ -288,6 +334,7 @@ void test_errors() {
 int main() {
     test_random_soups();
     test_bucket_stress();
+    test_manifolds();
     test_options_and_threads();
     test_errors();
     return gtda_test::summary();

@@ -11,13 +11,14 @@
 // which the H0 sweep relies on; zero or tiny edges just take the heap path.
 //
 // A workspace holds O(V + E) buffers reused across sources. Per vertex it
-// keeps one 16-byte Node (distance, heap tag) so that relaxing an edge touches
-// a single cache line; after run(), `order` lists the reached vertices in pop
-// order (non-decreasing distance) and node(v).d their distances (internal
-// order; inf elsewhere). run<true> also writes, for the H0 sweep
-// (union_find.hpp), the edge stream `upper`: per popped vertex v, a 4-byte
-// record u for each neighbour u not finished yet, or v itself if there is
-// none; the high bit marks v's last record. reset() restores the nodes in
+// keeps one 16-byte Node (distance, heap tag; for H0 an unfinished flag and
+// the vertex's link mask) so that relaxing an edge touches a single cache
+// line; after run(), `order` lists the reached vertices in pop order
+// (non-decreasing distance) and node(v).d their distances (internal order; inf
+// elsewhere). run<true> also writes, for the H0 sweep (union_find.hpp), the
+// edge stream `upper`: per popped vertex v, a 4-byte record u for a neighbour
+// u not finished yet in each run of them along v's link, or v itself if there
+// is none; the high bit marks v's last record. reset() restores the nodes in
 // O(reached) time.
 #pragma once
 
@@ -32,9 +33,10 @@
 namespace gtda {
 
 struct Node {
-    double d;      // tentative / final distance
-    int32_t tag;   // heap position, kAbsent, kInBucket or kDone
-    int32_t aux;   // unused (padding to 16 bytes)
+    double d;       // tentative / final distance
+    int32_t tag;    // heap position, kAbsent, kInBucket or kDone
+    uint16_t open;  // 1 until popped (for run<true>)
+    uint16_t link;  // the graph's link mask of the vertex (a copy, at hand when it pops)
 };
 
 class DijkstraWorkspace {
@@ -43,21 +45,33 @@ class DijkstraWorkspace {
     static constexpr int32_t kDone = -2;
     static constexpr int32_t kInBucket = -3;  // listed in the current bucket
 
+    // For distances (run<false>) on graphs of n vertices.
     explicit DijkstraWorkspace(int32_t n)
-        : nodes(static_cast<size_t>(n), Node{std::numeric_limits<double>::infinity(), kAbsent, 0}),
+        : nodes(static_cast<size_t>(n), Node{std::numeric_limits<double>::infinity(), kAbsent, 1, 0}),
           bucket_(64) {
         order.reserve(static_cast<size_t>(n));
+    }
+    // For H0 too (run<true>), on graph g only: its link masks are copied into
+    // the nodes, and kept by reset(), as reading g.link when a vertex pops
+    // misses the cache on large meshes (~6 ns a vertex at 100k, measured).
+    // (Without them, run<true> takes every unfinished neighbour for a run of
+    // its own: still right, only longer.)
+    explicit DijkstraWorkspace(const MeshGraph& g) : DijkstraWorkspace(g.n) {
+        for (size_t v = 0; v < nodes.size(); ++v) nodes[v].link = g.link[v];
+        with_links_ = true;
     }
 
     std::vector<Node> nodes;      // internal order
     std::vector<int32_t> order;   // pop order (internal indices)
-    // With RecordUpper: in pop order of v, a record u for each neighbour u of
-    // v popped after it (not finished when v was popped: the ones the H0
-    // sweep meets before v), or v itself if it has no such neighbour (a
-    // component is born there); kLast (the high bit) is set on v's last
-    // record, so a backward reader meets it first and knows a new vertex
-    // begins: the next of `order`, read backwards. Every edge of the reached
-    // part appears once, at its earlier-popped end; upper_end records are used.
+    // With RecordUpper: in pop order of v, records u for neighbours u of v
+    // popped after it (not finished when v was popped: the ones the H0 sweep
+    // meets before v), one for each run of them joined in turn along v's link
+    // (so the sweep needs no other: the rest of a run is connected to it
+    // already), or v itself if it has no such neighbour (a component is born
+    // there); kLast (the high bit) is set on v's last record, so a backward
+    // reader meets it first and knows a new vertex begins: the next of
+    // `order`, read backwards. An edge appears at most once, at its
+    // earlier-popped end; upper_end records are used.
     static constexpr uint32_t kLast = 0x80000000u;
     const uint32_t* upper() const { return upper_.get(); }
     size_t upper_end = 0;
@@ -75,8 +89,8 @@ class DijkstraWorkspace {
         const int64_t mask = g.bucket_ring - 1;
         int64_t cur = 0;  // the current bucket, floor(d * inv): the sorted list and the heap
         int64_t pending = 0;  // entries in the ring (some stale)
-        // the stream holds each edge once plus at most one record per vertex;
-        // a vertex writes all its neighbours before keeping the upper ones.
+        // the stream holds at most each edge once plus one record per vertex
+        // (a hub writes all its neighbours before keeping the upper ones).
         // Not initialised: only what a run writes is read.
         if (RecordUpper && upper_capacity_ < g.col.size() + static_cast<size_t>(g.n) + 1) {
             upper_capacity_ = g.col.size() + static_cast<size_t>(g.n) + 1;
@@ -134,33 +148,14 @@ class DijkstraWorkspace {
             // Pass 1, branch-free: lower tentative distances, note the
             // improved neighbours (and, for H0, the unfinished ones). A
             // finished vertex u has d(u) <= dv <= dv + w, so it never improves.
-            int64_t n_upper = 0;
-            int64_t n_improved = 0;
-            const int64_t begin = row[v], end = row[v + 1];
-            if (end - begin > static_cast<int64_t>(improved_.size())) improved_.resize(end - begin);
-            int32_t* improved = improved_.data();
-            for (int64_t e = begin; e < end; ++e) {
-                const int32_t u = col[e];
-                const double alt = dv + w[e];
-                Node& nu = nd[u];
-                if (RecordUpper) {
-                    up[n_upper] = static_cast<uint32_t>(u);
-                    n_upper += nu.tag != kDone;
-                }
-                const bool better = alt < nu.d;
-                nu.d = better ? alt : nu.d;
-                improved[n_improved] = u;
-                n_improved += better;
-            }
-            // Pass 2: heap updates for the (few) improved neighbours.
-            for (int64_t i = 0; i < n_improved; ++i) {
-                const int32_t u = improved[i];
+            // Pass 2 then updates the queue for the (few) improved ones.
+            auto enqueue = [&](int32_t u) {
                 const double du = nd[u].d;
                 const int64_t bu = static_cast<int64_t>(du * inv);
                 if (bu != cur) {  // a later bucket: append, heap it when it comes
                     ring_[static_cast<size_t>(bu & mask)].push_back(u);
                     ++pending;
-                    continue;
+                    return;
                 }
                 // into the heap (a listed entry of the current bucket goes
                 // stale: its tag no longer says kInBucket), or up in the heap
@@ -169,21 +164,86 @@ class DijkstraWorkspace {
                     push(u, du, nd);
                 else
                     sift_up(static_cast<size_t>(tag), Entry{du, u}, nd);
+            };
+            const int64_t begin = row[v], end = row[v + 1], deg = end - begin;
+            if (!RecordUpper || deg > 16 || deg == 0) {  // the improved ones listed
+                // (and, for H0 at a hub or an isolated source, every
+                // unfinished neighbour recorded)
+                int64_t n_improved = 0, n_upper = 0;
+                if (deg > static_cast<int64_t>(improved_.size())) improved_.resize(deg);
+                int32_t* improved = improved_.data();
+                for (int64_t e = begin; e < end; ++e) {
+                    const int32_t u = col[e];
+                    const double alt = dv + w[e];
+                    Node& nu = nd[u];
+                    if (RecordUpper) {
+                        up[n_upper] = static_cast<uint32_t>(u);
+                        n_upper += nu.open;
+                    }
+                    const bool better = alt < nu.d;
+                    nu.d = better ? alt : nu.d;
+                    improved[n_improved] = u;
+                    n_improved += better;
+                }
+                for (int64_t i = 0; i < n_improved; ++i) enqueue(improved[i]);
+                if (RecordUpper) {
+                    nd[v].open = 0;
+                    up[n_upper] = static_cast<uint32_t>(v);  // kept only for a birth
+                    n_upper += n_upper == 0;
+                    up[n_upper - 1] |= kLast;
+                    up += n_upper;
+                }
+                continue;
             }
-            if (RecordUpper) {
-                up[n_upper] = static_cast<uint32_t>(v);  // kept only for a birth
-                n_upper += n_upper == 0;
-                up[n_upper - 1] |= kLast;
-                up += n_upper;
+            // With the H0 stream (rows of up to 16), the improved and the
+            // unfinished neighbours are bit masks: fewer stores, which a
+            // cache-missing Dijkstra is short of.
+            nd[v].open = 0;
+            uint64_t improved = 0, open = 0;
+            for (int64_t e = begin; e < end; ++e) {
+                const int32_t u = col[e];
+                const double alt = dv + w[e];
+                Node& nu = nd[u];
+                open |= static_cast<uint64_t>(nu.open) << (e - begin);
+                const bool better = alt < nu.d;
+                nu.d = better ? alt : nu.d;
+                improved |= static_cast<uint64_t>(better) << (e - begin);
             }
+            // One record for the first of each run of unfinished neighbours
+            // joined in turn along v's link (graph.hpp): the sweep finds the
+            // rest of a run connected to it already, as they all entered
+            // before v, with the edges between them. A closed link all
+            // unfinished is one run; no unfinished neighbour, a birth: v
+            // itself. The first record is written without a branch (most rows
+            // hold one run): an empty mask reads the row's last entry.
+            const uint64_t before = (open << 1) | (open >> (deg - 1));  // bit i: neighbour i - 1's
+            uint64_t first = open & ~(before & nd[v].link);
+            first |= open & (0 - open) & (0 - static_cast<uint64_t>(first == 0));
+            constexpr uint64_t kTop = uint64_t{1} << 63;
+            const int64_t i0 = std::min<int64_t>(__builtin_ctzll(first | kTop), deg - 1);
+            *up++ = first != 0 ? static_cast<uint32_t>(col[begin + i0]) : static_cast<uint32_t>(v);
+            for (uint64_t more = first & (first - 1); more != 0; more &= more - 1)
+                *up++ = static_cast<uint32_t>(col[begin + __builtin_ctzll(more)]);
+            up[-1] |= kLast;
+            for (; improved != 0; improved &= improved - 1)
+                enqueue(col[begin + __builtin_ctzll(improved)]);
         }
         if (RecordUpper) upper_end = static_cast<size_t>(up - upper_.get());
     }
 
     void reset() {
-        const Node fresh{std::numeric_limits<double>::infinity(), kAbsent, 0};
         Node* nd = nodes.data();
-        for (int32_t v : order) nd[v] = fresh;
+        const double inf = std::numeric_limits<double>::infinity();
+        if (with_links_) {
+            for (int32_t v : order) {  // the link copy stays
+                nd[v].d = inf;
+                nd[v].tag = kAbsent;
+                nd[v].open = 1;
+            }
+        } else {  // one store each: three cost distances-only runs ~2% (measured)
+            const Node fresh{inf, kAbsent, 1, 0};
+            for (int32_t v : order) nd[v] = fresh;
+        }
         order.clear();
     }
 
@@ -200,6 +260,7 @@ class DijkstraWorkspace {
     size_t n_heap_ = 0;
     std::vector<std::vector<int32_t>> ring_;  // later buckets, lazily (stale entries skipped)
     std::vector<Entry> bucket_;  // the current bucket's entries (each vertex once), + 8 spare
+    bool with_links_ = false;            // nodes hold the graph's link masks
     std::unique_ptr<uint32_t[]> upper_;  // the H0 edge stream (see upper())
     size_t upper_capacity_ = 0;
 

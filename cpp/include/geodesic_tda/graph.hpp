@@ -18,10 +18,17 @@ struct MeshGraph {
     int32_t n_components = 0;      // connected components (isolated vertices count)
 
     // CSR adjacency in internal order: neighbours of internal vertex v are
-    // col[row[v] .. row[v+1]) with weights w[...], sorted by internal index.
+    // col[row[v] .. row[v+1]) with weights w[...], in the order of v's link
+    // (the opposite edges of the faces around v: a cycle around an interior
+    // vertex of a manifold, a path on its boundary), walked from one end.
+    // Bit i of link[v] (rows of up to 16) is set when neighbours i - 1 and i
+    // (for bit 0: the last and the first) are corners of a common face with
+    // v, hence joined by an edge; the H0 recording (dijkstra.hpp) relies on
+    // that, and on nothing else.
     std::vector<int64_t> row;
     std::vector<int32_t> col;
     std::vector<double> w;
+    std::vector<uint16_t> link;
 
     // Dijkstra's two-level queue (dijkstra.hpp): distances are bucketed by
     // floor(d / bucket_width) in a ring of bucket_ring (a power of two)

@@ -2,14 +2,15 @@
 //
 // Vertices are swept in the reverse of Dijkstra's pop order, i.e. by
 // increasing f = -d, so no sort is needed: Dijkstra's edge stream (`upper`),
-// read backwards, gives each vertex v its neighbours already in the
-// filtration. Union-find on a compact parent array: union by rank, path
-// halving; the elder rule decides which component dies at a merge. A vertex
-// joining an existing component is pointed straight at its root, so most
-// finds take one step, and the common case (the neighbour's parent is a root,
-// and the one v already joined) runs without an unpredictable branch. The
-// arrays need no reset between runs: a vertex's entries are written when it
-// enters, before anything reads them.
+// read backwards, gives each vertex v of its neighbours already in the
+// filtration one per run along v's link, which is all union-find needs (the
+// others are connected to those already). Union-find on a compact parent
+// array: union by rank, path halving; the elder rule decides which component
+// dies at a merge. A vertex joining an existing component is pointed straight
+// at its root, so most finds take one step, and the common case (the
+// neighbour's parent is a root, and the one v already joined) runs without an
+// unpredictable branch. The arrays need no reset between runs: a vertex's
+// entries are written when it enters, before anything reads them.
 #pragma once
 
 #include <cstdint>

@@ -13,6 +13,10 @@
 3. The whole job on a ~10k-vertex mesh (Human 2): signatures, vectorization,
    classification, smoothing, timed.
 
+5. ``--option NAME=VALUE [--categories ...]``: instead of all the above,
+   leave-one-mesh-out with the defaults but one parameter changed (e.g.
+   ``distance_profile=20``), added to the previous results file's options table.
+
 Writes ``benchmarks/results/bench_segmentation.json`` and ``.md``.
 Run: ``python benchmarks/bench_segmentation.py [--quick] [--n-jobs 2]``.
 """
@@ -224,6 +228,36 @@ def timed_whole_job(humans, n_jobs, log) -> dict:
     return job
 
 
+def run_option(args, previous, log) -> int:
+    """Leave-one-mesh-out with one parameter changed from the defaults; merged into the previous results."""
+    import ast
+
+    if not previous.exists():
+        print(f"--option needs a previous results file, {previous} is missing")
+        return 1
+    name, _, value = args.option.partition("=")
+    try:
+        value = ast.literal_eval(value)
+    except (ValueError, SyntaxError):
+        print(f"--option wants NAME=VALUE with a Python literal VALUE, got {args.option!r}")
+        return 1
+    seg = VertexSegmenter(random_state=0, n_jobs=args.n_jobs).set_params(**{name: value})
+    report = json.loads(previous.read_text())
+    if args.notes is not None:
+        report["notes"] = args.notes.read_text()
+    data, _ = load_all(args.categories.split(","), args.n_jobs)
+    row = report.setdefault("options", {}).setdefault(f"{name}={value!r}", {})
+    for cat, entries in data.items():
+        t0 = time.perf_counter()
+        r = leave_one_mesh_out([e[0] for e in entries], seg, diagrams=[e[2] for e in entries])
+        log(format_table(r))
+        row[cat] = {"mean": r.mean, "min": r.min,
+                    "per_mesh": [m["vertex_accuracy"] for m in r.as_dict()["meshes"]],
+                    "seconds": time.perf_counter() - t0}
+        write_results(report)
+    return 0
+
+
 def write_results(report) -> None:
     """bench_segmentation.json and .md under benchmarks/results, atomically."""
     RESULTS.mkdir(exist_ok=True)
@@ -254,6 +288,20 @@ def markdown(report) -> str:
         refs = " / ".join("-" if x is None else f"{x:.2f}" for x in ref)
         out.append(f"| {cat} | {r['mean_vertex_accuracy']:.3f} | {r['min_vertex_accuracy']:.3f} | "
                    f"{r['mean_face_accuracy']:.3f} | {TARGETS.get(cat, float('nan')):.2f} | {refs} |")
+    if report.get("options"):
+        cats = list(report["leave_one_mesh_out"])
+        out += ["", "## Options (leave-one-mesh-out, the defaults with one parameter changed)", "",
+                "Mean per-vertex accuracy (difference to the defaults above); `--option NAME=VALUE`.", "",
+                "| option | " + " | ".join(cats) + " |", "|---|" + "---|" * len(cats)]
+        for label, row in report["options"].items():
+            cells = []
+            for cat in cats:
+                if cat not in row:
+                    cells.append("")
+                    continue
+                base = report["leave_one_mesh_out"][cat]["mean_vertex_accuracy"]
+                cells.append(f"{row[cat]['mean']:.3f} ({row[cat]['mean'] - base:+.3f})")
+            out.append(f"| {label} | " + " | ".join(cells) + " |")
     if report.get("notes"):
         out += ["", report["notes"].strip()]
     out += ["", f"## Grid (leave-one-mesh-out, {report['grid_train_size']} training vertices per mesh)", "",
@@ -286,6 +334,11 @@ def main(argv=None):
     ap.add_argument("--whole-job-only", action="store_true",
                     help="only time the whole job again (e.g. on a quiet machine); keep the accuracy "
                          "tables of the previous results file")
+    ap.add_argument("--option", default=None, metavar="NAME=VALUE",
+                    help="only leave-one-mesh-out with this VertexSegmenter parameter changed (a Python "
+                         "literal), added to the options table of the previous results file")
+    ap.add_argument("--categories", default=",".join(CATEGORIES),
+                    help="with --option: comma-separated categories (default all)")
     args = ap.parse_args(argv)
     if not ROOT.is_dir():
         print(f"skipped: the Labeled PSB sample is not at {ROOT}")
@@ -298,10 +351,14 @@ def main(argv=None):
             print(f"--whole-job-only needs a previous results file, {previous} is missing")
             return 1
         report = json.loads(previous.read_text())
+        if args.notes is not None:
+            report["notes"] = args.notes.read_text()
         data, _ = load_all(["Human"], args.n_jobs)
         report["whole_job"] = timed_whole_job(data["Human"], args.n_jobs, log)
         write_results(report)
         return 0
+    if args.option is not None:
+        return run_option(args, previous, log)
     data, sig_times = load_all(CATEGORIES, args.n_jobs)
     log(f"signatures ready ({time.perf_counter() - t_start:.0f}s; cache {CACHE})")
     seg = VertexSegmenter(random_state=0, n_jobs=args.n_jobs)

@@ -595,9 +595,12 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         the quantiles at levels ``1/N, ..., 1`` and the mean, divided by the
         mesh's scale), before the neighbourhood averages. It needs a mesh
         (not only signatures) and costs one more Dijkstra run per vertex.
-        Leave-one-mesh-out on the Labeled PSB (``N = 20``, see
-        ``benchmarks/results/bench_segmentation.md``) it lifts Hand a lot
-        and Airplane a little but costs Human: an option, off by default.
+        Leave-one-mesh-out on the Labeled PSB with ``N = 20``
+        (``benchmarks/results/bench_segmentation.md``): Hand 0.765 -> 0.798,
+        Airplane 0.797 -> 0.810, Ant unchanged, Human 0.891 -> 0.886; so an
+        option (choose it by cross-validation over meshes, e.g.
+        ``GridSearchCV``), off by default. Predicting a 10k-vertex mesh
+        takes 6.3 s with it, 3.7 s without.
     min_island : float, default 0.01
         After smoothing, islands of a predicted label smaller than this
         fraction of the vertices take the label around them

@@ -22,8 +22,10 @@ from geodesic_tda.persistence import MeshGraph
 from geodesic_tda.segmentation import (
     PersistentPoints,
     VertexSegmenter,
+    assign_regions,
     mesh_scale,
     neighbourhood_features,
+    region_counts,
     remove_islands,
     signatures,
     smooth_probabilities,
@@ -179,6 +181,107 @@ def test_remove_islands_against_networkx(humans):
     assert (out == 10 * lm.vertex_labels + 3).mean() > (noisy == 10 * lm.vertex_labels + 3).mean() + 0.1
     assert np.array_equal(remove_islands(lm, out, 0.01), out)  # nothing left to remove
     assert np.array_equal(remove_islands(lm, noisy, 0.0), noisy)
+
+
+def test_region_counts_against_networkx(humans):
+    lm = humans[0]
+    rng = np.random.default_rng(5)
+    lab = lm.vertex_labels.copy()
+    flip = rng.random(lab.size) < 0.05
+    lab[flip] = rng.integers(-1, lm.n_parts, flip.sum())
+    expected = np.zeros(lm.n_parts, dtype=np.int64)
+    for c in _nx_islands(lm, lab):
+        v = next(iter(c))
+        if len(c) >= 0.01 * lm.n_vertices and lab[v] >= 0:
+            expected[lab[v]] += 1
+    np.testing.assert_array_equal(region_counts(lm, lab, lm.n_parts), expected)
+    with pytest.raises(ValueError, match=r"labels must lie in \[-1, 2\)"):
+        region_counts(lm, lab, 2)
+
+
+def _assignment_cost(comp, size, cost, labels_of_regions, counts, penalty):
+    """Cost of giving region r the label labels_of_regions[r]: the sum of its costs, plus the
+    penalty on the smallest regions of each label beyond its count (the cheapest overflow)."""
+    total = cost[np.arange(len(size)), labels_of_regions].sum()
+    for c, cap in enumerate(counts):
+        sizes = np.sort(size[labels_of_regions == c])
+        total += penalty * sizes[: max(0, sizes.size - cap)].sum()
+    return total
+
+
+@pytest.mark.parametrize("seed", [1, 3, 6, 8, 11, 17])  # seeds whose optimum is not the argmax
+def test_assign_regions_is_the_cheapest_assignment(seed):
+    # brute force over every labelling of the regions of a small grid
+    import itertools
+
+    rng = np.random.default_rng(seed)
+    n = 7
+    v = [[i, j, 0.0] for i in range(n) for j in range(n)]
+    f = [[i * n + j, (i + 1) * n + j, i * n + j + 1] for i in range(n - 1) for j in range(n - 1)] + \
+        [[i * n + j + 1, (i + 1) * n + j, (i + 1) * n + j + 1] for i in range(n - 1) for j in range(n - 1)]
+    # a 3 x 3 patchwork of blocks, each with its own probabilities: at most 9 regions
+    block = np.array([min(i * 3 // n, 2) * 3 + min(j * 3 // n, 2) for i in range(n) for j in range(n)])
+    P = rng.dirichlet(np.ones(3), 9)[block]
+    counts = rng.integers(0, 2, 3)
+    graph = MeshGraph(np.array(v), np.array(f))
+    got = assign_regions(graph, P, counts, penalty=1.5)
+    lab = P.argmax(axis=1)
+    edges = graph.edges
+    same = edges[lab[edges[:, 0]] == lab[edges[:, 1]]]
+    import networkx as nx
+
+    G = nx.Graph()
+    G.add_nodes_from(range(n * n))
+    G.add_edges_from(same.tolist())
+    regions = [np.fromiter(c, dtype=np.int64) for c in nx.connected_components(G)]
+    assert len(regions) <= 9
+    comp = np.empty(n * n, dtype=np.int64)
+    for r, idx in enumerate(regions):
+        comp[idx] = r
+        assert np.unique(got[idx]).size == 1  # whole regions are relabelled
+    size = np.array([len(idx) for idx in regions], dtype=np.float64)
+    cost = np.array([-np.log(P[idx]).sum(axis=0) for idx in regions])
+    best = min(_assignment_cost(comp, size, cost, np.array(a), counts, 1.5)
+               for a in itertools.product(range(3), repeat=len(regions)))
+    ours = _assignment_cost(comp, size, cost, np.array([got[idx[0]] for idx in regions]), counts, 1.5)
+    assert ours == pytest.approx(best, rel=1e-12)
+    assert not np.array_equal(got, lab)  # these seeds need a relabelling: the test can fail
+
+
+def test_assign_regions_errors(humans):
+    lm = humans[0]
+    P = np.full((lm.n_vertices, 3), 1 / 3)
+    with pytest.raises(ValueError, match="counts must be 3 ints >= 0"):
+        assign_regions(lm, P, [1, 1])
+    with pytest.raises(ValueError, match="counts must be 3 ints >= 0"):
+        assign_regions(lm, P, [1, -1, 1])
+    with pytest.raises(ValueError, match="penalty must be a number >= 0"):
+        assign_regions(lm, P, [1, 1, 1], penalty=-1)
+    with pytest.raises(ValueError, match=r"proba must have shape \(n_vertices, n_classes\)"):
+        assign_regions(lm, P[:5], [1, 1, 1])
+
+
+def test_segmenter_assign_regions(humans):
+    seg = fast(assign_regions=True).fit(humans[:2])
+    expected = np.floor(np.median([region_counts(lm, lm.vertex_labels, lm.n_parts) for lm in humans[:2]],
+                                  axis=0) + 0.5)
+    np.testing.assert_array_equal(seg.region_counts_, expected)
+    P = seg.predict_proba(humans[2])
+    pred = seg.predict(humans[2])
+    np.testing.assert_array_equal(pred, seg.classes_[P.argmax(axis=1)])
+    np.testing.assert_allclose(P.sum(axis=1), 1.0)
+    # the relabelling, applied to the probabilities without it, gives the same labels
+    plain = fast().fit(humans[:2])
+    Q = plain.predict_proba(humans[2])
+    np.testing.assert_array_equal(seg.classes_[assign_regions(humans[2], Q, seg.region_counts_)], pred)
+    b = fast(assign_regions=True).fit_signatures([signatures(m) for m in humans[:2]],
+                                                 [m.vertex_labels for m in humans[:2]], humans[:2])
+    np.testing.assert_array_equal(b.region_counts_, seg.region_counts_)
+    with pytest.raises(TypeError, match="assign_regions must be True or False"):
+        fast(assign_regions="yes").fit(humans[:2])
+    with pytest.raises(ValueError, match="assign_regions=True counts part regions on each mesh"):
+        fast(neighbourhood=(), assign_regions=True).fit_signatures([signatures(humans[0])],
+                                                                   [humans[0].vertex_labels])
 
 
 def test_remove_islands_keeps_a_lone_component():

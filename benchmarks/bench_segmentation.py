@@ -15,7 +15,8 @@
 
 5. ``--option NAME=VALUE [--categories ...]``: instead of all the above,
    leave-one-mesh-out with the defaults but one parameter changed (e.g.
-   ``distance_profile=20``), added to the previous results file's options table.
+   ``distance_profile=20``; repeat ``--option`` to change several), added to the
+   previous results file's options table.
 
 Writes ``benchmarks/results/bench_segmentation.json`` and ``.md``.
 Run: ``python benchmarks/bench_segmentation.py [--quick] [--n-jobs 2]``.
@@ -235,18 +236,21 @@ def run_option(args, previous, log) -> int:
     if not previous.exists():
         print(f"--option needs a previous results file, {previous} is missing")
         return 1
-    name, _, value = args.option.partition("=")
-    try:
-        value = ast.literal_eval(value)
-    except (ValueError, SyntaxError):
-        print(f"--option wants NAME=VALUE with a Python literal VALUE, got {args.option!r}")
-        return 1
-    seg = VertexSegmenter(random_state=0, n_jobs=args.n_jobs).set_params(**{name: value})
+    params = {}
+    for option in args.option:
+        name, _, value = option.partition("=")
+        try:
+            params[name] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            print(f"--option wants NAME=VALUE with a Python literal VALUE, got {option!r}")
+            return 1
+    seg = VertexSegmenter(random_state=0, n_jobs=args.n_jobs).set_params(**params)
     report = json.loads(previous.read_text())
     if args.notes is not None:
         report["notes"] = args.notes.read_text()
     data, _ = load_all(args.categories.split(","), args.n_jobs)
-    row = report.setdefault("options", {}).setdefault(f"{name}={value!r}", {})
+    label = ", ".join(f"{k}={v!r}" for k, v in params.items())
+    row = report.setdefault("options", {}).setdefault(label, {})
     for cat, entries in data.items():
         t0 = time.perf_counter()
         r = leave_one_mesh_out([e[0] for e in entries], seg, diagrams=[e[2] for e in entries])
@@ -334,9 +338,10 @@ def main(argv=None):
     ap.add_argument("--whole-job-only", action="store_true",
                     help="only time the whole job again (e.g. on a quiet machine); keep the accuracy "
                          "tables of the previous results file")
-    ap.add_argument("--option", default=None, metavar="NAME=VALUE",
+    ap.add_argument("--option", action="append", default=None, metavar="NAME=VALUE",
                     help="only leave-one-mesh-out with this VertexSegmenter parameter changed (a Python "
-                         "literal), added to the options table of the previous results file")
+                         "literal; repeat to change several at once), added to the options table of the "
+                         "previous results file")
     ap.add_argument("--categories", default=",".join(CATEGORIES),
                     help="with --option: comma-separated categories (default all)")
     args = ap.parse_args(argv)

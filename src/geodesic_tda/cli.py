@@ -405,7 +405,8 @@ def _segmenter(args):
     """The VertexSegmenter of the segment and evaluate commands' options."""
     from .segmentation import VertexSegmenter
 
-    options = dict(random_state=args.seed, n_jobs=args.threads, distance_profile=args.distance_profile)
+    options = dict(random_state=args.seed, n_jobs=args.threads, distance_profile=args.distance_profile,
+                   assign_regions=args.assign_regions)
     if args.train_size is not None:
         options["train_size"] = args.train_size
     return VertexSegmenter(**options)
@@ -654,6 +655,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--distance-profile", type=_nonnegative_int, default=0, metavar="N",
                    help="add N quantiles and the mean of each vertex's geodesic distances to its features "
                         "(VertexSegmenter distance_profile; 20 helps Hand-like shapes; default 0: off)")
+    p.add_argument("--assign-regions", action="store_true",
+                   help="relabel whole regions so that each part has as many regions as in the training "
+                        "meshes (VertexSegmenter assign_regions)")
     big = p.add_mutually_exclusive_group()
     big.add_argument("--sample", type=_vertex_budget, metavar="N",
                      help="big meshes: sign only N random basepoints (a count, or a fraction such as 0.1) "
@@ -684,6 +688,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--distance-profile", type=_nonnegative_int, default=0, metavar="N",
                    help="add N quantiles and the mean of each vertex's geodesic distances to its features "
                         "(VertexSegmenter distance_profile; 20 helps Hand-like shapes; default 0: off)")
+    p.add_argument("--assign-regions", action="store_true",
+                   help="relabel whole regions so that each part has as many regions as in the training "
+                        "meshes (VertexSegmenter assign_regions)")
     p.add_argument("--confusion", action="store_true", help="also print the per-part confusion matrix")
     p.add_argument("--json", metavar="OUT.json", help="write the scores as JSON")
     p.add_argument("--seed", type=_nonnegative_int, default=0, help="seed (default 0)")

@@ -294,8 +294,9 @@ def markdown(report) -> str:
                    f"{r['mean_face_accuracy']:.3f} | {TARGETS.get(cat, float('nan')):.2f} | {refs} |")
     if report.get("options"):
         cats = list(report["leave_one_mesh_out"])
-        out += ["", "## Options (leave-one-mesh-out, the defaults with one parameter changed)", "",
-                "Mean per-vertex accuracy (difference to the defaults above); `--option NAME=VALUE`.", "",
+        out += ["", "## Options (leave-one-mesh-out, the defaults with some parameters changed)", "",
+                "Mean per-vertex accuracy (difference to the defaults above); `--option NAME=VALUE`, "
+                "repeated to change several.", "",
                 "| option | " + " | ".join(cats) + " |", "|---|" + "---|" * len(cats)]
         for label, row in report["options"].items():
             cells = []

@@ -701,9 +701,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         as many connected regions as it has in the training meshes (the
         median count, regions of at least 1% of the vertices;
         :func:`assign_regions`, learnt counts in ``region_counts_``).
-        Screened on the Labeled PSB (3 held-out meshes a category, smaller
-        settings): Airplane +0.038 (a mesh whose stabilizers were taken for
-        wings: 0.657 -> 0.772), Hand +0.017, Human and Ant unchanged.
+        Leave-one-mesh-out on the Labeled PSB
+        (``benchmarks/results/bench_segmentation.md``): Airplane 0.797 ->
+        0.810 (in screening, a mesh whose stabilizers were taken for wings
+        went 0.657 -> 0.772), Human unchanged, Hand 0.765 -> 0.753 (two
+        fingers given one label often touch at the palm: one region).
     min_island : float, default 0.01
         After smoothing, islands of a predicted label smaller than this
         fraction of the vertices take the label around them

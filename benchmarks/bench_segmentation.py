@@ -229,12 +229,23 @@ def timed_whole_job(humans, n_jobs, log) -> dict:
     return job
 
 
+def previous_report(previous, args, flag):
+    """The previous results file (its notes replaced by --notes), or None if it is missing."""
+    if not previous.exists():
+        print(f"{flag} needs a previous results file, {previous} is missing")
+        return None
+    report = json.loads(previous.read_text())
+    if args.notes is not None:
+        report["notes"] = args.notes.read_text()
+    return report
+
+
 def run_option(args, previous, log) -> int:
     """Leave-one-mesh-out with one parameter changed from the defaults; merged into the previous results."""
     import ast
 
-    if not previous.exists():
-        print(f"--option needs a previous results file, {previous} is missing")
+    report = previous_report(previous, args, "--option")
+    if report is None:
         return 1
     params = {}
     for option in args.option:
@@ -245,9 +256,6 @@ def run_option(args, previous, log) -> int:
             print(f"--option wants NAME=VALUE with a Python literal VALUE, got {option!r}")
             return 1
     seg = VertexSegmenter(random_state=0, n_jobs=args.n_jobs).set_params(**params)
-    report = json.loads(previous.read_text())
-    if args.notes is not None:
-        report["notes"] = args.notes.read_text()
     data, _ = load_all(args.categories.split(","), args.n_jobs)
     label = ", ".join(f"{k}={v!r}" for k, v in params.items())
     row = report.setdefault("options", {}).setdefault(label, {})
@@ -353,12 +361,9 @@ def main(argv=None):
     t_start = time.perf_counter()
     previous = RESULTS / "bench_segmentation.json"
     if args.whole_job_only:
-        if not previous.exists():
-            print(f"--whole-job-only needs a previous results file, {previous} is missing")
+        report = previous_report(previous, args, "--whole-job-only")
+        if report is None:
             return 1
-        report = json.loads(previous.read_text())
-        if args.notes is not None:
-            report["notes"] = args.notes.read_text()
         data, _ = load_all(["Human"], args.n_jobs)
         report["whole_job"] = timed_whole_job(data["Human"], args.n_jobs, log)
         write_results(report)

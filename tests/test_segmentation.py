@@ -199,7 +199,7 @@ def test_region_counts_against_networkx(humans):
         region_counts(lm, lab, 2)
 
 
-def _assignment_cost(comp, size, cost, labels_of_regions, counts, penalty):
+def _assignment_cost(size, cost, labels_of_regions, counts, penalty):
     """Cost of giving region r the label labels_of_regions[r]: the sum of its costs, plus the
     penalty on the smallest regions of each label beyond its count (the cheapest overflow)."""
     total = cost[np.arange(len(size)), labels_of_regions].sum()
@@ -235,15 +235,13 @@ def test_assign_regions_is_the_cheapest_assignment(seed):
     G.add_edges_from(same.tolist())
     regions = [np.fromiter(c, dtype=np.int64) for c in nx.connected_components(G)]
     assert len(regions) <= 9
-    comp = np.empty(n * n, dtype=np.int64)
-    for r, idx in enumerate(regions):
-        comp[idx] = r
+    for idx in regions:
         assert np.unique(got[idx]).size == 1  # whole regions are relabelled
     size = np.array([len(idx) for idx in regions], dtype=np.float64)
     cost = np.array([-np.log(P[idx]).sum(axis=0) for idx in regions])
-    best = min(_assignment_cost(comp, size, cost, np.array(a), counts, 1.5)
+    best = min(_assignment_cost(size, cost, np.array(a), counts, 1.5)
                for a in itertools.product(range(3), repeat=len(regions)))
-    ours = _assignment_cost(comp, size, cost, np.array([got[idx[0]] for idx in regions]), counts, 1.5)
+    ours = _assignment_cost(size, cost, np.array([got[idx[0]] for idx in regions]), counts, 1.5)
     assert ours == pytest.approx(best, rel=1e-12)
     assert not np.array_equal(got, lab)  # these seeds need a relabelling: the test can fail
 

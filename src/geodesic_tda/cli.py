@@ -401,6 +401,17 @@ def _part_order(names_seen: list[tuple[str, ...]]) -> tuple[str, ...]:
     return union
 
 
+def _add_segmenter_options(p, train_size_help: str) -> None:
+    """The options of the segment and evaluate commands that :func:`_segmenter` reads."""
+    p.add_argument("--train-size", type=_positive_int, metavar="N", help=train_size_help)
+    p.add_argument("--distance-profile", type=_nonnegative_int, default=0, metavar="N",
+                   help="add N quantiles and the mean of each vertex's geodesic distances to its features "
+                        "(VertexSegmenter distance_profile; 20 helps Hand-like shapes; default 0: off)")
+    p.add_argument("--assign-regions", action="store_true",
+                   help="relabel whole regions so that each part has as many regions as in the training "
+                        "meshes (VertexSegmenter assign_regions)")
+
+
 def _segmenter(args):
     """The VertexSegmenter of the segment and evaluate commands' options."""
     from .segmentation import VertexSegmenter
@@ -650,14 +661,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="predicted per-face labels, PSB format (.gz to compress)")
     p.add_argument("--png", metavar="FIG.png", help="also draw the predicted parts")
     p.add_argument("--truth", metavar="LABELS.txt", help="the true labels of the predicted mesh: print the accuracy")
-    p.add_argument("--train-size", type=_positive_int, metavar="N",
-                   help="training vertices sampled per mesh (default: the segmenter's)")
-    p.add_argument("--distance-profile", type=_nonnegative_int, default=0, metavar="N",
-                   help="add N quantiles and the mean of each vertex's geodesic distances to its features "
-                        "(VertexSegmenter distance_profile; 20 helps Hand-like shapes; default 0: off)")
-    p.add_argument("--assign-regions", action="store_true",
-                   help="relabel whole regions so that each part has as many regions as in the training "
-                        "meshes (VertexSegmenter assign_regions)")
+    _add_segmenter_options(p, "training vertices sampled per mesh (default: the segmenter's)")
     big = p.add_mutually_exclusive_group()
     big.add_argument("--sample", type=_vertex_budget, metavar="N",
                      help="big meshes: sign only N random basepoints (a count, or a fraction such as 0.1) "
@@ -683,14 +687,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--test-ids", type=_id_list, metavar="LIST", help="for --protocol across: the test meshes")
     p.add_argument("--train-fraction", type=_probability, metavar="F",
                    help="for --protocol within: fraction of the vertices to train on (default 0.05)")
-    p.add_argument("--train-size", type=_positive_int, metavar="N",
-                   help="training vertices per mesh for loo/across (default: the segmenter's)")
-    p.add_argument("--distance-profile", type=_nonnegative_int, default=0, metavar="N",
-                   help="add N quantiles and the mean of each vertex's geodesic distances to its features "
-                        "(VertexSegmenter distance_profile; 20 helps Hand-like shapes; default 0: off)")
-    p.add_argument("--assign-regions", action="store_true",
-                   help="relabel whole regions so that each part has as many regions as in the training "
-                        "meshes (VertexSegmenter assign_regions)")
+    _add_segmenter_options(p, "training vertices per mesh for loo/across (default: the segmenter's)")
     p.add_argument("--confusion", action="store_true", help="also print the per-part confusion matrix")
     p.add_argument("--json", metavar="OUT.json", help="write the scores as JSON")
     p.add_argument("--seed", type=_nonnegative_int, default=0, help="seed (default 0)")

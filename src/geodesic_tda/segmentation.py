@@ -884,7 +884,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             chosen.append(idx)
         self._fit_vectors(items, rng)
         self.train_vertices_ = chosen
-        self._fit_region_counts([(it[3], y) for it, y in zip(items, labels)])
+        if self.assign_regions:
+            self._fit_region_counts([(it[3], y) for it, y in zip(items, labels)])
         return self
 
     def fit_signatures(self, signatures, labels, meshes=None):
@@ -946,8 +947,6 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def _fit_region_counts(self, meshes_and_labels):
         """``region_counts_``: the median over training meshes of each class's region count."""
-        if not self.assign_regions:
-            return
         c = self.classes_.size
         counts = []
         for graph, y in meshes_and_labels:

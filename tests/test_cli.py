@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import shutil
+import struct
 import subprocess
 import sys
 from pathlib import Path
@@ -306,7 +307,10 @@ def test_segment_round_trip(capsys, labelled_humanoids, tmp_path):
     assert m and abs(float(m.group(1)) - 100 * vertex_acc) < 0.051
     assert abs(float(m.group(2)) - 100 * np.mean(got == target.face_labels)) < 0.051
     assert vertex_acc > 0.5
-    assert png.read_bytes()[:8] == PNG_MAGIC
+    data = png.read_bytes()
+    assert data[:8] == PNG_MAGIC
+    width, height = struct.unpack(">II", data[16:24])  # IHDR
+    assert width > 1.5 * height  # with --truth: the true parts beside the predicted ones
     assert str(out_labels) in out and str(png) in out
 
 

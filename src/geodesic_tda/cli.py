@@ -327,8 +327,6 @@ def _cmd_demo(args, out) -> int:
 
 
 def _demo_pictures(plotting, mesh, graph, predicted, accuracy, out_dir: Path) -> list[Path]:
-    from matplotlib.figure import Figure
-
     from .datasets import vertex_to_face_labels
 
     files = []
@@ -341,13 +339,8 @@ def _demo_pictures(plotting, mesh, graph, predicted, accuracy, out_dir: Path) ->
     far = np.linalg.norm(mesh.vertices[candidates] - mesh.vertices.mean(axis=0), axis=1)
     basepoint = int(candidates[np.argmax(far)])
 
-    fig = Figure(figsize=(10.0, 5.5))
-    left = fig.add_subplot(1, 2, 1, projection="3d")
-    right = fig.add_subplot(1, 2, 2, projection="3d")
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0)
-    plotting.plot_mesh(mesh, labels=mesh.face_labels, ax=left, title="true parts")
-    plotting.plot_mesh(mesh, labels=vertex_to_face_labels(mesh, predicted), ax=right, legend=False,
-                       title=f"predicted parts ({100 * accuracy:.1f}% of vertices right)")
+    fig = _truth_and_prediction(mesh, mesh.face_labels, vertex_to_face_labels(mesh, predicted), names,
+                                f"predicted parts ({100 * accuracy:.1f}% of vertices right)")
     files.append(plotting.save_figure(fig, out_dir / "demo_segmentation.png"))
 
     d = graph.distances([basepoint])[0]
@@ -511,10 +504,29 @@ def _cmd_segment(args, out) -> int:
             print(f"  (parts not in the training labels, never predicted: {', '.join(extra)})", file=out)
         title += f" ({100 * vertex_acc:.1f}% of vertices right)"
     if png is not None:
-        ax = plotting.plot_mesh(target, labels=face_labels, part_names=names, title=title)
-        plotting.save_figure(ax, png)
+        if truth_path is None:
+            figure = plotting.plot_mesh(target, labels=face_labels, part_names=names, title=title)
+        else:  # the true parts beside the predicted ones
+            figure = _truth_and_prediction(target, truth, face_labels, list(names) + extra, title)
+        plotting.save_figure(figure, png)
         print(f"written {png}", file=out)
     return 0
+
+
+def _truth_and_prediction(mesh, truth, predicted, part_names, title):
+    """A figure of the true parts (left, with the legend) beside the predicted ones (right),
+    both per-face labels coloured alike."""
+    from matplotlib.figure import Figure
+
+    from . import plotting
+
+    fig = Figure(figsize=(10.0, 5.5))
+    left = fig.add_subplot(1, 2, 1, projection="3d")
+    right = fig.add_subplot(1, 2, 2, projection="3d")
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0)
+    plotting.plot_mesh(mesh, labels=truth, part_names=part_names, ax=left, title="true parts")
+    plotting.plot_mesh(mesh, labels=predicted, part_names=part_names, ax=right, legend=False, title=title)
+    return fig
 
 
 # -- evaluate -------------------------------------------------------------------------------------

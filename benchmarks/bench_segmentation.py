@@ -219,13 +219,39 @@ def whole_job(lm, n_jobs, train):
             "accuracy": float((pred == lm.vertex_labels).mean()), "seconds": t}
 
 
+def profile_cost(lm, n_jobs, train, levels=20, repeats=3):
+    """predict() end to end with distance_profile=levels, the profiles read off the diagrams'
+    Dijkstra runs (the library's path), against computing them in a second pass (the path
+    before, still that of predict_proba_signatures); medians of interleaved repeats."""
+    from geodesic_tda.segmentation import signatures
+
+    seg = VertexSegmenter(random_state=0, n_jobs=n_jobs, distance_profile=levels).fit(train)
+    graph = MeshGraph(lm.mesh)
+    fused, separate = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        a = seg.predict_proba(graph)
+        fused.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        b = seg.predict_proba_signatures(signatures(graph, normalize=seg.normalize, n_threads=n_jobs), graph)
+        separate.append(time.perf_counter() - t0)
+        assert np.array_equal(a, b)
+    return {"levels": levels, "fused": float(np.median(fused)), "second pass": float(np.median(separate)),
+            "repeats": repeats}
+
+
 def timed_whole_job(humans, n_jobs, log) -> dict:
-    """The whole job on Human 2, trained on three other Human meshes, with the load it ran under."""
+    """The whole job on Human 2, trained on three other Human meshes, with the load it ran under;
+    and predict() with distance profiles, both ways."""
     lm_job = next(e[0] for e in humans if e[0].id == 2)
-    job = whole_job(lm_job, n_jobs, [e[0] for e in humans if e[0].id != 2][:3])
+    train = [e[0] for e in humans if e[0].id != 2][:3]
+    job = whole_job(lm_job, n_jobs, train)
     job["load_average"] = os.getloadavg()[0]
     log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
         + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
+    job["distance_profile"] = p = profile_cost(lm_job, n_jobs, train)
+    log(f"predict() with distance_profile={p['levels']}: {p['fused']:.2f}s (profiles in a second "
+        f"Dijkstra pass: {p['second pass']:.2f}s)")
     return job
 
 
@@ -329,6 +355,10 @@ def markdown(report) -> str:
     out += ["", f"## Whole job on one mesh ({j['mesh']}, {j['n_vertices']} vertices)", "",
             "| stage | seconds |", "|---|---|"]
     out += [f"| {k} | {v:.2f} |" for k, v in j["seconds"].items()]
+    if "distance_profile" in j:
+        p = j["distance_profile"]
+        out += [f"| predict() end to end with distance_profile={p['levels']} | {p['fused']:.2f} |",
+                f"| same, profiles in a second Dijkstra pass (before) | {p['second pass']:.2f} |"]
     load = f" (1-min load average {j['load_average']:.1f} when it ran)" if "load_average" in j else ""
     out += ["", f"target: < 10 s{load}", ""]
     return "\n".join(out)

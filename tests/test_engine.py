@@ -243,6 +243,30 @@ def test_distance_profile_matches_numpy_quantiles(mesh, n_levels):
     np.testing.assert_array_equal(got, g.distance_profile(None, n_levels, n_threads=1))
 
 
+@given(meshes(), st.sampled_from(["inf", "drop", "finite"]), st.sampled_from([None, 1, 2]))
+def test_diagrams_and_profiles_match_the_separate_calls(mesh, essential, max_pairs):
+    v, f = mesh
+    g = graph_of(v, f)
+    bp = np.arange(len(v))[::-1]
+    ds, prof = g.diagrams_and_profiles(bp, 7, essential=essential, max_pairs=max_pairs, n_threads=2)
+    alone = g.diagrams(bp, essential=essential, max_pairs=max_pairs, n_threads=1)
+    np.testing.assert_array_equal(ds.pairs, alone.pairs)
+    np.testing.assert_array_equal(ds.offsets, alone.offsets)
+    np.testing.assert_array_equal(ds.basepoints, bp)
+    assert ds.metadata == alone.metadata
+    np.testing.assert_array_equal(prof, g.distance_profile(bp, 7, n_threads=1))
+
+
+def test_diagrams_and_profiles_errors():
+    g = gt.MeshGraph(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]))
+    with pytest.raises(ValueError, match=r"levels must lie in \[0, 1\], got -0.5"):
+        g.diagrams_and_profiles(0, [-0.5])
+    with pytest.raises(ValueError, match="essential"):
+        g.diagrams_and_profiles(0, 3, essential="keep")
+    with pytest.raises(IndexError, match="basepoints"):
+        g.diagrams_and_profiles(3)
+
+
 def test_distance_profile_errors():
     g = gt.MeshGraph(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]))
     with pytest.raises(ValueError, match=r"levels must lie in \[0, 1\], got 1.5"):

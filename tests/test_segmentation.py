@@ -352,7 +352,10 @@ def test_distance_profile_features(humans, neighbourhood):
     np.testing.assert_allclose(got, expected, rtol=1e-12)
     b = fast(**kw).fit_signatures([signatures(m) for m in humans[:2]], [m.vertex_labels for m in humans[:2]],
                                   humans[:2])
-    assert np.allclose(seg.predict_proba(humans[2]), b.predict_proba_signatures(signatures(humans[2]), humans[2]))
+    # fit/predict read the profiles off the diagrams' Dijkstra runs, fit_signatures and
+    # predict_proba_signatures compute them apart: the same numbers
+    np.testing.assert_array_equal(seg.predict_proba(humans[2]),
+                                  b.predict_proba_signatures(signatures(humans[2]), humans[2]))
     assert (seg.predict(humans[2]) == humans[2].vertex_labels).mean() > 0.7
 
 

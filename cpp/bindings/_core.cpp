@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -144,25 +145,43 @@ PYBIND11_MODULE(_core, m) {
         .def(
             "diagrams",
             [](const MeshGraph& g, const IndexArray& basepoints, int n_threads,
-               const std::string& essential, double min_persistence, int64_t max_pairs) {
+               const std::string& essential, double min_persistence, int64_t max_pairs,
+               const std::optional<DoubleArray>& profile_levels) {
                 std::vector<int64_t> bp = read_basepoints(basepoints);
                 gtda::DiagramOptions opt;
                 opt.essential = parse_essential(essential);
                 opt.min_persistence = min_persistence;
                 opt.max_pairs = max_pairs;
+                std::vector<double> lv;
+                py::array_t<double> profiles;
+                double* profile_dst = nullptr;
+                if (profile_levels) {
+                    if (profile_levels->ndim() != 1)
+                        throw std::invalid_argument("profile_levels must be one-dimensional, got " +
+                                                    std::to_string(profile_levels->ndim()) + " dimensions");
+                    lv.assign(profile_levels->data(), profile_levels->data() + profile_levels->size());
+                    profiles = py::array_t<double>({static_cast<py::ssize_t>(bp.size()),
+                                                    static_cast<py::ssize_t>(lv.size() + 1)});
+                    profile_dst = profiles.mutable_data();
+                }
                 gtda::DiagramBatch batch;
                 {
                     py::gil_scoped_release release;
-                    batch = gtda::compute_diagrams(g, bp, opt, n_threads);
+                    batch = gtda::compute_diagrams(g, bp, opt, n_threads, profile_levels ? &lv : nullptr,
+                                                   profile_dst);
                 }
                 const auto n_pairs = static_cast<py::ssize_t>(batch.pairs.size() / 2);
                 const auto k = static_cast<py::ssize_t>(batch.offsets.size());
-                return py::make_tuple(to_numpy(std::move(batch.pairs), {n_pairs, 2}),
-                                      to_numpy(std::move(batch.offsets), {k}));
+                py::object pairs = to_numpy(std::move(batch.pairs), {n_pairs, 2});
+                py::object offsets = to_numpy(std::move(batch.offsets), {k});
+                if (profile_levels) return py::tuple(py::make_tuple(pairs, offsets, profiles));
+                return py::tuple(py::make_tuple(pairs, offsets));
             },
             py::arg("basepoints"), py::arg("n_threads") = 1, py::arg("essential") = "inf",
             py::arg("min_persistence") = 0.0, py::arg("max_pairs") = -1,
-            "H0 diagrams of -d_x for each basepoint: (pairs (N, 2), offsets (k + 1,)).");
+            py::arg("profile_levels") = py::none(),
+            "H0 diagrams of -d_x for each basepoint: (pairs (N, 2), offsets (k + 1,)), and with "
+            "profile_levels the distance profiles (k, L + 1) of the same Dijkstra runs.");
 
     // --- vectorizers ---
     // Diagrams travel as flat pairs (N, 2) and offsets (k + 1,); outputs are allocated here,

@@ -61,13 +61,46 @@ void select_and_sort(std::vector<double>& pairs, std::vector<int64_t>& idx, int6
     pairs.swap(sorted);
 }
 
+void check_levels(const std::vector<double>& levels) {
+    for (double q : levels) {
+        if (!(q >= 0.0 && q <= 1.0))
+            throw std::invalid_argument("quantile levels must lie in [0, 1], got " + std::to_string(q));
+    }
+}
+
+// The distance profile of the Dijkstra run in `ws` (before its reset): the
+// quantiles at `levels` of the reached vertices' distances, then their mean.
+void profile_row(const Dijkstra& ws, const std::vector<double>& levels, double* row) {
+    const std::vector<int32_t>& order = ws.order;  // non-decreasing distance
+    const size_t m = order.size();                 // >= 1: the basepoint itself
+    auto d = [&](size_t j) { return ws.nodes[static_cast<size_t>(order[j])].d; };
+    for (size_t l = 0; l < levels.size(); ++l) {
+        const double h = static_cast<double>(m - 1) * levels[l];
+        const size_t lo = std::min(static_cast<size_t>(h), m - 1);
+        const size_t hi = std::min(lo + 1, m - 1);
+        const double t = h - static_cast<double>(lo);
+        const double a = d(lo), b = d(hi);
+        // numpy's lerp: exact at both ends
+        row[l] = t >= 0.5 ? b - (b - a) * (1.0 - t) : a + (b - a) * t;
+    }
+    double sum = 0.0;
+    for (size_t j = 0; j < m; ++j) sum += d(j);
+    row[levels.size()] = sum / static_cast<double>(m);
+}
+
 }  // namespace
 
 DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& basepoints,
-                              const DiagramOptions& opt, int n_threads) {
+                              const DiagramOptions& opt, int n_threads,
+                              const std::vector<double>* profile_levels, double* profile_out) {
     check_basepoints(g, basepoints);
     if (!(opt.min_persistence >= 0.0))
         throw std::invalid_argument("min_persistence must be >= 0");
+    if (profile_levels != nullptr) {
+        check_levels(*profile_levels);
+        if (profile_out == nullptr) throw std::invalid_argument("profile_levels given without profile_out");
+    }
+    const size_t profile_width = profile_levels != nullptr ? profile_levels->size() + 1 : 0;
     const int64_t k = static_cast<int64_t>(basepoints.size());
     const int64_t n_blocks = (k + kBlock - 1) / kBlock;
     std::vector<std::vector<double>> block_pairs(static_cast<size_t>(n_blocks));
@@ -81,6 +114,8 @@ DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& ba
             ws.dijkstra.run<true>(g, src);
             ws.finite.clear();
             const double eb = ws.h0.run(g, ws.dijkstra, opt.min_persistence, ws.finite);
+            if (profile_levels != nullptr)
+                profile_row(ws.dijkstra, *profile_levels, profile_out + static_cast<size_t>(i) * profile_width);
             ws.dijkstra.reset();
             std::vector<double>& out = block_pairs[static_cast<size_t>(i / kBlock)];
             const size_t before = out.size();
@@ -136,32 +171,14 @@ void compute_distances(const MeshGraph& g, const std::vector<int64_t>& basepoint
 void compute_distance_profiles(const MeshGraph& g, const std::vector<int64_t>& basepoints,
                                const std::vector<double>& levels, double* out, int n_threads) {
     check_basepoints(g, basepoints);
-    for (double q : levels) {
-        if (!(q >= 0.0 && q <= 1.0))
-            throw std::invalid_argument("quantile levels must lie in [0, 1], got " + std::to_string(q));
-    }
+    check_levels(levels);
     const int64_t k = static_cast<int64_t>(basepoints.size());
     const size_t width = levels.size() + 1;
     parallel_blocks<Dijkstra>(
         k, kBlock, n_threads, [&]() { return Dijkstra(g.n); },
         [&](Dijkstra& ws, int64_t i) {
             ws.run(g, g.inv[static_cast<size_t>(basepoints[i])]);
-            const std::vector<int32_t>& order = ws.order;  // non-decreasing distance
-            const size_t m = order.size();                 // >= 1: the basepoint itself
-            auto d = [&](size_t j) { return ws.nodes[static_cast<size_t>(order[j])].d; };
-            double* row = out + static_cast<size_t>(i) * width;
-            for (size_t l = 0; l < levels.size(); ++l) {
-                const double h = static_cast<double>(m - 1) * levels[l];
-                const size_t lo = std::min(static_cast<size_t>(h), m - 1);
-                const size_t hi = std::min(lo + 1, m - 1);
-                const double t = h - static_cast<double>(lo);
-                const double a = d(lo), b = d(hi);
-                // numpy's lerp: exact at both ends
-                row[l] = t >= 0.5 ? b - (b - a) * (1.0 - t) : a + (b - a) * t;
-            }
-            double sum = 0.0;
-            for (size_t j = 0; j < m; ++j) sum += d(j);
-            row[levels.size()] = sum / static_cast<double>(m);
+            profile_row(ws, levels, out + static_cast<size_t>(i) * width);
             ws.reset();
         });
 }

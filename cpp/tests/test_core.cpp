@@ -179,6 +179,12 @@ void check_soup(const Soup& s, int trial) {
                     CHECK(got[p].first < got[p].second && got[p].second <= 0.0, "birth < death <= 0");
                 }
             }
+            // diagrams and profiles from the same runs: both identical to the separate calls
+            std::vector<double> fused(prof.size(), -1.0);
+            gtda::DiagramBatch both = gtda::compute_diagrams(g, bps, opt, 1 + trial % 3, &levels, fused.data());
+            CHECK(both.pairs == batch.pairs && both.offsets == batch.offsets,
+                  "fused diagrams differ, trial " + std::to_string(trial));
+            CHECK(fused == prof, "fused profiles differ, trial " + std::to_string(trial));
         }
     }
 }
@@ -326,6 +332,15 @@ void test_errors() {
         threw = true;
     }
     CHECK(threw, "quantile level outside [0, 1] must throw");
+    threw = false;
+    try {
+        double out[2];
+        const std::vector<double> bad{-0.5};
+        gtda::compute_diagrams(g, {0}, gtda::DiagramOptions{}, 1, &bad, out);
+    } catch (const std::invalid_argument&) {
+        threw = true;
+    }
+    CHECK(threw, "fused profile level outside [0, 1] must throw");
     CHECK(g.n_edges == 3 && g.n_components == 1, "triangle graph");
 }
 

@@ -221,17 +221,47 @@ class MeshGraph:
         -------
         DiagramSet
         """
+        return self._diagrams(basepoints, None, n_threads, essential, min_persistence, max_pairs)[0]
+
+    def diagrams_and_profiles(
+        self,
+        basepoints: Any = None,
+        levels: Any = 20,
+        *,
+        n_threads: int | None = None,
+        essential: str = "inf",
+        min_persistence: float = 0.0,
+        max_pairs: int | None = None,
+    ) -> tuple[DiagramSet, np.ndarray]:
+        """:meth:`diagrams` and :meth:`distance_profile` together, from one Dijkstra
+        run per basepoint (so in about the time of :meth:`diagrams` alone).
+
+        Returns ``(diagrams, profiles)``, equal to ``diagrams(basepoints, ...)``
+        and ``distance_profile(basepoints, levels)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from geodesic_tda import MeshGraph
+        >>> g = MeshGraph(np.array([[0., 0, 0], [1, 0, 0], [0, 2, 0]]), np.array([[0, 1, 2]]))
+        >>> ds, profiles = g.diagrams_and_profiles([0, 2], levels=[0.5, 1.0])
+        >>> ds[1].tolist(), profiles.tolist()
+        ([[-2.23606797749979, inf]], [[1.0, 2.0, 1.0], [2.0, 2.23606797749979, 1.4120226591665965]])
+        """
+        return self._diagrams(basepoints, as_levels(levels), n_threads, essential, min_persistence, max_pairs)
+
+    def _diagrams(self, basepoints, levels, n_threads, essential, min_persistence, max_pairs):
         bp = as_basepoints(basepoints, self.n_vertices)
         essential, min_persistence, max_pairs_c = _diagram_options(
             essential=essential, min_persistence=min_persistence, max_pairs=max_pairs
         )
-        pairs, offsets = self._graph.diagrams(
-            bp, as_n_threads(n_threads), essential, min_persistence, max_pairs_c
+        out = self._graph.diagrams(
+            bp, as_n_threads(n_threads), essential, min_persistence, max_pairs_c, levels
         )
         meta = {"essential": essential, "min_persistence": min_persistence}
         if max_pairs is not None:
             meta["max_pairs"] = max_pairs_c
-        return DiagramSet(pairs, offsets, bp, meta)
+        return DiagramSet(out[0], out[1], bp, meta), (out[2] if levels is not None else None)
 
     def iter_diagrams(
         self, basepoints: Any = None, *, chunk_size: int = 4096, **options: Any

@@ -689,13 +689,17 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         profile of its geodesic distances (:meth:`MeshGraph.distance_profile`:
         the quantiles at levels ``1/N, ..., 1`` and the mean, divided by the
         mesh's scale), before the neighbourhood averages. It needs a mesh
-        (not only signatures) and costs one more Dijkstra run per vertex.
+        (not only signatures); :meth:`fit` and :meth:`predict` read the
+        profiles off the Dijkstra runs of the signatures
+        (:meth:`MeshGraph.diagrams_and_profiles`), the ``*_signatures``
+        methods compute them in one more run per vertex.
         Leave-one-mesh-out on the Labeled PSB with ``N = 20``
         (``benchmarks/results/bench_segmentation.md``): Hand 0.765 -> 0.798,
         Airplane 0.797 -> 0.810, Ant unchanged, Human 0.891 -> 0.886; so an
         option (choose it by cross-validation over meshes, e.g.
         ``GridSearchCV``), off by default. Predicting a 10k-vertex mesh
-        takes 6.3 s with it, 3.7 s without.
+        takes 3.85 s with it, 3.81 s without (6.47 s with the profiles in
+        a second pass).
     assign_regions : bool, default False
         After island removal, relabel whole regions so that each part has
         as many connected regions as it has in the training meshes (the
@@ -868,7 +872,6 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self._check_params()
         meshes, labels = self._meshes_and_labels(meshes, labels)
         rng = self._rng()
-        opts = self._options()
         steps = self._steps()
         items, chosen = [], []
         for i, (m, y) in enumerate(zip(meshes, labels)):
@@ -878,14 +881,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             if idx.size == 0:
                 raise ValueError(f"labels[{i}] has no labelled vertex (all are -1)")
             if steps:  # neighbourhood averages need the signatures of every vertex
-                items.append((signatures(graph, normalize=self.normalize, **opts), y[idx], idx, graph))
+                items.append((*self._signatures(graph), y[idx], idx, graph))
             else:
-                items.append((signatures(graph, idx, normalize=self.normalize, **opts), y[idx], None, graph))
+                items.append((*self._signatures(graph, idx), y[idx], None, graph))
             chosen.append(idx)
         self._fit_vectors(items, rng)
         self.train_vertices_ = chosen
         if self.assign_regions:
-            self._fit_region_counts([(it[3], y) for it, y in zip(items, labels)])
+            self._fit_region_counts([(it[4], y) for it, y in zip(items, labels)])
         return self
 
     def fit_signatures(self, signatures, labels, meshes=None):
@@ -935,9 +938,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             if steps:
                 graph = _as_graph(meshes[i])
                 self._check_all_vertices(ds, graph, f"signatures[{i}]")
-                items.append((ds, y[idx], idx, graph))
+                items.append((ds, None, y[idx], idx, graph))
             else:
-                items.append((ds.subset(idx), y[idx], None, _as_graph(meshes[i]) if why else None))
+                items.append((ds.subset(idx), None, y[idx], None, _as_graph(meshes[i]) if why else None))
             chosen.append(ds.basepoints[idx])
         self._fit_vectors(items, rng)
         self.train_vertices_ = chosen
@@ -973,35 +976,51 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 f"vertex order, to average features over neighbourhoods; got {len(ds)} diagrams"
             )
 
-    def _vectors(self, ds, graph):
+    def _signatures(self, graph, basepoints=None, n_threads=None):
+        """The normalized signatures of ``basepoints`` of ``graph`` and, with
+        ``distance_profile``, their profiles divided by the same scale (else None),
+        from one Dijkstra run per basepoint."""
+        opts = self._options()
+        if n_threads is not None:
+            opts["n_threads"] = n_threads
+        if not self.distance_profile:
+            return signatures(graph, basepoints, normalize=self.normalize, **opts), None
+        scale = mesh_scale(graph, self.normalize)
+        ds, profile = graph.diagrams_and_profiles(basepoints, self.distance_profile, **opts)
+        meta = dict(ds.metadata, normalize=self.normalize, scale=scale)
+        return DiagramSet(ds.pairs / scale, ds.offsets, ds.basepoints, meta), profile / scale
+
+    def _vectors(self, ds, graph, profile=None):
         """Vectorized signatures, with the distance profiles of their basepoints when
-        ``distance_profile``."""
+        ``distance_profile`` (``profile``, or computed)."""
         X = np.asarray(self.vectorizer_.transform(ds), dtype=np.float64)
         if not self.distance_profile:
             return X
-        scale = ds.metadata.get("scale")
-        if scale is None:
-            scale = mesh_scale(graph, self.normalize)
-        n_threads = self._options()["n_threads"]
-        profile = graph.distance_profile(ds.basepoints, self.distance_profile, n_threads=n_threads)
-        return np.hstack([X, profile / scale])
+        if profile is None:
+            scale = ds.metadata.get("scale")
+            if scale is None:
+                scale = mesh_scale(graph, self.normalize)
+            n_threads = self._options()["n_threads"]
+            profile = graph.distance_profile(ds.basepoints, self.distance_profile, n_threads=n_threads) / scale
+        return np.hstack([X, profile])
 
-    def _features(self, ds, graph):
+    def _features(self, ds, graph, profile=None):
         """:meth:`_vectors`, with their neighbourhood averages when ``neighbourhood``."""
-        X = self._vectors(ds, graph)
+        X = self._vectors(ds, graph, profile)
         steps = self._steps()
         return neighbourhood_features(graph, X, steps) if steps else X
 
     def _fit_vectors(self, items, rng):
-        """``items``: (signatures, labels of the sample, sample indices or None, graph or None)."""
-        y = np.concatenate([it[1] for it in items])
-        sample = DiagramSet.concatenate([ds if idx is None else ds.subset(idx) for ds, _, idx, _ in items])
+        """``items``: (signatures, their distance profiles or None, labels of the sample,
+        sample indices or None, graph or None)."""
+        y = np.concatenate([it[2] for it in items])
+        sample = DiagramSet.concatenate([ds if idx is None else ds.subset(idx) for ds, _, _, idx, _ in items])
         self.vectorizer_ = default_vectorizer() if self.vectorizer is None else clone(self.vectorizer)
         self.vectorizer_.fit(sample, y)
         if self._steps():
-            X = np.vstack([self._features(ds, graph)[idx] for ds, _, idx, graph in items])
+            X = np.vstack([self._features(ds, graph, prof)[idx] for ds, prof, _, idx, graph in items])
         elif self.distance_profile:
-            X = np.vstack([self._vectors(ds, graph) for ds, _, _, graph in items])
+            X = np.vstack([self._vectors(ds, graph, prof) for ds, prof, _, _, graph in items])
         else:
             X = np.asarray(self.vectorizer_.transform(sample), dtype=np.float64)
         if self.classifier is None:
@@ -1034,8 +1053,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         if isinstance(mesh, list):
             return [self.predict_proba(m) for m in mesh]
         graph = _as_graph(mesh)
-        ds = signatures(graph, normalize=self.normalize, **self._options())
-        return self.predict_proba_signatures(ds, graph)
+        return self._proba(*self._signatures(graph), graph)
 
     def predict_proba_signatures(self, signatures, mesh=None):
         """Class probabilities from precomputed signatures of one mesh.
@@ -1047,6 +1065,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         """
         check_is_fitted(self, "classifier_")
         self._check_signatures(signatures, "signatures")
+        return self._proba(signatures, None, mesh)
+
+    def _proba(self, signatures, profile, mesh):
+        """:meth:`predict_proba_signatures`, with the signatures' distance profiles if known."""
         why = self._needs_mesh()
         if why:
             if mesh is None:
@@ -1054,7 +1076,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             graph = _as_graph(mesh)
             if self._steps():
                 self._check_all_vertices(signatures, graph, "signatures")
-            X = self._features(signatures, graph)
+            X = self._features(signatures, graph, profile)
         else:
             X = np.asarray(self.vectorizer_.transform(signatures), dtype=np.float64)
         P = self._probabilities(X)

@@ -72,7 +72,7 @@ from ._validation import describe as _describe
 from .datasets import LabeledMesh
 from .mesh import Mesh, as_mesh
 from .persistence import MeshGraph
-from .segmentation import neighbourhood_features, signatures
+from .segmentation import neighbourhood_features
 
 __all__ = [
     "TRANSFERS",
@@ -546,14 +546,10 @@ def _nearest(points: np.ndarray, weights: np.ndarray, query: np.ndarray, k: int)
 # ---------------------------------------------------------------------------------------------
 # prediction on big meshes
 # ---------------------------------------------------------------------------------------------
-def _signatures(segmenter, graph: MeshGraph, basepoints, n_threads: int):
-    opts = dict(segmenter.diagram_options or {})
-    return signatures(graph, basepoints, normalize=segmenter.normalize, n_threads=n_threads, **opts)
-
-
 def _mesh_proba(segmenter, graph: MeshGraph, n_threads: int) -> np.ndarray:
     """Unsmoothed class probabilities of every vertex (all-vertex signatures)."""
-    return segmenter._probabilities(segmenter._features(_signatures(segmenter, graph, None, n_threads), graph))
+    ds, profile = segmenter._signatures(graph, None, n_threads)
+    return segmenter._probabilities(segmenter._features(ds, graph, profile))
 
 
 def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np.ndarray,
@@ -562,8 +558,8 @@ def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np
 
     ``owner``: the index into ``basepoints`` of each vertex's nearest basepoint.
     """
-    ds = _signatures(segmenter, graph, basepoints, n_threads)
-    X = segmenter._vectors(ds, graph)
+    ds, profile = segmenter._signatures(graph, basepoints, n_threads)
+    X = segmenter._vectors(ds, graph, profile)
     steps = segmenter._steps()
     if not steps:
         return segmenter._probabilities(X)

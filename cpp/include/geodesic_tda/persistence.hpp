@@ -27,9 +27,13 @@ struct DiagramBatch {
 
 // Diagrams of the given basepoints (original vertex indices). Inside each
 // diagram, pairs are sorted by birth, then death (so the essential class,
-// the oldest, comes first).
+// the oldest, comes first). With `profile_levels` (non-null), also the
+// distance profile of each basepoint (as compute_distance_profiles), read off
+// the same Dijkstra run, into `profile_out` (k * (levels + 1) entries).
 DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& basepoints,
-                              const DiagramOptions& opt, int n_threads);
+                              const DiagramOptions& opt, int n_threads,
+                              const std::vector<double>* profile_levels = nullptr,
+                              double* profile_out = nullptr);
 
 // Geodesic distances, row b = distances from basepoints[b] to every vertex,
 // in original vertex order; inf where unreachable. `out` has k * n entries.

@@ -188,15 +188,13 @@ def run_grid(data, configs, train_size, n_jobs, log):
 def whole_job(lm, n_jobs, train):
     """Time every stage of segmenting one mesh with a segmenter trained on ``train``."""
     seg = VertexSegmenter(random_state=0, n_jobs=n_jobs).fit(train)
-    from geodesic_tda.segmentation import signatures
-
     t = {}
     t0 = time.perf_counter()
     graph = MeshGraph(lm.mesh)
-    ds = signatures(graph, normalize=seg.normalize, n_threads=n_jobs)
-    t["signatures"] = time.perf_counter() - t0
+    ds, profile = seg._signatures(graph)  # with the distance profiles when distance_profile
+    t["signatures" + (" + distance profiles" if seg.distance_profile else "")] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    X = seg.vectorizer_.transform(ds)
+    X = seg._vectors(ds, graph, profile)
     if seg.neighbourhood:
         X = neighbourhood_features(graph, X, seg.neighbourhood)
     t["vectorize" + (" + neighbourhood" if seg.neighbourhood else "")] = time.perf_counter() - t0
@@ -222,12 +220,14 @@ def whole_job(lm, n_jobs, train):
 def profile_cost(lm, n_jobs, train, levels=20, repeats=3):
     """predict() end to end with distance_profile=levels, the profiles read off the diagrams'
     Dijkstra runs (the library's path), against computing them in a second pass (the path
-    before, still that of predict_proba_signatures); medians of interleaved repeats."""
+    before, still that of predict_proba_signatures) and against distance_profile=0; medians of
+    interleaved repeats."""
     from geodesic_tda.segmentation import signatures
 
     seg = VertexSegmenter(random_state=0, n_jobs=n_jobs, distance_profile=levels).fit(train)
+    plain = VertexSegmenter(random_state=0, n_jobs=n_jobs, distance_profile=0).fit(train)
     graph = MeshGraph(lm.mesh)
-    fused, separate = [], []
+    fused, separate, without = [], [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
         a = seg.predict_proba(graph)
@@ -236,8 +236,11 @@ def profile_cost(lm, n_jobs, train, levels=20, repeats=3):
         b = seg.predict_proba_signatures(signatures(graph, normalize=seg.normalize, n_threads=n_jobs), graph)
         separate.append(time.perf_counter() - t0)
         assert np.array_equal(a, b)
+        t0 = time.perf_counter()
+        plain.predict_proba(graph)
+        without.append(time.perf_counter() - t0)
     return {"levels": levels, "fused": float(np.median(fused)), "second pass": float(np.median(separate)),
-            "repeats": repeats}
+            "without": float(np.median(without)), "repeats": repeats}
 
 
 def timed_whole_job(humans, n_jobs, log) -> dict:
@@ -251,7 +254,7 @@ def timed_whole_job(humans, n_jobs, log) -> dict:
         + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
     job["distance_profile"] = p = profile_cost(lm_job, n_jobs, train)
     log(f"predict() with distance_profile={p['levels']}: {p['fused']:.2f}s (profiles in a second "
-        f"Dijkstra pass: {p['second pass']:.2f}s)")
+        f"Dijkstra pass: {p['second pass']:.2f}s; distance_profile=0: {p['without']:.2f}s)")
     return job
 
 
@@ -359,6 +362,8 @@ def markdown(report) -> str:
         p = j["distance_profile"]
         out += [f"| predict() end to end with distance_profile={p['levels']} | {p['fused']:.2f} |",
                 f"| same, profiles in a second Dijkstra pass (before) | {p['second pass']:.2f} |"]
+        if "without" in p:
+            out.append(f"| predict() end to end with distance_profile=0 | {p['without']:.2f} |")
     load = f" (1-min load average {j['load_average']:.1f} when it ran)" if "load_average" in j else ""
     out += ["", f"target: < 10 s{load}", ""]
     return "\n".join(out)
@@ -396,6 +401,9 @@ def main(argv=None):
             return 1
         data, _ = load_all(["Human"], args.n_jobs)
         report["whole_job"] = timed_whole_job(data["Human"], args.n_jobs, log)
+        # a full run stopped at the whole job is complete now
+        report["complete"] = report.get("within_mesh") is not None and \
+            set(report["leave_one_mesh_out"]) == set(CATEGORIES)
         write_results(report)
         return 0
     if args.option is not None:

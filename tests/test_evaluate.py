@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from sklearn.base import clone
 from sklearn.ensemble import ExtraTreesClassifier
 from sklearn.metrics import confusion_matrix
 
@@ -105,6 +106,27 @@ def test_leave_one_mesh_out_with_precomputed_diagrams(humans):
     assert a.mean > 0.5
     c = across_meshes(humans[1:], humans[:1], seg())
     assert c.scores[0].vertex_accuracy == pytest.approx(a.scores[0].vertex_accuracy)
+
+
+@pytest.mark.parametrize("neighbourhood", [(1, 4), ()])
+def test_protocols_with_distance_profiles_match_fit_and_predict(humans, neighbourhood):
+    # the protocols compute each mesh's profiles once (from precomputed diagrams: apart; else
+    # with the signatures): the same predictions as fit + predict on the meshes
+    s = seg().set_params(distance_profile=5, neighbourhood=neighbourhood)
+    diagrams = [MeshGraph(lm.mesh).diagrams() for lm in humans]
+    for kw in ({}, {"diagrams": diagrams}):
+        res = leave_one_mesh_out(humans, s, **kw)
+        for i, score in enumerate(res.scores):
+            pred = clone(s).fit(humans[:i] + humans[i + 1:]).predict(humans[i])
+            assert score.vertex_accuracy == vertex_accuracy(humans[i].vertex_labels, pred)
+    w = within_mesh(humans[:1], s, train_fraction=0.1, random_state=0)
+    n = humans[0].n_vertices
+    train = np.sort(np.random.default_rng(0).choice(n, round(0.1 * n), replace=False))
+    y = np.full(n, -1)
+    y[train] = humans[0].vertex_labels[train]
+    pred = clone(s).set_params(train_size=1.0).fit([humans[0]], [y]).predict(humans[0])
+    test = np.setdiff1d(np.arange(n), train)
+    assert w.scores[0].vertex_accuracy == vertex_accuracy(humans[0].vertex_labels[test], pred[test])
 
 
 def test_protocol_errors(humans):

@@ -278,7 +278,7 @@ def test_segmenter_assign_regions(humans):
     with pytest.raises(TypeError, match="assign_regions must be True or False"):
         fast(assign_regions="yes").fit(humans[:2])
     with pytest.raises(ValueError, match="assign_regions=True counts part regions on each mesh"):
-        fast(neighbourhood=(), assign_regions=True).fit_signatures([signatures(humans[0])],
+        fast(neighbourhood=(), distance_profile=0, assign_regions=True).fit_signatures([signatures(humans[0])],
                                                                    [humans[0].vertex_labels])
 
 
@@ -334,7 +334,8 @@ def test_fit_equals_fit_signatures(humans, neighbourhood):
         assert np.array_equal(u, v)
     s = signatures(humans[2])
     assert np.allclose(a.predict_proba(humans[2]), b.predict_proba_signatures(s, humans[2]))
-    assert a.n_features_ == 271 * (1 + len(neighbourhood))  # 21 points + 5 x 50 landscape values
+    # 21 points + 5 x 50 landscape values, then 20 quantiles and the mean of the distances
+    assert a.n_features_ == (271 + 21) * (1 + len(neighbourhood))
 
 
 @pytest.mark.parametrize("neighbourhood", [(), (2, 5)])
@@ -404,7 +405,8 @@ def test_literature_pipeline_and_clone(humans):
     c.set_params(vectorizer__silhouette__resolution=20, smoothing_iter=5)
     assert seg.get_params()["vectorizer__silhouette__resolution"] == 30
     c.fit(humans[:1])
-    assert c.n_features_ == 20 * 3  # the features and their averages at the 2 default scales
+    # the features (and the 21 of the distance profile) and their averages at the 2 default scales
+    assert c.n_features_ == (20 + 21) * 3
     assert c.vectorizer is not c.vectorizer_ and not hasattr(seg, "classifier_")
 
 
@@ -457,7 +459,8 @@ def test_segmenter_errors(humans):
     with pytest.raises(ValueError, match="needs a classifier whose fit takes sample_weight"):
         fast(classifier=KNeighborsClassifier(), balance="weight").fit([lm])
     with pytest.raises(ValueError, match="was normalized with 'area'"):
-        fast(neighbourhood=()).fit_signatures([signatures(lm, normalize="area")], [lm.vertex_labels])
+        fast(neighbourhood=(), distance_profile=0).fit_signatures([signatures(lm, normalize="area")],
+                                                                  [lm.vertex_labels])
     seg = fast(train_size=100, neighbourhood=()).fit([lm])
     with pytest.raises(ValueError, match="island removal need the signatures of every vertex"):
         seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)

@@ -397,9 +397,9 @@ def _part_order(names_seen: list[tuple[str, ...]]) -> tuple[str, ...]:
 def _add_segmenter_options(p, train_size_help: str) -> None:
     """The options of the segment and evaluate commands that :func:`_segmenter` reads."""
     p.add_argument("--train-size", type=_positive_int, metavar="N", help=train_size_help)
-    p.add_argument("--distance-profile", type=_nonnegative_int, default=0, metavar="N",
-                   help="add N quantiles and the mean of each vertex's geodesic distances to its features "
-                        "(VertexSegmenter distance_profile; 20 helps Hand-like shapes; default 0: off)")
+    p.add_argument("--distance-profile", type=_nonnegative_int, metavar="N",
+                   help="the N quantiles and the mean of each vertex's geodesic distances in its features "
+                        "(VertexSegmenter distance_profile; default: the segmenter's, 20; 0: off)")
     p.add_argument("--assign-regions", action="store_true",
                    help="relabel whole regions so that each part has as many regions as in the training "
                         "meshes (VertexSegmenter assign_regions)")
@@ -409,10 +409,11 @@ def _segmenter(args):
     """The VertexSegmenter of the segment and evaluate commands' options."""
     from .segmentation import VertexSegmenter
 
-    options = dict(random_state=args.seed, n_jobs=args.threads, distance_profile=args.distance_profile,
-                   assign_regions=args.assign_regions)
+    options = dict(random_state=args.seed, n_jobs=args.threads, assign_regions=args.assign_regions)
     if args.train_size is not None:
         options["train_size"] = args.train_size
+    if args.distance_profile is not None:
+        options["distance_profile"] = args.distance_profile
     return VertexSegmenter(**options)
 
 

@@ -17,7 +17,8 @@ Protocols run a :class:`~geodesic_tda.segmentation.VertexSegmenter` over
 * :func:`across_meshes`: train on some meshes, test on others;
 * :func:`leave_one_mesh_out`: for each mesh, train on all the others.
 
-Each computes every mesh's signatures once (all vertices) and reuses them for
+Each computes every mesh's signatures (all vertices), and with the segmenter's
+``distance_profile`` their distance profiles, once, and reuses them for
 training and testing. The result, :class:`ProtocolResult`, holds one
 :class:`MeshScore` per tested mesh; :func:`format_table` prints it.
 
@@ -46,7 +47,7 @@ from .datasets import LabeledMesh, vertex_to_face_labels
 from .diagrams import DiagramSet
 from .mesh import as_mesh
 from .persistence import MeshGraph
-from .segmentation import VertexSegmenter, mesh_scale, signatures
+from .segmentation import VertexSegmenter, mesh_scale
 
 __all__ = [
     "vertex_accuracy",
@@ -269,19 +270,33 @@ class _Cache:
         self.store: dict = {}
 
     def get(self, lm: LabeledMesh):
+        """(graph, normalized signatures, seconds, distance profiles or None) of ``lm``."""
         key = id(lm)
         if key not in self.store:
             t = time.perf_counter()
             graph = MeshGraph(lm.mesh)
             raw = self.raw.get(key)
             if raw is None:
-                ds = signatures(graph, normalize=self.seg.normalize, **self.seg._options())
+                ds, profile = self.seg._signatures(graph)
             else:
                 scale = mesh_scale(graph, self.seg.normalize)
                 meta = dict(raw.metadata, normalize=self.seg.normalize, scale=scale)
                 ds = DiagramSet(raw.pairs / scale, raw.offsets, raw.basepoints, meta)
-            self.store[key] = (graph, ds, time.perf_counter() - t)
+                profile = None
+                if self.seg.distance_profile:
+                    profile = graph.distance_profile(None, self.seg.distance_profile,
+                                                     n_threads=self.seg._options()["n_threads"]) / scale
+            self.store[key] = (graph, ds, time.perf_counter() - t, profile)
         return self.store[key]
+
+    def fit(self, seg: VertexSegmenter, meshes: list, labels: list) -> None:
+        """``seg`` (of this cache's parameters) fit on the cached signatures and profiles."""
+        got = [self.get(lm) for lm in meshes]
+        seg.fit_signatures([c[1] for c in got], labels, [c[0] for c in got], _profiles=[c[3] for c in got])
+
+    def predict(self, seg: VertexSegmenter, lm: LabeledMesh) -> np.ndarray:
+        graph, ds, _, profile = self.get(lm)
+        return seg.classes_[seg._proba(ds, profile, graph).argmax(axis=1)]
 
 
 def _raw_diagrams(meshes: list, diagrams: Any) -> dict | None:
@@ -370,16 +385,16 @@ def within_mesh(meshes: Any, segmenter: VertexSegmenter | None = None, *, train_
     cache = _Cache(seg, _raw_diagrams(meshes, diagrams))
     scores = []
     for i, lm in enumerate(meshes):
-        graph, ds, t_sig = cache.get(lm)
+        t_sig = cache.get(lm)[2]
         n = lm.n_vertices
         train = np.sort(rng.choice(n, max(1, int(round(train_fraction * n))), replace=False))
         y = np.full(n, -1, dtype=np.int64)
         y[train] = lm.vertex_labels[train]
         t = time.perf_counter()
-        seg.fit_signatures([ds], [y], [graph])
+        cache.fit(seg, [lm], [y])
         t_fit = time.perf_counter() - t
         t = time.perf_counter()
-        pred = seg.predict_signatures(ds, graph)
+        pred = cache.predict(seg, lm)
         t_pred = time.perf_counter() - t
         test = np.setdiff1d(np.arange(n), train)
         scores.append(score_mesh(lm, pred, test, _name(lm, i),
@@ -406,15 +421,16 @@ def across_meshes(train: Any, test: Any, segmenter: VertexSegmenter | None = Non
                 f"all meshes must share part names (label order): mesh {_name(lm, i)} has "
                 f"{lm.part_names}, expected {names}"
             )
-    tr = [cache.get(lm) for lm in train]
+    for lm in train:
+        cache.get(lm)
     t = time.perf_counter()
-    seg.fit_signatures([c[1] for c in tr], [lm.vertex_labels for lm in train], [c[0] for c in tr])
+    cache.fit(seg, train, [lm.vertex_labels for lm in train])
     t_fit = time.perf_counter() - t
     scores = []
     for i, lm in enumerate(test):
-        graph, ds, t_sig = cache.get(lm)
+        t_sig = cache.get(lm)[2]
         t = time.perf_counter()
-        pred = seg.predict_signatures(ds, graph)
+        pred = cache.predict(seg, lm)
         t_pred = time.perf_counter() - t
         scores.append(score_mesh(lm, pred, None, _name(lm, i),
                                  {"signatures": t_sig, "fit": t_fit, "predict": t_pred}))

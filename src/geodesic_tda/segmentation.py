@@ -684,22 +684,20 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         Seeds the vertex sampling and the default classifier.
     n_jobs : int, optional
         Threads for the engine and for the default classifier.
-    distance_profile : int, default 0
+    distance_profile : int, default 20
         With ``N > 0``, append to each vertex's vectorized signature the
         profile of its geodesic distances (:meth:`MeshGraph.distance_profile`:
         the quantiles at levels ``1/N, ..., 1`` and the mean, divided by the
-        mesh's scale), before the neighbourhood averages. It needs a mesh
-        (not only signatures); :meth:`fit` and :meth:`predict` read the
-        profiles off the Dijkstra runs of the signatures
-        (:meth:`MeshGraph.diagrams_and_profiles`), the ``*_signatures``
-        methods compute them in one more run per vertex.
-        Leave-one-mesh-out on the Labeled PSB with ``N = 20``
-        (``benchmarks/results/bench_segmentation.md``): Hand 0.765 -> 0.798,
-        Airplane 0.797 -> 0.810, Ant unchanged, Human 0.891 -> 0.886; so an
-        option (choose it by cross-validation over meshes, e.g.
-        ``GridSearchCV``), off by default. Predicting a 10k-vertex mesh
-        takes 3.85 s with it, 3.81 s without (6.47 s with the profiles in
-        a second pass).
+        mesh's scale), before the neighbourhood averages; 0 for none. It
+        needs a mesh (not only signatures); :meth:`fit` and :meth:`predict`
+        read the profiles off the Dijkstra runs of the signatures
+        (:meth:`MeshGraph.diagrams_and_profiles`), so predicting a
+        10k-vertex mesh takes 3.89 s with them, 3.83 s without; the
+        ``*_signatures`` methods compute them in one more run per vertex.
+        Leave-one-mesh-out on the Labeled PSB
+        (``benchmarks/results/bench_segmentation.md``), 0 -> 20: Hand 0.765
+        -> 0.798, Airplane 0.797 -> 0.810, Ant 0.974 both, Human 0.891 ->
+        0.886; within-mesh Human 0.961 / worst mesh 0.936 both.
     assign_regions : bool, default False
         After island removal, relabel whole regions so that each part has
         as many connected regions as it has in the training meshes (the
@@ -739,7 +737,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def __init__(self, vectorizer=None, classifier=None, neighbourhood=(4, 16), smoothing="vote",
                  smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
-                 distance_profile=0, assign_regions=False):
+                 distance_profile=20, assign_regions=False):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -891,7 +889,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             self._fit_region_counts([(it[4], y) for it, y in zip(items, labels)])
         return self
 
-    def fit_signatures(self, signatures, labels, meshes=None):
+    def fit_signatures(self, signatures, labels, meshes=None, *, _profiles=None):
         """Train on precomputed signatures, sampled like :meth:`fit` does.
 
         Parameters
@@ -929,7 +927,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 raise ValueError(f"got {len(signatures)} signature sets and {len(meshes)} meshes")
         rng = self._rng()
         items, chosen = [], []
-        for i, (ds, y) in enumerate(zip(signatures, labels)):
+        # _profiles (the evaluate module's cache): each set's distance profiles, already divided
+        # by its scale, as _signatures gives them
+        profiles = [None] * len(signatures) if _profiles is None else list(_profiles)
+        for i, (ds, y, prof) in enumerate(zip(signatures, labels, profiles)):
             self._check_signatures(ds, f"signatures[{i}]")
             y = _as_label_array(y, len(ds), f"labels[{i}]")
             idx = self._sample(y, rng)
@@ -938,9 +939,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             if steps:
                 graph = _as_graph(meshes[i])
                 self._check_all_vertices(ds, graph, f"signatures[{i}]")
-                items.append((ds, None, y[idx], idx, graph))
+                items.append((ds, prof, y[idx], idx, graph))
             else:
-                items.append((ds.subset(idx), None, y[idx], None, _as_graph(meshes[i]) if why else None))
+                items.append((ds.subset(idx), None if prof is None else prof[idx], y[idx], None,
+                              _as_graph(meshes[i]) if why else None))
             chosen.append(ds.basepoints[idx])
         self._fit_vectors(items, rng)
         self.train_vertices_ = chosen

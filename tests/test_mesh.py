@@ -182,8 +182,14 @@ GOOD_OFF = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(FileNotFoundError, match="mesh file not found.*nothere.off"):
+    with pytest.raises(FileNotFoundError, match="mesh file not found.*nothere.off'$"):
         gt.load_mesh(tmp_path / "nothere.off")
+    # the gzipped file beside it is named, not read in its place
+    gzip_path = tmp_path / "nothere.off.gz"
+    gzip_path.write_bytes(gzip.compress(GOOD_OFF.encode()))
+    with pytest.raises(FileNotFoundError, match=r"nothere.off' \('.*nothere.off.gz' exists: pass that name\)"):
+        gt.load_mesh(tmp_path / "nothere.off")
+    assert gt.load_mesh(gzip_path).n_faces == 4
 
 
 def test_directory_is_not_a_mesh(tmp_path):

@@ -111,7 +111,9 @@ def load_mesh(path: str | os.PathLike, file_type: str | None = None) -> Mesh:
     """
     p = Path(path)
     if not p.is_file():
-        raise FileNotFoundError(f"mesh file not found: {str(p)!r}")
+        gz = p.with_name(p.name + ".gz")
+        hint = f" ({str(gz)!r} exists: pass that name)" if gz.is_file() else ""
+        raise FileNotFoundError(f"mesh file not found: {str(p)!r}{hint}")
     name = p.name
     compressed = name.lower().endswith(".gz")
     stem = name[:-3] if compressed else name

@@ -692,7 +692,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         needs a mesh (not only signatures); :meth:`fit` and :meth:`predict`
         read the profiles off the Dijkstra runs of the signatures
         (:meth:`MeshGraph.diagrams_and_profiles`), so predicting a
-        10k-vertex mesh takes 3.89 s with them, 3.83 s without; the
+        10k-vertex mesh takes 4.01 s with them, 3.98 s without; the
         ``*_signatures`` methods compute them in one more run per vertex.
         Leave-one-mesh-out on the Labeled PSB
         (``benchmarks/results/bench_segmentation.md``), 0 -> 20: Hand 0.765
@@ -704,10 +704,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         median count, regions of at least 1% of the vertices;
         :func:`assign_regions`, learnt counts in ``region_counts_``).
         Leave-one-mesh-out on the Labeled PSB
-        (``benchmarks/results/bench_segmentation.md``): Airplane 0.797 ->
-        0.810 (in screening, a mesh whose stabilizers were taken for wings
-        went 0.657 -> 0.772), Human unchanged, Hand 0.765 -> 0.753 (two
-        fingers given one label often touch at the palm: one region).
+        (``benchmarks/results/bench_segmentation.md``, with the default
+        distance profile): Airplane 0.810 -> 0.828 (a mesh whose stabilizers
+        were taken for wings went 0.655 -> 0.772), Human and Ant unchanged,
+        Hand 0.798 -> 0.794 (two fingers given one label often touch at the
+        palm: one region).
     min_island : float, default 0.01
         After smoothing, islands of a predicted label smaller than this
         fraction of the vertices take the label around them

@@ -248,6 +248,8 @@ def test_mmd_runs(capsys, spheres):
 def test_mmd_bad_arguments(capsys, spheres, tmp_path):
     a, _ = spheres
     assert_usage_error(capsys, ["mmd", a, tmp_path / "none.off"], "mesh file not found")
+    (tmp_path / "zipped.off.gz").write_bytes(b"")  # named in the error, not read
+    assert_usage_error(capsys, ["mmd", a, tmp_path / "zipped.off"], "zipped.off.gz' exists: pass that name")
     assert_usage_error(capsys, ["mmd", a, a, "--alpha", "2"], "argument --alpha: must be a number in (0, 1)")
     assert_usage_error(capsys, ["mmd", a, a, "--basepoints", "100000"], "n_basepoints must be at most")
 

@@ -25,6 +25,16 @@ __all__ = [
 ]
 
 
+def gz_hint(path: Any) -> str:
+    """For a missing file: ``" ('<path>.gz' exists: pass that name)"`` when that gzipped
+    file exists, else ``""`` (the Labeled PSB sample is gzipped)."""
+    from pathlib import Path
+
+    p = Path(path)
+    gz = p.with_name(p.name + ".gz")
+    return f" ({str(gz)!r} exists: pass that name)" if gz.is_file() else ""
+
+
 def describe(x: Any) -> str:
     """A short description of a received value, for error messages."""
     if isinstance(x, np.ndarray):

@@ -147,7 +147,9 @@ def _threads(text: str) -> int:
 def _existing_file(path: str, what: str) -> Path:
     p = Path(path)
     if not p.is_file():
-        raise UsageError(f"{what} not found: {path!r}")
+        from ._validation import gz_hint
+
+        raise UsageError(f"{what} not found: {path!r}{gz_hint(p)}")
     return p
 
 

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_faces, as_vertices
+from ._validation import as_faces, as_vertices, gz_hint
 
 __all__ = ["Mesh", "load_mesh", "as_mesh"]
 
@@ -111,9 +111,7 @@ def load_mesh(path: str | os.PathLike, file_type: str | None = None) -> Mesh:
     """
     p = Path(path)
     if not p.is_file():
-        gz = p.with_name(p.name + ".gz")
-        hint = f" ({str(gz)!r} exists: pass that name)" if gz.is_file() else ""
-        raise FileNotFoundError(f"mesh file not found: {str(p)!r}{hint}")
+        raise FileNotFoundError(f"mesh file not found: {str(p)!r}{gz_hint(p)}")
     name = p.name
     compressed = name.lower().endswith(".gz")
     stem = name[:-3] if compressed else name

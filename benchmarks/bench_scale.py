@@ -203,7 +203,9 @@ def part_big(quick: bool, budget_s: float, out_dir: str, previous: dict | None) 
     cfg = {"size": "20k" if quick else "100k", "chunk_size": 4096, "n_threads": 2,
            "budget_s": budget_s, "out_dir": out_dir}
     r = _spawn("big", cfg)
-    sessions = list((previous or {}).get("sessions", [])) if previous and (
+    # earlier sessions count only if this one resumed their chunks (not after a fresh start)
+    resumed = r["chunks_done"] > len(r["chunk_wall_s"])
+    sessions = list((previous or {}).get("sessions", [])) if resumed and previous and (
         previous.get("n_vertices") == r["n_vertices"]) else []
     sessions.append({k: r[k] for k in ("session_wall_s", "chunk_wall_s",
                                        "peak_rss_mib_after_each_chunk", "peak_rss_mib",

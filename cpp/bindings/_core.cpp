@@ -53,6 +53,13 @@ std::vector<int64_t> read_basepoints(const IndexArray& basepoints) {
     return out;
 }
 
+std::vector<double> read_levels(const DoubleArray& levels, const std::string& name) {
+    if (levels.ndim() != 1)
+        throw std::invalid_argument(name + " must be one-dimensional, got " + std::to_string(levels.ndim()) +
+                                    " dimensions");
+    return std::vector<double>(levels.data(), levels.data() + levels.size());
+}
+
 gtda::Essential parse_essential(const std::string& s) {
     if (s == "inf") return gtda::Essential::Inf;
     if (s == "drop") return gtda::Essential::Drop;
@@ -127,10 +134,7 @@ PYBIND11_MODULE(_core, m) {
             "distance_profiles",
             [](const MeshGraph& g, const IndexArray& basepoints, const DoubleArray& levels, int n_threads) {
                 std::vector<int64_t> bp = read_basepoints(basepoints);
-                if (levels.ndim() != 1)
-                    throw std::invalid_argument("levels must be one-dimensional, got " +
-                                                std::to_string(levels.ndim()) + " dimensions");
-                std::vector<double> lv(levels.data(), levels.data() + levels.size());
+                std::vector<double> lv = read_levels(levels, "levels");
                 const auto k = static_cast<py::ssize_t>(bp.size());
                 py::array_t<double> out({k, static_cast<py::ssize_t>(lv.size() + 1)});
                 double* dst = out.mutable_data();
@@ -156,10 +160,7 @@ PYBIND11_MODULE(_core, m) {
                 py::array_t<double> profiles;
                 double* profile_dst = nullptr;
                 if (profile_levels) {
-                    if (profile_levels->ndim() != 1)
-                        throw std::invalid_argument("profile_levels must be one-dimensional, got " +
-                                                    std::to_string(profile_levels->ndim()) + " dimensions");
-                    lv.assign(profile_levels->data(), profile_levels->data() + profile_levels->size());
+                    lv = read_levels(*profile_levels, "profile_levels");
                     profiles = py::array_t<double>({static_cast<py::ssize_t>(bp.size()),
                                                     static_cast<py::ssize_t>(lv.size() + 1)});
                     profile_dst = profiles.mutable_data();

@@ -9,6 +9,17 @@ namespace gtda_test {
 inline int failures = 0;
 inline int checks = 0;
 
+// Whether fn() throws an Exception (anything else propagates).
+template <class Exception, class Fn>
+bool throws(Fn fn) {
+    try {
+        fn();
+    } catch (const Exception&) {
+        return true;
+    }
+    return false;
+}
+
 // Prints the closing line and returns the process exit code.
 inline int summary() {
     std::printf("%d passed, %d failed\n", checks - failures, failures);

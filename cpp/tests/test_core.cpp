@@ -308,39 +308,19 @@ void test_options_and_threads() {
 void test_errors() {
     std::vector<double> v = {0, 0, 0, 1, 0, 0, 0, 1, 0};
     std::vector<int64_t> f = {0, 1, 3};
-    bool threw = false;
-    try {
-        gtda::build_mesh_graph(v.data(), 3, f.data(), 1, true);
-    } catch (const std::out_of_range&) {
-        threw = true;
-    }
-    CHECK(threw, "face out of range must throw");
+    CHECK(gtda_test::throws<std::out_of_range>([&] { gtda::build_mesh_graph(v.data(), 3, f.data(), 1, true); }),
+          "face out of range must throw");
     f = {0, 1, 2};
     gtda::MeshGraph g = gtda::build_mesh_graph(v.data(), 3, f.data(), 1, true);
-    threw = false;
-    try {
-        gtda::compute_diagrams(g, {5}, gtda::DiagramOptions{}, 1);
-    } catch (const std::out_of_range&) {
-        threw = true;
-    }
-    CHECK(threw, "basepoint out of range must throw");
-    threw = false;
-    try {
-        double out[2];
-        gtda::compute_distance_profiles(g, {0}, {1.5}, out, 1);
-    } catch (const std::invalid_argument&) {
-        threw = true;
-    }
-    CHECK(threw, "quantile level outside [0, 1] must throw");
-    threw = false;
-    try {
-        double out[2];
-        const std::vector<double> bad{-0.5};
-        gtda::compute_diagrams(g, {0}, gtda::DiagramOptions{}, 1, &bad, out);
-    } catch (const std::invalid_argument&) {
-        threw = true;
-    }
-    CHECK(threw, "fused profile level outside [0, 1] must throw");
+    CHECK(gtda_test::throws<std::out_of_range>([&] { gtda::compute_diagrams(g, {5}, gtda::DiagramOptions{}, 1); }),
+          "basepoint out of range must throw");
+    double out[2];
+    CHECK(gtda_test::throws<std::invalid_argument>([&] { gtda::compute_distance_profiles(g, {0}, {1.5}, out, 1); }),
+          "quantile level outside [0, 1] must throw");
+    const std::vector<double> bad{-0.5};
+    CHECK(gtda_test::throws<std::invalid_argument>(
+              [&] { gtda::compute_diagrams(g, {0}, gtda::DiagramOptions{}, 1, &bad, out); }),
+          "fused profile level outside [0, 1] must throw");
     CHECK(g.n_edges == 3 && g.n_components == 1, "triangle graph");
 }
 

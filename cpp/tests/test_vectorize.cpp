@@ -124,16 +124,6 @@ double max_rel_diff(const std::vector<double>& a, const std::vector<double>& b) 
     return m;
 }
 
-template <class Fn>
-bool throws_invalid(Fn fn) {
-    try {
-        fn();
-    } catch (const std::invalid_argument&) {
-        return true;
-    }
-    return false;
-}
-
 void test_landscapes() {
     std::mt19937_64 rng(7);
     for (int trial = 0; trial < 60; ++trial) {
@@ -296,29 +286,29 @@ void test_empty_and_errors() {
         CHECK(scaled, "silhouettes: (b, inf) weighs but adds no tent");
     }
     std::vector<double> bad_grid{0.0, 1.0, 0.5};
-    CHECK(throws_invalid([&] {
+    CHECK(gtda_test::throws<std::invalid_argument>([&] {
               gtda::landscapes(pairs.data(), offs.data(), 1, bad_grid.data(), 3, 1, out.data(), 1);
           }),
           "unsorted grid");
     std::vector<double> nan_grid{0.0, std::nan("")};
-    CHECK(throws_invalid([&] {
+    CHECK(gtda_test::throws<std::invalid_argument>([&] {
               gtda::silhouettes(pairs.data(), offs.data(), 1, ones.data(), nan_grid.data(), 2,
                                 out.data(), 1);
           }),
           "nan grid");
-    CHECK(throws_invalid([&] {
+    CHECK(gtda_test::throws<std::invalid_argument>([&] {
               gtda::landscapes(pairs.data(), offs.data(), 1, grid.data(), 4, 0, out.data(), 1);
           }),
           "K = 0");
-    CHECK(throws_invalid([&] {
+    CHECK(gtda_test::throws<std::invalid_argument>([&] {
               gtda::persistence_images(pairs.data(), offs.data(), 1, ones.data(), grid.data(), 2,
                                        grid.data(), 2, 0.0, out.data(), 1);
           }),
           "bandwidth 0");
     std::vector<int64_t> bad1{1, 2}, bad2{0, 3}, bad3{0, 2, 1, 2};
-    CHECK(throws_invalid([&] { gtda::check_offsets(bad1.data(), 1, 2); }), "offsets[0] != 0");
-    CHECK(throws_invalid([&] { gtda::check_offsets(bad2.data(), 1, 2); }), "offsets[-1] != N");
-    CHECK(throws_invalid([&] { gtda::check_offsets(bad3.data(), 3, 2); }), "decreasing offsets");
+    CHECK(gtda_test::throws<std::invalid_argument>([&] { gtda::check_offsets(bad1.data(), 1, 2); }), "offsets[0] != 0");
+    CHECK(gtda_test::throws<std::invalid_argument>([&] { gtda::check_offsets(bad2.data(), 1, 2); }), "offsets[-1] != N");
+    CHECK(gtda_test::throws<std::invalid_argument>([&] { gtda::check_offsets(bad3.data(), 3, 2); }), "decreasing offsets");
     gtda::check_offsets(offs.data(), 1, 2);
 }
 

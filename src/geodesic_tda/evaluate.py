@@ -47,7 +47,7 @@ from .datasets import LabeledMesh, vertex_to_face_labels
 from .diagrams import DiagramSet
 from .mesh import as_mesh
 from .persistence import MeshGraph
-from .segmentation import VertexSegmenter, mesh_scale
+from .segmentation import VertexSegmenter, _normalized, mesh_scale
 
 __all__ = [
     "vertex_accuracy",
@@ -280,12 +280,8 @@ class _Cache:
                 ds, profile = self.seg._signatures(graph)
             else:
                 scale = mesh_scale(graph, self.seg.normalize)
-                meta = dict(raw.metadata, normalize=self.seg.normalize, scale=scale)
-                ds = DiagramSet(raw.pairs / scale, raw.offsets, raw.basepoints, meta)
-                profile = None
-                if self.seg.distance_profile:
-                    profile = graph.distance_profile(None, self.seg.distance_profile,
-                                                     n_threads=self.seg._options()["n_threads"]) / scale
+                ds = _normalized(raw, scale, self.seg.normalize)
+                profile = self.seg._profile(graph, None, scale) if self.seg.distance_profile else None
             self.store[key] = (graph, ds, time.perf_counter() - t, profile)
         return self.store[key]
 

@@ -183,11 +183,12 @@ def signatures(mesh: Any, basepoints: Any = None, *, normalize: str = "diameter"
     True
     """
     graph = _as_graph(mesh)
-    scale = mesh_scale(graph, normalize)
-    ds = graph.diagrams(basepoints, **diagram_options)
-    meta = dict(ds.metadata)
-    meta.update(normalize=normalize, scale=scale)
-    return DiagramSet(ds.pairs / scale, ds.offsets, ds.basepoints, meta)
+    return _normalized(graph.diagrams(basepoints, **diagram_options), mesh_scale(graph, normalize), normalize)
+
+
+def _normalized(ds: DiagramSet, scale: float, normalize: str) -> DiagramSet:
+    """Raw diagrams ``ds`` divided by ``scale``, the metadata recording ``normalize`` and ``scale``."""
+    return DiagramSet(ds.pairs / scale, ds.offsets, ds.basepoints, dict(ds.metadata, normalize=normalize, scale=scale))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -990,8 +991,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             return signatures(graph, basepoints, normalize=self.normalize, **opts), None
         scale = mesh_scale(graph, self.normalize)
         ds, profile = graph.diagrams_and_profiles(basepoints, self.distance_profile, **opts)
-        meta = dict(ds.metadata, normalize=self.normalize, scale=scale)
-        return DiagramSet(ds.pairs / scale, ds.offsets, ds.basepoints, meta), profile / scale
+        return _normalized(ds, scale, self.normalize), profile / scale
+
+    def _profile(self, graph, basepoints, scale):
+        """The distance profiles of ``basepoints`` divided by ``scale``, in a Dijkstra run of their own."""
+        return graph.distance_profile(basepoints, self.distance_profile, n_threads=self._options()["n_threads"]) / scale
 
     def _vectors(self, ds, graph, profile=None):
         """Vectorized signatures, with the distance profiles of their basepoints when
@@ -1001,10 +1005,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             return X
         if profile is None:
             scale = ds.metadata.get("scale")
-            if scale is None:
-                scale = mesh_scale(graph, self.normalize)
-            n_threads = self._options()["n_threads"]
-            profile = graph.distance_profile(ds.basepoints, self.distance_profile, n_threads=n_threads) / scale
+            profile = self._profile(graph, ds.basepoints, mesh_scale(graph, self.normalize) if scale is None else scale)
         return np.hstack([X, profile])
 
     def _features(self, ds, graph, profile=None):

@@ -185,9 +185,8 @@ def run_grid(data, configs, train_size, n_jobs, log):
     return rows
 
 
-def whole_job(lm, n_jobs, train):
-    """Time every stage of segmenting one mesh with a segmenter trained on ``train``."""
-    seg = VertexSegmenter(random_state=0, n_jobs=n_jobs).fit(train)
+def whole_job(lm, seg):
+    """Time every stage of segmenting one mesh with the fitted segmenter ``seg``."""
     t = {}
     t0 = time.perf_counter()
     graph = MeshGraph(lm.mesh)
@@ -217,14 +216,16 @@ def whole_job(lm, n_jobs, train):
             "accuracy": float((pred == lm.vertex_labels).mean()), "seconds": t}
 
 
-def profile_cost(lm, n_jobs, train, levels=20, repeats=3):
-    """predict() end to end with distance_profile=levels, the profiles read off the diagrams'
-    Dijkstra runs (the library's path), against computing them in a second pass (the path
-    before, still that of predict_proba_signatures) and against distance_profile=0; medians of
-    interleaved repeats."""
+def profile_cost(lm, n_jobs, train, seg, repeats=3):
+    """predict() end to end of ``seg`` (fitted on ``train``; one with distance_profile=20 if it
+    has none), the profiles read off the diagrams' Dijkstra runs (the library's path), against
+    computing them in a second pass (the path before, still that of predict_proba_signatures)
+    and against distance_profile=0; medians of interleaved repeats."""
     from geodesic_tda.segmentation import signatures
 
-    seg = VertexSegmenter(random_state=0, n_jobs=n_jobs, distance_profile=levels).fit(train)
+    if not seg.distance_profile:
+        seg = VertexSegmenter(random_state=0, n_jobs=n_jobs, distance_profile=20).fit(train)
+    levels = seg.distance_profile
     plain = VertexSegmenter(random_state=0, n_jobs=n_jobs, distance_profile=0).fit(train)
     graph = MeshGraph(lm.mesh)
     fused, separate, without = [], [], []
@@ -248,11 +249,12 @@ def timed_whole_job(humans, n_jobs, log) -> dict:
     and predict() with distance profiles, both ways."""
     lm_job = next(e[0] for e in humans if e[0].id == 2)
     train = [e[0] for e in humans if e[0].id != 2][:3]
-    job = whole_job(lm_job, n_jobs, train)
+    seg = VertexSegmenter(random_state=0, n_jobs=n_jobs).fit(train)
+    job = whole_job(lm_job, seg)
     job["load_average"] = os.getloadavg()[0]
     log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
         + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
-    job["distance_profile"] = p = profile_cost(lm_job, n_jobs, train)
+    job["distance_profile"] = p = profile_cost(lm_job, n_jobs, train, seg)
     log(f"predict() with distance_profile={p['levels']}: {p['fused']:.2f}s (profiles in a second "
         f"Dijkstra pass: {p['second pass']:.2f}s; distance_profile=0: {p['without']:.2f}s)")
     return job

@@ -14,6 +14,7 @@
 
 #include "geodesic_tda/graph.hpp"
 #include "geodesic_tda/persistence.hpp"
+#include "geodesic_tda/shape.hpp"
 #include "geodesic_tda/vectorize.hpp"
 
 namespace py = pybind11;
@@ -271,4 +272,41 @@ PYBIND11_MODULE(_core, m) {
         py::arg("bandwidth"), py::arg("n_threads") = 1,
         "Gaussian persistence images in (birth, persistence) coordinates: (k, ny * nx) float64,"
         " rows of persistence ys, columns of birth xs.");
+
+    // --- local shape ---
+    m.def(
+        "local_shape",
+        [](const DoubleArray& queries, const DoubleArray& normals, const DoubleArray& points,
+           const DoubleArray& point_normals, const DoubleArray& radii, double cos_cone,
+           double facing, double min_dist, int64_t n_nearest, int n_threads) {
+            auto check3 = [](const DoubleArray& a, const char* name) {
+                if (a.ndim() != 2 || a.shape(1) != 3)
+                    throw std::invalid_argument(std::string(name) + " must have shape (n, 3)");
+                return static_cast<int64_t>(a.shape(0));
+            };
+            const int64_t n = check3(queries, "queries"), m = check3(points, "points");
+            if (check3(normals, "normals") != n)
+                throw std::invalid_argument("normals must have one row per query");
+            if (check3(point_normals, "point_normals") != m)
+                throw std::invalid_argument("point_normals must have one row per point");
+            const std::vector<double> r = read_levels(radii, "radii");
+            const int64_t R = static_cast<int64_t>(r.size());
+            py::array_t<double> moments({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(R),
+                                         static_cast<py::ssize_t>(10)});
+            py::array_t<double> thickness({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(2)});
+            double* mo = moments.mutable_data();
+            double* th = thickness.mutable_data();
+            {
+                py::gil_scoped_release release;
+                gtda::local_shape(queries.data(), normals.data(), n, points.data(),
+                                  point_normals.data(), m, r.data(), R, cos_cone, facing, min_dist,
+                                  n_nearest, mo, th, n_threads);
+            }
+            return py::make_tuple(moments, thickness);
+        },
+        py::arg("queries"), py::arg("normals"), py::arg("points"), py::arg("point_normals"),
+        py::arg("radii"), py::arg("cos_cone"), py::arg("facing"), py::arg("min_dist"),
+        py::arg("n_nearest"), py::arg("n_threads") = 1,
+        "Ball moments (n, R, 10) of the samples around each query and inward-cone thickness "
+        "(n, 2: nearest, median of the n_nearest nearest; NaN if none).");
 }

@@ -28,6 +28,7 @@ _SUBMODULES = (
     "datasets",
     "plotting",
     "segmentation",
+    "shape",
     "transfer",
     "evaluate",
     "stats",
@@ -52,6 +53,7 @@ _LAZY_NAMES = {
     "make_humanoid": "datasets",
     "mmd_test": "stats",
     "diagram_distance": "stability",
+    "local_shape_features": "shape",
 }
 
 __all__ = [

@@ -402,6 +402,9 @@ def _add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--distance-profile", type=_nonnegative_int, metavar="N",
                    help="the N quantiles and the mean of each vertex's geodesic distances in its features "
                         "(VertexSegmenter distance_profile; default: the segmenter's, 20; 0: off)")
+    p.add_argument("--no-local-shape", dest="local_shape", action="store_false",
+                   help="leave out the local shape (thickness and local PCA) from the features "
+                        "(VertexSegmenter local_shape=False)")
     p.add_argument("--assign-regions", action="store_true",
                    help="relabel whole regions so that each part has as many regions as in the training "
                         "meshes (VertexSegmenter assign_regions)")
@@ -411,7 +414,8 @@ def _segmenter(args):
     """The VertexSegmenter of the segment and evaluate commands' options."""
     from .segmentation import VertexSegmenter
 
-    options = dict(random_state=args.seed, n_jobs=args.threads, assign_regions=args.assign_regions)
+    options = dict(random_state=args.seed, n_jobs=args.threads, assign_regions=args.assign_regions,
+                   local_shape=args.local_shape)
     if args.train_size is not None:
         options["train_size"] = args.train_size
     if args.distance_profile is not None:

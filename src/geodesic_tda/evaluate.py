@@ -281,7 +281,7 @@ class _Cache:
             else:
                 scale = mesh_scale(graph, self.seg.normalize)
                 ds = _normalized(raw, scale, self.seg.normalize)
-                profile = self.seg._profile(graph, None, scale) if self.seg.distance_profile else None
+                profile = self.seg._columns(graph, None, scale)
             self.store[key] = (graph, ds, time.perf_counter() - t, profile)
         return self.store[key]
 

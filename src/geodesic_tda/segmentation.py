@@ -62,6 +62,7 @@ from .datasets import LabeledMesh
 from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
 from .persistence import MeshGraph
+from .shape import local_shape_features
 from .vectorize import DiagramSelector, Landscape
 
 __all__ = [
@@ -710,6 +711,18 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         were taken for wings went 0.655 -> 0.772), Human and Ant unchanged,
         Hand 0.798 -> 0.794 (two fingers given one label often touch at the
         palm: one region).
+    local_shape : bool, default True
+        Append to each vertex's features its local extrinsic shape
+        (:func:`~geodesic_tda.shape.local_shape_features`: the thickness of
+        the solid along the inward normal and local PCA at 4 radii, 22
+        columns, lengths over the geodesic diameter), before the
+        neighbourhood averages. The signatures see where a vertex sits among
+        the shape's extremities, not how thick the shape is there: a wing
+        root and the fuselage beside it differ mostly in thickness.
+        Leave-one-mesh-out on the Labeled PSB
+        (``benchmarks/results/bench_segmentation.md``), False -> True:
+        LOCAL_SHAPE_NUMBERS. It needs the mesh; about 1 s for a 10k-vertex
+        mesh on 2 threads.
     min_island : float, default 0.01
         After smoothing, islands of a predicted label smaller than this
         fraction of the vertices take the label around them
@@ -739,7 +752,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def __init__(self, vectorizer=None, classifier=None, neighbourhood=(4, 16), smoothing="vote",
                  smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
-                 distance_profile=20, assign_regions=False):
+                 distance_profile=20, assign_regions=False, local_shape=True):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -755,6 +768,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.min_island = min_island
         self.distance_profile = distance_profile
         self.assign_regions = assign_regions
+        self.local_shape = local_shape
 
     # -- parameters ------------------------------------------------------------------------
     def _options(self) -> dict:
@@ -785,6 +799,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
         if not isinstance(self.assign_regions, (bool, np.bool_)):
             raise TypeError(f"assign_regions must be True or False, got {_describe(self.assign_regions)}")
+        if not isinstance(self.local_shape, (bool, np.bool_)):
+            raise TypeError(f"local_shape must be True or False, got {_describe(self.local_shape)}")
         dp = self.distance_profile
         if isinstance(dp, bool) or not isinstance(dp, numbers.Integral) or dp < 0:
             raise ValueError(f"distance_profile must be an int >= 0 (quantile levels; 0: off), got {dp!r}")
@@ -797,6 +813,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             return f"neighbourhood={self._steps()!r} averages features over each mesh"
         if self.distance_profile:
             return f"distance_profile={self.distance_profile!r} reads distances on each mesh"
+        if self.local_shape:
+            return "local_shape=True reads the shape of each mesh"
         return ""
 
     def _steps(self) -> tuple:
@@ -922,15 +940,15 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             if meshes is None:
                 raise ValueError(
                     f"{why}: pass the meshes (fit_signatures(signatures, labels, meshes)), or set "
-                    "neighbourhood=(), distance_profile=0 and assign_regions=False"
+                    "neighbourhood=(), distance_profile=0, local_shape=False and assign_regions=False"
                 )
             meshes = list(meshes)
             if len(meshes) != len(signatures):
                 raise ValueError(f"got {len(signatures)} signature sets and {len(meshes)} meshes")
         rng = self._rng()
         items, chosen = [], []
-        # _profiles (the evaluate module's cache): each set's distance profiles, already divided
-        # by its scale, as _signatures gives them
+        # _profiles (the evaluate module's cache): each set's per-vertex columns (distance
+        # profiles over its scale, local shape), as _signatures gives them
         profiles = [None] * len(signatures) if _profiles is None else list(_profiles)
         for i, (ds, y, prof) in enumerate(zip(signatures, labels, profiles)):
             self._check_signatures(ds, f"signatures[{i}]")
@@ -981,32 +999,53 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             )
 
     def _signatures(self, graph, basepoints=None, n_threads=None):
-        """The normalized signatures of ``basepoints`` of ``graph`` and, with
-        ``distance_profile``, their profiles divided by the same scale (else None),
-        from one Dijkstra run per basepoint."""
+        """The normalized signatures of ``basepoints`` of ``graph`` and their per-vertex
+        columns (:meth:`_columns`; None without ``distance_profile`` and ``local_shape``),
+        the distance profiles read off the signatures' own Dijkstra runs."""
         opts = self._options()
         if n_threads is not None:
             opts["n_threads"] = n_threads
         if not self.distance_profile:
-            return signatures(graph, basepoints, normalize=self.normalize, **opts), None
+            ds = signatures(graph, basepoints, normalize=self.normalize, **opts)
+            return ds, self._shape(graph, ds.basepoints, opts["n_threads"])
         scale = mesh_scale(graph, self.normalize)
         ds, profile = graph.diagrams_and_profiles(basepoints, self.distance_profile, **opts)
-        return _normalized(ds, scale, self.normalize), profile / scale
+        ds = _normalized(ds, scale, self.normalize)
+        return ds, self._with_shape(profile / scale, graph, ds.basepoints, opts["n_threads"])
 
-    def _profile(self, graph, basepoints, scale):
-        """The distance profiles of ``basepoints`` divided by ``scale``, in a Dijkstra run of their own."""
-        return graph.distance_profile(basepoints, self.distance_profile, n_threads=self._options()["n_threads"]) / scale
-
-    def _vectors(self, ds, graph, profile=None):
-        """Vectorized signatures, with the distance profiles of their basepoints when
-        ``distance_profile`` (``profile``, or computed)."""
-        X = np.asarray(self.vectorizer_.transform(ds), dtype=np.float64)
+    def _columns(self, graph, basepoints, scale):
+        """The per-vertex columns appended to the vectorized signatures of ``basepoints``
+        (None for every vertex): the distance profiles divided by ``scale`` (in a
+        Dijkstra run of their own) and the local shape, or None if neither is on."""
+        n_threads = self._options()["n_threads"]
         if not self.distance_profile:
+            return self._shape(graph, basepoints, n_threads)
+        profile = graph.distance_profile(basepoints, self.distance_profile, n_threads=n_threads) / scale
+        return self._with_shape(profile, graph, basepoints, n_threads)
+
+    def _shape(self, graph, basepoints, n_threads):
+        """:func:`local_shape_features` of ``basepoints`` with ``local_shape``, else None."""
+        if not self.local_shape:
+            return None
+        scale = mesh_scale(graph, "diameter")
+        return local_shape_features(graph, basepoints, scale=scale, n_threads=n_threads)
+
+    def _with_shape(self, profile, graph, basepoints, n_threads):
+        shape = self._shape(graph, basepoints, n_threads)
+        return profile if shape is None else np.hstack([profile, shape])
+
+    def _vectors(self, ds, graph, columns=None):
+        """Vectorized signatures, with the per-vertex columns of their basepoints
+        (``columns``, or computed by :meth:`_columns`) when ``distance_profile`` or
+        ``local_shape``."""
+        X = np.asarray(self.vectorizer_.transform(ds), dtype=np.float64)
+        if not (self.distance_profile or self.local_shape):
             return X
-        if profile is None:
+        if columns is None:
             scale = ds.metadata.get("scale")
-            profile = self._profile(graph, ds.basepoints, mesh_scale(graph, self.normalize) if scale is None else scale)
-        return np.hstack([X, profile])
+            columns = self._columns(graph, ds.basepoints,
+                                    mesh_scale(graph, self.normalize) if scale is None else scale)
+        return np.hstack([X, columns])
 
     def _features(self, ds, graph, profile=None):
         """:meth:`_vectors`, with their neighbourhood averages when ``neighbourhood``."""
@@ -1023,7 +1062,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.vectorizer_.fit(sample, y)
         if self._steps():
             X = np.vstack([self._features(ds, graph, prof)[idx] for ds, prof, _, idx, graph in items])
-        elif self.distance_profile:
+        elif self.distance_profile or self.local_shape:
             X = np.vstack([self._vectors(ds, graph, prof) for ds, prof, _, _, graph in items])
         else:
             X = np.asarray(self.vectorizer_.transform(sample), dtype=np.float64)

@@ -190,8 +190,9 @@ def whole_job(lm, seg):
     t = {}
     t0 = time.perf_counter()
     graph = MeshGraph(lm.mesh)
-    ds, profile = seg._signatures(graph)  # with the distance profiles when distance_profile
-    t["signatures" + (" + distance profiles" if seg.distance_profile else "")] = time.perf_counter() - t0
+    ds, profile = seg._signatures(graph)  # with the distance profiles and the local shape when on
+    t["signatures" + (" + distance profiles" if seg.distance_profile else "")
+      + (" + local shape" if seg.local_shape else "")] = time.perf_counter() - t0
     t0 = time.perf_counter()
     X = seg._vectors(ds, graph, profile)
     if seg.neighbourhood:
@@ -220,15 +221,16 @@ def profile_cost(lm, n_jobs, train, seg, repeats=3):
     """predict() end to end of ``seg`` (fitted on ``train``; one with distance_profile=20 if it
     has none), the profiles read off the diagrams' Dijkstra runs (the library's path), against
     computing them in a second pass (the path before, still that of predict_proba_signatures)
-    and against distance_profile=0; medians of interleaved repeats."""
+    and against distance_profile=0, and against local_shape=False; medians of interleaved repeats."""
     from geodesic_tda.segmentation import signatures
 
     if not seg.distance_profile:
         seg = VertexSegmenter(random_state=0, n_jobs=n_jobs, distance_profile=20).fit(train)
     levels = seg.distance_profile
     plain = VertexSegmenter(random_state=0, n_jobs=n_jobs, distance_profile=0).fit(train)
+    flat = VertexSegmenter(random_state=0, n_jobs=n_jobs, local_shape=False).fit(train)
     graph = MeshGraph(lm.mesh)
-    fused, separate, without = [], [], []
+    fused, separate, without, shapeless = [], [], [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
         a = seg.predict_proba(graph)
@@ -240,8 +242,12 @@ def profile_cost(lm, n_jobs, train, seg, repeats=3):
         t0 = time.perf_counter()
         plain.predict_proba(graph)
         without.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        flat.predict_proba(graph)
+        shapeless.append(time.perf_counter() - t0)
     return {"levels": levels, "fused": float(np.median(fused)), "second pass": float(np.median(separate)),
-            "without": float(np.median(without)), "repeats": repeats}
+            "without": float(np.median(without)), "without local shape": float(np.median(shapeless)),
+            "repeats": repeats}
 
 
 def timed_whole_job(humans, n_jobs, log) -> dict:
@@ -256,7 +262,8 @@ def timed_whole_job(humans, n_jobs, log) -> dict:
         + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
     job["distance_profile"] = p = profile_cost(lm_job, n_jobs, train, seg)
     log(f"predict() with distance_profile={p['levels']}: {p['fused']:.2f}s (profiles in a second "
-        f"Dijkstra pass: {p['second pass']:.2f}s; distance_profile=0: {p['without']:.2f}s)")
+        f"Dijkstra pass: {p['second pass']:.2f}s; distance_profile=0: {p['without']:.2f}s; "
+        f"local_shape=False: {p['without local shape']:.2f}s)")
     return job
 
 
@@ -366,6 +373,8 @@ def markdown(report) -> str:
                 f"| same, profiles in a second Dijkstra pass (before) | {p['second pass']:.2f} |"]
         if "without" in p:
             out.append(f"| predict() end to end with distance_profile=0 | {p['without']:.2f} |")
+        if "without local shape" in p:
+            out.append(f"| predict() end to end with local_shape=False | {p['without local shape']:.2f} |")
     load = f" (1-min load average {j['load_average']:.1f} when it ran)" if "load_average" in j else ""
     out += ["", f"target: < 10 s{load}", ""]
     return "\n".join(out)

@@ -278,7 +278,7 @@ def test_segmenter_assign_regions(humans):
     with pytest.raises(TypeError, match="assign_regions must be True or False"):
         fast(assign_regions="yes").fit(humans[:2])
     with pytest.raises(ValueError, match="assign_regions=True counts part regions on each mesh"):
-        fast(neighbourhood=(), distance_profile=0, local_shape=False,
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False,
              assign_regions=True).fit_signatures([signatures(humans[0])], [humans[0].vertex_labels])
 
 
@@ -335,8 +335,8 @@ def test_fit_equals_fit_signatures(humans, neighbourhood):
     s = signatures(humans[2])
     assert np.allclose(a.predict_proba(humans[2]), b.predict_proba_signatures(s, humans[2]))
     # 21 points + 5 x 50 landscape values, then 20 quantiles and the mean of the distances,
-    # then the 22 local shape columns
-    assert a.n_features_ == (271 + 21 + 22) * (1 + len(neighbourhood))
+    # then the 22 local shape columns and the 4 of the principal frame
+    assert a.n_features_ == (271 + 21 + 22 + 4) * (1 + len(neighbourhood))
 
 
 @pytest.mark.parametrize("neighbourhood", [(), (2, 5)])
@@ -345,7 +345,7 @@ def test_distance_profile_features(humans, neighbourhood):
     lm = humans[0]
     kw = dict(smoothing="none", neighbourhood=neighbourhood, distance_profile=4)
     seg = fast(**kw).fit(humans[:2])
-    assert seg.n_features_ == (271 + 5 + 22) * (1 + len(neighbourhood))
+    assert seg.n_features_ == (271 + 5 + 22 + 4) * (1 + len(neighbourhood))
     graph = MeshGraph(lm.mesh)
     sig = signatures(graph)
     d = dijkstra(graph.to_scipy(), indices=np.arange(0, graph.n_vertices, 97)) / mesh_scale(lm)
@@ -406,9 +406,9 @@ def test_literature_pipeline_and_clone(humans):
     c.set_params(vectorizer__silhouette__resolution=20, smoothing_iter=5)
     assert seg.get_params()["vectorizer__silhouette__resolution"] == 30
     c.fit(humans[:1])
-    # the features (and the 21 of the distance profile, the 22 of the local shape) and their
-    # averages at the 2 default scales
-    assert c.n_features_ == (20 + 21 + 22) * 3
+    # the features (and the 21 of the distance profile, the 22 of the local shape, the 4 of the
+    # principal frame) and their averages at the 2 default scales
+    assert c.n_features_ == (20 + 21 + 22 + 4) * 3
     assert c.vectorizer is not c.vectorizer_ and not hasattr(seg, "classifier_")
 
 
@@ -461,7 +461,7 @@ def test_segmenter_errors(humans):
     with pytest.raises(ValueError, match="needs a classifier whose fit takes sample_weight"):
         fast(classifier=KNeighborsClassifier(), balance="weight").fit([lm])
     with pytest.raises(ValueError, match="was normalized with 'area'"):
-        fast(neighbourhood=(), distance_profile=0, local_shape=False).fit_signatures(
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False).fit_signatures(
             [signatures(lm, normalize="area")], [lm.vertex_labels])
     seg = fast(train_size=100, neighbourhood=()).fit([lm])
     with pytest.raises(ValueError, match="island removal need the signatures of every vertex"):

@@ -138,10 +138,12 @@ def test_segmenter_columns_are_the_shape_features(body):
     graph = gt.MeshGraph(body.mesh)
     ds, columns = seg._signatures(graph)
     expected = local_shape_features(body, scale=mesh_scale(graph, "diameter"), n_threads=1)
-    np.testing.assert_array_equal(columns[:, 4:], expected)
+    np.testing.assert_array_equal(columns[:, 4:26], expected)
     off = VertexSegmenter(neighbourhood=(), smoothing="none", train_size=200, random_state=0,
                           n_jobs=1, distance_profile=3, local_shape=False).fit([body])
     assert seg.n_features_ == off.n_features_ + expected.shape[1]
+    with pytest.raises(TypeError, match="global_frame must be True or False"):
+        VertexSegmenter(global_frame=1).fit([body])
 
 
 def test_errors(body):
@@ -171,3 +173,37 @@ def test_errors(body):
     with pytest.raises(ValueError, match="normals must have one row per query"):
         _core.local_shape(np.zeros((2, 3)), np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 3)),
                           np.array([1.0]), 0.5, 0.0, 0.0, 1, 1)
+
+
+def test_frame_features(body):
+    from geodesic_tda.shape import frame_features
+
+    X = frame_features(body)
+    assert X.shape == (body.n_vertices, 4)
+    np.testing.assert_allclose(X[:, 3], np.linalg.norm(X[:, :3], axis=1))
+    # rotated, moved, scaled and mirrored copies: the same coordinates
+    rot = trimesh.transformations.random_rotation_matrix(np.random.default_rng(1).random(3))[:3, :3]
+    mirror = np.diag([-1.0, 1.0, 1.0])
+    for T in (rot, rot @ mirror):
+        moved = gt.Mesh(0.5 * body.vertices @ T.T + [1.0, 2.0, 3.0], body.faces)
+        np.testing.assert_allclose(frame_features(moved), X, atol=1e-9)
+    # a box 4 x 2 x 1 widened towards +x (a wedge): the first axis is x by symmetry, pointing to
+    # the heavier tail of the samples (here -x: the mass sits at +x, the tail reaches back), and a
+    # vertex's first coordinate is its x minus the samples' mean x, signed so
+    box = trimesh.creation.box(extents=(4, 2, 1)).subdivide().subdivide()
+    v = box.vertices.copy()
+    v[:, 1] *= 1 + 0.1 * (v[:, 0] + 2)
+    F = frame_features((v, box.faces), scale=1.0, n_samples=50000)
+    P, _ = surface_samples((v, box.faces), 50000, seed=0)
+    skew = ((P[:, 0] - P[:, 0].mean()) ** 3).mean()
+    assert skew < -0.1
+    # (the axis is x up to the sampling noise of the covariance)
+    np.testing.assert_allclose(F[:, 0], -(v[:, 0] - P[:, 0].mean()), atol=0.01)
+    with pytest.raises(ValueError, match="scale must be a finite number > 0"):
+        frame_features(body, scale=-1.0)
+    with pytest.raises(ValueError, match="n_samples must be >= 1"):
+        frame_features(body, n_samples=0)
+    seg = VertexSegmenter(neighbourhood=(), smoothing="none", train_size=200, random_state=0, n_jobs=1,
+                          distance_profile=0, local_shape=False, global_frame=True).fit([body])
+    _, columns = seg._signatures(gt.MeshGraph(body.mesh))
+    np.testing.assert_array_equal(columns, frame_features(body, scale=mesh_scale(body, "diameter")))

@@ -405,6 +405,9 @@ def _add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--no-local-shape", dest="local_shape", action="store_false",
                    help="leave out the local shape (thickness and local PCA) from the features "
                         "(VertexSegmenter local_shape=False)")
+    p.add_argument("--no-global-frame", dest="global_frame", action="store_false",
+                   help="leave out the coordinates in the shape's principal frame from the features "
+                        "(VertexSegmenter global_frame=False)")
     p.add_argument("--assign-regions", action="store_true",
                    help="relabel whole regions so that each part has as many regions as in the training "
                         "meshes (VertexSegmenter assign_regions)")
@@ -415,7 +418,7 @@ def _segmenter(args):
     from .segmentation import VertexSegmenter
 
     options = dict(random_state=args.seed, n_jobs=args.threads, assign_regions=args.assign_regions,
-                   local_shape=args.local_shape)
+                   local_shape=args.local_shape, global_frame=args.global_frame)
     if args.train_size is not None:
         options["train_size"] = args.train_size
     if args.distance_profile is not None:

@@ -62,7 +62,7 @@ from .datasets import LabeledMesh
 from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
 from .persistence import MeshGraph
-from .shape import local_shape_features
+from .shape import frame_features, local_shape_features
 from .vectorize import DiagramSelector, Landscape
 
 __all__ = [
@@ -721,8 +721,18 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         root and the fuselage beside it differ mostly in thickness.
         Leave-one-mesh-out on the Labeled PSB
         (``benchmarks/results/bench_segmentation.md``), False -> True:
-        LOCAL_SHAPE_NUMBERS. It needs the mesh; about 1 s for a 10k-vertex
-        mesh on 2 threads.
+        Airplane 0.810 -> 0.929, Ant 0.974 -> 0.980, Human 0.886 -> 0.889,
+        Hand 0.798 -> 0.801; within-mesh Human 0.961 both. It needs the
+        mesh; its cost grows as vertices x 6000 surface samples.
+    global_frame : bool, default True
+        Append each vertex's coordinates in the shape's principal frame
+        (:func:`~geodesic_tda.shape.frame_features`, 4 columns; mirror
+        images agree), before the neighbourhood averages. Global and
+        pose-dependent: where the vertex sits in the whole shape (which
+        side of a hand, the thumb's or the little finger's). Leave-one-mesh-
+        out on the Labeled PSB, with the local shape, False -> True: Hand
+        0.801 -> 0.836, Airplane 0.929 -> 0.930, Human 0.889 and Ant 0.980
+        both.
     min_island : float, default 0.01
         After smoothing, islands of a predicted label smaller than this
         fraction of the vertices take the label around them
@@ -752,7 +762,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def __init__(self, vectorizer=None, classifier=None, neighbourhood=(4, 16), smoothing="vote",
                  smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
-                 distance_profile=20, assign_regions=False, local_shape=True):
+                 distance_profile=20, assign_regions=False, local_shape=True, global_frame=True):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -769,6 +779,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.distance_profile = distance_profile
         self.assign_regions = assign_regions
         self.local_shape = local_shape
+        self.global_frame = global_frame
 
     # -- parameters ------------------------------------------------------------------------
     def _options(self) -> dict:
@@ -799,8 +810,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
         if not isinstance(self.assign_regions, (bool, np.bool_)):
             raise TypeError(f"assign_regions must be True or False, got {_describe(self.assign_regions)}")
-        if not isinstance(self.local_shape, (bool, np.bool_)):
-            raise TypeError(f"local_shape must be True or False, got {_describe(self.local_shape)}")
+        for name in ("local_shape", "global_frame"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise TypeError(f"{name} must be True or False, got {_describe(getattr(self, name))}")
         dp = self.distance_profile
         if isinstance(dp, bool) or not isinstance(dp, numbers.Integral) or dp < 0:
             raise ValueError(f"distance_profile must be an int >= 0 (quantile levels; 0: off), got {dp!r}")
@@ -813,9 +825,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             return f"neighbourhood={self._steps()!r} averages features over each mesh"
         if self.distance_profile:
             return f"distance_profile={self.distance_profile!r} reads distances on each mesh"
-        if self.local_shape:
-            return "local_shape=True reads the shape of each mesh"
+        for name in ("local_shape", "global_frame"):
+            if getattr(self, name):
+                return f"{name}=True reads the shape of each mesh"
         return ""
+
+    def _has_columns(self) -> bool:
+        """Whether per-vertex columns (:meth:`_columns`) follow the vectorized signatures."""
+        return bool(self.distance_profile or self.local_shape or self.global_frame)
 
     def _steps(self) -> tuple:
         steps = () if self.neighbourhood is None else self.neighbourhood
@@ -940,7 +957,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             if meshes is None:
                 raise ValueError(
                     f"{why}: pass the meshes (fit_signatures(signatures, labels, meshes)), or set "
-                    "neighbourhood=(), distance_profile=0, local_shape=False and assign_regions=False"
+                    "neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False and "
+                    "assign_regions=False"
                 )
             meshes = list(meshes)
             if len(meshes) != len(signatures):
@@ -1000,8 +1018,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def _signatures(self, graph, basepoints=None, n_threads=None):
         """The normalized signatures of ``basepoints`` of ``graph`` and their per-vertex
-        columns (:meth:`_columns`; None without ``distance_profile`` and ``local_shape``),
-        the distance profiles read off the signatures' own Dijkstra runs."""
+        columns (:meth:`_columns`; None if there are none), the distance profiles read off
+        the signatures' own Dijkstra runs."""
         opts = self._options()
         if n_threads is not None:
             opts["n_threads"] = n_threads
@@ -1016,7 +1034,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def _columns(self, graph, basepoints, scale):
         """The per-vertex columns appended to the vectorized signatures of ``basepoints``
         (None for every vertex): the distance profiles divided by ``scale`` (in a
-        Dijkstra run of their own) and the local shape, or None if neither is on."""
+        Dijkstra run of their own), then the local shape and the frame coordinates
+        (:meth:`_shape`); None if none is on."""
         n_threads = self._options()["n_threads"]
         if not self.distance_profile:
             return self._shape(graph, basepoints, n_threads)
@@ -1024,11 +1043,17 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return self._with_shape(profile, graph, basepoints, n_threads)
 
     def _shape(self, graph, basepoints, n_threads):
-        """:func:`local_shape_features` of ``basepoints`` with ``local_shape``, else None."""
-        if not self.local_shape:
+        """:func:`local_shape_features` with ``local_shape`` and :func:`frame_features` with
+        ``global_frame`` of ``basepoints``, side by side (None if neither)."""
+        if not (self.local_shape or self.global_frame):
             return None
         scale = mesh_scale(graph, "diameter")
-        return local_shape_features(graph, basepoints, scale=scale, n_threads=n_threads)
+        parts = []
+        if self.local_shape:
+            parts.append(local_shape_features(graph, basepoints, scale=scale, n_threads=n_threads))
+        if self.global_frame:
+            parts.append(frame_features(graph, basepoints, scale=scale))
+        return np.hstack(parts)
 
     def _with_shape(self, profile, graph, basepoints, n_threads):
         shape = self._shape(graph, basepoints, n_threads)
@@ -1036,10 +1061,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def _vectors(self, ds, graph, columns=None):
         """Vectorized signatures, with the per-vertex columns of their basepoints
-        (``columns``, or computed by :meth:`_columns`) when ``distance_profile`` or
-        ``local_shape``."""
+        (``columns``, or computed by :meth:`_columns`) when there are any."""
         X = np.asarray(self.vectorizer_.transform(ds), dtype=np.float64)
-        if not (self.distance_profile or self.local_shape):
+        if not self._has_columns():
             return X
         if columns is None:
             scale = ds.metadata.get("scale")
@@ -1062,7 +1086,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.vectorizer_.fit(sample, y)
         if self._steps():
             X = np.vstack([self._features(ds, graph, prof)[idx] for ds, prof, _, idx, graph in items])
-        elif self.distance_profile or self.local_shape:
+        elif self._has_columns():
             X = np.vstack([self._vectors(ds, graph, prof) for ds, prof, _, _, graph in items])
         else:
             X = np.asarray(self.vectorizer_.transform(sample), dtype=np.float64)

@@ -38,7 +38,8 @@ import numpy as np
 from . import _core
 from ._validation import as_basepoints, as_n_threads, as_positive_int, describe
 
-__all__ = ["local_shape_features", "local_shape_names", "surface_samples", "vertex_normals"]
+__all__ = ["frame_features", "local_shape_features", "local_shape_names", "surface_samples",
+           "vertex_normals"]
 
 DEFAULT_RADII = (0.02, 0.05, 0.1, 0.2)
 NO_HIT = 2.0  # thickness, in diameters, of a vertex whose inward cone meets no sample
@@ -94,6 +95,51 @@ def surface_samples(mesh: Any, n_samples: int = 6000, seed: int = 0) -> tuple[np
     points = a[face] + u[:, None] * (b - a)[face] + v[:, None] * (c - a)[face]
     normals = cross[face] / area[face, None] * _orientation(m)
     return np.ascontiguousarray(points), np.ascontiguousarray(normals)
+
+
+def frame_features(mesh: Any, vertices: Any = None, *, n_samples: int = 20000,
+                   scale: float | None = None, seed: int = 0) -> np.ndarray:
+    """Coordinates of ``vertices`` in the shape's own principal frame.
+
+    The frame: the centroid and the principal axes (decreasing variance) of
+    ``n_samples`` points uniform on the surface, each axis pointing towards
+    the heavier tail of the samples (positive third moment along it). A
+    rotated, moved, uniformly scaled or mirrored copy of a mesh gives its
+    vertices the same coordinates, so the mirror images of a left and a right
+    hand agree. It is global and depends on the pose: for a category whose
+    meshes share a posture (hands, airplanes) it says where a vertex sits in
+    the whole shape; on a symmetric axis (third moment near 0) its sign is
+    arbitrary.
+
+    Returns
+    -------
+    ndarray, shape (len(vertices), 4)
+        The three coordinates over ``scale`` (default the geodesic diameter)
+        and the distance to the centroid over ``scale``.
+    """
+    m = _mesh(mesh)
+    idx = as_basepoints(vertices, m.n_vertices, "vertices")
+    scale = _as_scale(m, scale)
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"seed must be an int >= 0, got {seed!r}")
+    P, _ = surface_samples(m, n_samples, seed)
+    centre = P.mean(axis=0)
+    _, axes = np.linalg.eigh(np.cov((P - centre).T))
+    axes = axes[:, ::-1]
+    skew = (((P - centre) @ axes) ** 3).mean(axis=0)
+    axes = axes * np.where(skew < 0, -1.0, 1.0)
+    X = (m.vertices[idx] - centre) @ axes / scale
+    return np.column_stack([X, np.linalg.norm(X, axis=1)])
+
+
+def _as_scale(m, scale):
+    if scale is None:
+        from .segmentation import mesh_scale
+
+        scale = mesh_scale(m, "diameter")
+    if isinstance(scale, bool) or not isinstance(scale, numbers.Real) or not (np.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
+    return float(scale)
 
 
 def local_shape_names(radii: Any = DEFAULT_RADII) -> list[str]:
@@ -171,13 +217,7 @@ def local_shape_features(mesh: Any, vertices: Any = None, *, radii: Any = DEFAUL
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise ValueError(f"seed must be an int >= 0, got {seed!r}")
     threads = as_n_threads(n_threads, "n_threads")
-    if scale is None:
-        from .segmentation import mesh_scale
-
-        scale = mesh_scale(m, "diameter")
-    if isinstance(scale, bool) or not isinstance(scale, numbers.Real) or not (np.isfinite(scale) and scale > 0):
-        raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
-    scale = float(scale)
+    scale = _as_scale(m, scale)
     points, point_normals = surface_samples(m, n_samples, seed)
     normals = vertex_normals(m)[idx]
     R = r * scale

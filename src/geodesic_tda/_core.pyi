@@ -58,6 +58,10 @@ def landscapes(pairs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], o
     """
     Landscapes (times sqrt 2) on a non-decreasing grid: (k, num_landscapes * R) float64.
     """
+def local_shape(queries: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], point_normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], radii: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], cos_cone: typing.SupportsFloat | typing.SupportsIndex, facing: typing.SupportsFloat | typing.SupportsIndex, min_dist: typing.SupportsFloat | typing.SupportsIndex, n_nearest: typing.SupportsInt | typing.SupportsIndex, n_threads: typing.SupportsInt | typing.SupportsIndex = 1) -> tuple:
+    """
+    Ball moments (n, R, 10) of the samples around each query and inward-cone thickness (n, 2: nearest, median of the n_nearest nearest; NaN if none).
+    """
 def persistence_images(pairs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], offsets: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], weights: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], xs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ys: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], bandwidth: typing.SupportsFloat | typing.SupportsIndex, n_threads: typing.SupportsInt | typing.SupportsIndex = 1) -> numpy.typing.NDArray[numpy.float64]:
     """
     Gaussian persistence images in (birth, persistence) coordinates: (k, ny * nx) float64, rows of persistence ys, columns of birth xs.

@@ -706,11 +706,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         median count, regions of at least 1% of the vertices;
         :func:`assign_regions`, learnt counts in ``region_counts_``).
         Leave-one-mesh-out on the Labeled PSB
-        (``benchmarks/results/bench_segmentation.md``, with the default
-        distance profile): Airplane 0.810 -> 0.828 (a mesh whose stabilizers
-        were taken for wings went 0.655 -> 0.772), Human and Ant unchanged,
-        Hand 0.798 -> 0.794 (two fingers given one label often touch at the
-        palm: one region).
+        (``benchmarks/results/bench_segmentation.md``), with the defaults:
+        Airplane 0.930 -> 0.937, Hand 0.836 -> 0.841, Human and Ant
+        unchanged; without the local shape and the frame it had given
+        Airplane 0.810 -> 0.828 and Hand 0.798 -> 0.794 (two fingers given
+        one label often touch at the palm: one region).
     local_shape : bool, default True
         Append to each vertex's features its local extrinsic shape
         (:func:`~geodesic_tda.shape.local_shape_features`: the thickness of

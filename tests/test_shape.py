@@ -10,8 +10,12 @@ from hypothesis import strategies as st
 import geodesic_tda as gt
 from geodesic_tda import _core
 from geodesic_tda.segmentation import VertexSegmenter, mesh_scale
-from geodesic_tda.shape import (local_shape_features, local_shape_names, surface_samples,
-                                vertex_normals)
+from geodesic_tda.shape import (
+    local_shape_features,
+    local_shape_names,
+    surface_samples,
+    vertex_normals,
+)
 
 
 def brute_force(q, n, p, pn, radii, cos_cone, facing, min_dist, n_nearest):

@@ -17,8 +17,8 @@ Protocols run a :class:`~geodesic_tda.segmentation.VertexSegmenter` over
 * :func:`across_meshes`: train on some meshes, test on others;
 * :func:`leave_one_mesh_out`: for each mesh, train on all the others.
 
-Each computes every mesh's signatures (all vertices), and with the segmenter's
-``distance_profile`` their distance profiles, once, and reuses them for
+Each computes every mesh's signatures (all vertices), and the per-vertex columns
+the segmenter adds (distance profiles, local shape, frame), once, and reuses them for
 training and testing. The result, :class:`ProtocolResult`, holds one
 :class:`MeshScore` per tested mesh; :func:`format_table` prints it.
 
@@ -270,7 +270,7 @@ class _Cache:
         self.store: dict = {}
 
     def get(self, lm: LabeledMesh):
-        """(graph, normalized signatures, seconds, distance profiles or None) of ``lm``."""
+        """(graph, normalized signatures, seconds, per-vertex columns or None) of ``lm``."""
         key = id(lm)
         if key not in self.store:
             t = time.perf_counter()

@@ -966,7 +966,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         rng = self._rng()
         items, chosen = [], []
         # _profiles (the evaluate module's cache): each set's per-vertex columns (distance
-        # profiles over its scale, local shape), as _signatures gives them
+        # profiles over its scale, local shape, frame), as _signatures gives them
         profiles = [None] * len(signatures) if _profiles is None else list(_profiles)
         for i, (ds, y, prof) in enumerate(zip(signatures, labels, profiles)):
             self._check_signatures(ds, f"signatures[{i}]")
@@ -1023,41 +1023,37 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         opts = self._options()
         if n_threads is not None:
             opts["n_threads"] = n_threads
-        if not self.distance_profile:
-            ds = signatures(graph, basepoints, normalize=self.normalize, **opts)
-            return ds, self._shape(graph, ds.basepoints, opts["n_threads"])
         scale = mesh_scale(graph, self.normalize)
+        if not self.distance_profile:
+            ds = _normalized(graph.diagrams(basepoints, **opts), scale, self.normalize)
+            return ds, self._joined(None, graph, ds.basepoints, scale, opts["n_threads"])
         ds, profile = graph.diagrams_and_profiles(basepoints, self.distance_profile, **opts)
         ds = _normalized(ds, scale, self.normalize)
-        return ds, self._with_shape(profile / scale, graph, ds.basepoints, opts["n_threads"])
+        return ds, self._joined(profile / scale, graph, ds.basepoints, scale, opts["n_threads"])
 
     def _columns(self, graph, basepoints, scale):
         """The per-vertex columns appended to the vectorized signatures of ``basepoints``
         (None for every vertex): the distance profiles divided by ``scale`` (in a
-        Dijkstra run of their own), then the local shape and the frame coordinates
-        (:meth:`_shape`); None if none is on."""
+        Dijkstra run of their own), then the local shape and the frame coordinates; None
+        if none is on."""
         n_threads = self._options()["n_threads"]
-        if not self.distance_profile:
-            return self._shape(graph, basepoints, n_threads)
-        profile = graph.distance_profile(basepoints, self.distance_profile, n_threads=n_threads) / scale
-        return self._with_shape(profile, graph, basepoints, n_threads)
+        profile = None
+        if self.distance_profile:
+            profile = graph.distance_profile(basepoints, self.distance_profile, n_threads=n_threads) / scale
+        return self._joined(profile, graph, basepoints, scale, n_threads)
 
-    def _shape(self, graph, basepoints, n_threads):
-        """:func:`local_shape_features` with ``local_shape`` and :func:`frame_features` with
-        ``global_frame`` of ``basepoints``, side by side (None if neither)."""
-        if not (self.local_shape or self.global_frame):
-            return None
-        scale = mesh_scale(graph, "diameter")
-        parts = []
-        if self.local_shape:
-            parts.append(local_shape_features(graph, basepoints, scale=scale, n_threads=n_threads))
-        if self.global_frame:
-            parts.append(frame_features(graph, basepoints, scale=scale))
-        return np.hstack(parts)
-
-    def _with_shape(self, profile, graph, basepoints, n_threads):
-        shape = self._shape(graph, basepoints, n_threads)
-        return profile if shape is None else np.hstack([profile, shape])
+    def _joined(self, profile, graph, basepoints, scale, n_threads):
+        """``profile`` (or None), then :func:`local_shape_features` with ``local_shape`` and
+        :func:`frame_features` with ``global_frame`` of ``basepoints``, side by side (None if
+        there is nothing); ``scale``: the signatures', reused when it is the diameter."""
+        parts = [] if profile is None else [profile]
+        if self.local_shape or self.global_frame:
+            diameter = scale if self.normalize == "diameter" else mesh_scale(graph, "diameter")
+            if self.local_shape:
+                parts.append(local_shape_features(graph, basepoints, scale=diameter, n_threads=n_threads))
+            if self.global_frame:
+                parts.append(frame_features(graph, basepoints, scale=diameter))
+        return np.hstack(parts) if parts else None
 
     def _vectors(self, ds, graph, columns=None):
         """Vectorized signatures, with the per-vertex columns of their basepoints
@@ -1078,7 +1074,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return neighbourhood_features(graph, X, steps) if steps else X
 
     def _fit_vectors(self, items, rng):
-        """``items``: (signatures, their distance profiles or None, labels of the sample,
+        """``items``: (signatures, their per-vertex columns or None, labels of the sample,
         sample indices or None, graph or None)."""
         y = np.concatenate([it[2] for it in items])
         sample = DiagramSet.concatenate([ds if idx is None else ds.subset(idx) for ds, _, _, idx, _ in items])
@@ -1135,7 +1131,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return self._proba(signatures, None, mesh)
 
     def _proba(self, signatures, profile, mesh):
-        """:meth:`predict_proba_signatures`, with the signatures' distance profiles if known."""
+        """:meth:`predict_proba_signatures`, with the signatures' per-vertex columns
+        (:meth:`_columns`) if known."""
         why = self._needs_mesh()
         if why:
             if mesh is None:

@@ -78,6 +78,8 @@ def surface_samples(mesh: Any, n_samples: int = 6000, seed: int = 0) -> tuple[np
     barycentric coordinates) and their faces' unit outward normals, both ``(n_samples, 3)``."""
     m = _mesh(mesh)
     n_samples = as_positive_int(n_samples, "n_samples")
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"seed must be an int >= 0, got {seed!r}")
     a, b, c = (m.vertices[m.faces[:, i]] for i in range(3))
     cross = np.cross(b - a, c - a)
     area = np.linalg.norm(cross, axis=1)
@@ -120,8 +122,6 @@ def frame_features(mesh: Any, vertices: Any = None, *, n_samples: int = 20000,
     m = _mesh(mesh)
     idx = as_basepoints(vertices, m.n_vertices, "vertices")
     scale = _as_scale(m, scale)
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ValueError(f"seed must be an int >= 0, got {seed!r}")
     P, _ = surface_samples(m, n_samples, seed)
     centre = P.mean(axis=0)
     _, axes = np.linalg.eigh(np.cov((P - centre).T))
@@ -211,11 +211,8 @@ def local_shape_features(mesh: Any, vertices: Any = None, *, radii: Any = DEFAUL
     m = _mesh(mesh)
     idx = as_basepoints(vertices, m.n_vertices, "vertices")
     r = _as_radii(radii)
-    n_samples = as_positive_int(n_samples, "n_samples")
     if isinstance(cone_angle, bool) or not isinstance(cone_angle, numbers.Real) or not 0 < cone_angle < 90:
         raise ValueError(f"cone_angle must be a number of degrees in (0, 90), got {cone_angle!r}")
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ValueError(f"seed must be an int >= 0, got {seed!r}")
     threads = as_n_threads(n_threads, "n_threads")
     scale = _as_scale(m, scale)
     points, point_normals = surface_samples(m, n_samples, seed)

@@ -23,6 +23,7 @@ from geodesic_tda.segmentation import (
     PersistentPoints,
     VertexSegmenter,
     assign_regions,
+    face_vote,
     mesh_scale,
     neighbourhood_features,
     region_counts,
@@ -280,6 +281,98 @@ def test_segmenter_assign_regions(humans):
     with pytest.raises(ValueError, match="assign_regions=True counts part regions on each mesh"):
         fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False,
              assign_regions=True).fit_signatures([signatures(humans[0])], [humans[0].vertex_labels])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_face_vote_against_a_loop(humans, seed):
+    # the definition, one face and one vertex at a time, on smooth random probabilities
+    lm = humans[seed]
+    rng = np.random.default_rng(seed)
+    g = MeshGraph(lm.mesh)
+    P = smooth_probabilities(g, rng.dirichlet(np.ones(4), lm.n_vertices), n_iter=5, strength=0.8)
+    V, F = lm.vertices, lm.faces
+    face_label = [int(np.argmax(P[f].mean(axis=0))) for f in F]
+    area = [0.5 * np.linalg.norm(np.cross(V[f[1]] - V[f[0]], V[f[2]] - V[f[0]])) for f in F]
+    total = np.zeros((lm.n_vertices, 4))
+    for f, c, a in zip(F, face_label, area):
+        for v in f:
+            total[v, c] += a
+    expected = total.argmax(axis=1)
+    got = face_vote(lm, P)
+    np.testing.assert_array_equal(got, expected)
+    changed = np.flatnonzero(got != P.argmax(axis=1))
+    assert changed.size > 0  # the test can fail: the rule moves vertices here
+    # only vertices on a boundary of the argmax labelling move
+    lab = P.argmax(axis=1)
+    e = g.edges
+    border = np.unique(e[lab[e[:, 0]] != lab[e[:, 1]]])
+    assert np.isin(changed, border).all()
+    # a constant labelling stays
+    Q = np.tile([0.1, 0.7, 0.2], (lm.n_vertices, 1))
+    assert (face_vote(g, Q) == 1).all()
+
+
+def test_face_vote_errors_and_isolated_vertices(humans):
+    with pytest.raises(ValueError, match=r"proba must have shape \(n_vertices, n_classes\)"):
+        face_vote(humans[0], np.ones((3, 2)))
+    # vertex 3 is in no face: it keeps its own argmax
+    v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]]
+    with pytest.warns(gt.persistence.SeveralComponentsWarning):
+        graph = MeshGraph(gt.Mesh(v, [[0, 1, 2]]))
+    P = np.array([[0.9, 0.1], [0.8, 0.2], [0.3, 0.7], [0.2, 0.8]])
+    assert face_vote(graph, P).tolist() == [0, 0, 0, 1]
+
+
+def test_segmenter_face_vote(humans):
+    seg = fast(face_vote=True).fit(humans[:2])
+    P = seg.predict_proba(humans[2])
+    pred = seg.predict(humans[2])
+    np.testing.assert_array_equal(pred, seg.classes_[P.argmax(axis=1)])
+    # the rule, applied to the probabilities without it, gives the same labels
+    Q = fast().fit(humans[:2]).predict_proba(humans[2])
+    np.testing.assert_array_equal(pred, seg.classes_[face_vote(humans[2], Q)])
+    assert np.allclose(np.sort(P, axis=1), np.sort(Q, axis=1))  # moved rows only swap two entries
+    with pytest.raises(TypeError, match="face_vote must be True or False"):
+        fast(face_vote=1).fit(humans[:2])
+
+
+def test_align_frame_training_signs_are_a_consensus(humans):
+    seg = fast(align_frame=True).fit(humans)
+    cols = seg._frame_columns(seg.n_features_)
+    assert cols.shape == (3, 3) and (cols[:, 1:] - cols[:, :-1] == seg.n_features_ // 3).all()
+    patterns = [np.array([a, b, c]) for a in (1, -1) for b in (1, -1) for c in (1, -1)]
+    cents = []
+    for lm, idx, s in zip(humans, seg.train_vertices_, seg.frame_signs_):
+        graph = MeshGraph(lm.mesh)
+        frame = gt.shape.frame_features(graph, idx, scale=mesh_scale(graph, "diameter"))[:, :3]
+        y = lm.vertex_labels[idx]
+        c = np.array([frame[y == k].mean(axis=0) for k in seg.frame_classes_])
+        cents.append((c, s))
+    ref = np.mean([s * c for c, s in cents], axis=0)
+    np.testing.assert_allclose(seg.frame_reference_, ref, atol=1e-12)
+    for c, s in cents:  # each mesh's pattern is the nearest of the 8 to the mean (brute force)
+        cost = [np.sum((p * c - ref) ** 2) for p in patterns]
+        assert np.sum((s * c - ref) ** 2) == pytest.approx(min(cost), abs=1e-15)
+
+
+def test_align_frame_undoes_flipped_axes(humans):
+    seg = fast(align_frame=True).fit(humans[:2])
+    graph = MeshGraph(humans[2].mesh)
+    ds, columns = seg._signatures(graph)
+    X = seg._features(ds, graph, columns)
+    cols = seg._frame_columns(X.shape[1])
+    base = seg._probabilities(X)
+    plain = seg.classifier_.predict_proba(X)
+    for pattern in ([1, 1, -1], [-1, 1, 1], [-1, -1, 1], [-1, -1, -1]):
+        Y = X.copy()
+        flip = cols[np.array(pattern) < 0].ravel()
+        Y[:, flip] = -Y[:, flip]
+        assert not np.allclose(seg.classifier_.predict_proba(Y), plain)  # the flip matters
+        np.testing.assert_array_equal(seg._probabilities(Y), base)
+    with pytest.raises(ValueError, match="align_frame=True orients the frame coordinates of global_frame"):
+        fast(align_frame=True, global_frame=False).fit(humans[:2])
+    with pytest.raises(TypeError, match="align_frame must be True or False"):
+        fast(align_frame="yes").fit(humans[:2])
 
 
 def test_remove_islands_keeps_a_lone_component():

@@ -29,6 +29,7 @@ _SUBMODULES = (
     "plotting",
     "segmentation",
     "shape",
+    "branches",
     "transfer",
     "evaluate",
     "stats",
@@ -54,6 +55,7 @@ _LAZY_NAMES = {
     "mmd_test": "stats",
     "diagram_distance": "stability",
     "local_shape_features": "shape",
+    "branch_features": "branches",
 }
 
 __all__ = [

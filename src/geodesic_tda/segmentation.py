@@ -46,6 +46,7 @@ True
 from __future__ import annotations
 
 import numbers
+import warnings
 from typing import Any
 
 import numpy as np
@@ -58,6 +59,7 @@ from sklearn.utils.validation import check_is_fitted, has_fit_parameter
 
 from ._validation import as_choice, as_n_threads
 from ._validation import describe as _describe
+from .branches import branch_features
 from .datasets import LabeledMesh
 from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
@@ -74,6 +76,7 @@ __all__ = [
     "default_vectorizer",
     "smooth_probabilities",
     "remove_islands",
+    "face_vote",
     "neighbourhood_features",
     "VertexSegmenter",
 ]
@@ -396,6 +399,55 @@ def smooth_probabilities(mesh: Any, proba: Any, *, method: str = "vote", n_iter:
     return Q / np.maximum(Q.sum(axis=1, keepdims=True), 1e-300)
 
 
+def face_vote(mesh: Any, proba: Any) -> np.ndarray:
+    """Vertex labels the way per-face ground truth gives them: through the faces.
+
+    Each face takes the argmax of the mean of its three corners'
+    probabilities, then each vertex the label of the area-weighted majority
+    of its incident faces (:func:`~geodesic_tda.datasets.face_to_vertex_labels`,
+    the rule that turns a per-face labelling such as the Labeled PSB's into
+    per-vertex labels). Only vertices on a predicted boundary can change: a
+    vertex on the border of two parts takes the part that covers most of the
+    area around it, as its true label does, where the argmax of its own
+    probabilities is a near coin toss. A vertex that no face touches keeps
+    its argmax.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    proba : array_like, shape (n_vertices, n_classes)
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+        Indices into the columns of ``proba``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.segmentation import face_vote
+    >>> v = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0], [1, 1, 0], [4, 1, 0]]
+    >>> f = [[0, 1, 3], [1, 4, 3], [1, 2, 4], [2, 5, 4]]    # the last face is large
+    >>> P = np.array([[.9, .1], [.4, .6], [.1, .9], [.9, .1], [.6, .4], [.1, .9]])
+    >>> P.argmax(axis=1).tolist(), face_vote((v, f), P).tolist()
+    ([0, 1, 1, 0, 0, 1], [0, 0, 1, 0, 1, 1])
+    """
+    from .datasets import face_to_vertex_labels
+
+    m = _as_graph(mesh).mesh
+    P = np.asarray(proba, dtype=np.float64)
+    if P.ndim != 2 or P.shape[0] != m.n_vertices or P.shape[1] == 0:
+        raise ValueError(
+            f"proba must have shape (n_vertices, n_classes) = ({m.n_vertices}, c), got {P.shape}"
+        )
+    own = P.argmax(axis=1).astype(np.int64)
+    if m.n_faces == 0:
+        return own
+    faces = P[m.faces].mean(axis=1).argmax(axis=1)
+    out = face_to_vertex_labels(m, faces, P.shape[1])
+    return np.where(out >= 0, out, own)
+
+
 def _label_components(edges: np.ndarray, labels: np.ndarray) -> tuple[int, np.ndarray]:
     """Connected components of the subgraph of the edges whose ends share a label."""
     n = labels.size
@@ -631,6 +683,29 @@ def _as_label_array(labels: Any, n: int, name: str) -> np.ndarray:
     return arr
 
 
+_SIGN_PATTERNS = np.array([[a, b, c] for a in (1.0, -1.0) for b in (1.0, -1.0) for c in (1.0, -1.0)])
+
+
+def _class_centroids(X, classes, n_classes):
+    """Mean row of ``X`` for each class index ``0..n_classes-1`` (NaN rows for absent ones)."""
+    out = np.full((n_classes, X.shape[1]), np.nan)
+    count = np.bincount(classes, minlength=n_classes)
+    for a in range(X.shape[1]):
+        total = np.bincount(classes, weights=X[:, a], minlength=n_classes)
+        out[count > 0, a] = total[count > 0] / count[count > 0]
+    return out
+
+
+def _nearest_signs(cent, ref):
+    """The axis sign pattern (of the 8, no flip first) that brings the centroids ``cent``
+    nearest ``ref`` (squared distances over the parts both have)."""
+    both = ~(np.isnan(cent).any(axis=1) | np.isnan(ref).any(axis=1))
+    if not both.any():
+        return _SIGN_PATTERNS[0]
+    cost = [np.sum((s * cent[both] - ref[both]) ** 2) for s in _SIGN_PATTERNS]
+    return _SIGN_PATTERNS[int(np.argmin(cost))]
+
+
 class VertexSegmenter(ClassifierMixin, BaseEstimator):
     """Predict the part label of every vertex of a mesh from its topological signature.
 
@@ -733,6 +808,32 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         out on the Labeled PSB, with the local shape, False -> True: Hand
         0.801 -> 0.836, Airplane 0.929 -> 0.930, Human 0.889 and Ant 0.980
         both.
+    branches : bool, default False
+        Append what branch of the shape each vertex is on
+        (:func:`~geodesic_tda.branches.branch_features`: persistence-based
+        clusters of the geodesic distance from the shape's centre, 7
+        columns: the branch tip's frame coordinates, its distance from the
+        centre, the branch's length, the vertex's position along it and its
+        own distance), after the frame, before the neighbourhood averages.
+        Every vertex of a finger shares its tip's columns, so the finger is
+        told apart as a whole.
+    align_frame : bool, default False
+        With ``global_frame``: orient the frame's axes by the parts rather
+        than by the moments alone. At fit, each training mesh's axes are
+        flipped (8 sign patterns, mirror images included) to bring its
+        per-part centroids nearest the others' mean (``frame_signs_``,
+        ``frame_reference_``); at prediction, the axes are flipped towards
+        that reference by the centroids of the predicted parts, and the
+        classifier runs again (at most 4 rounds, usually 1 or 2). An axis
+        along which the shape is nearly symmetric (a hand's length: third
+        moments of 0.01 to 0.16) takes an arbitrary sign from the moments.
+    face_vote : bool, default False
+        Last, each vertex takes the label of the area-weighted majority of
+        its incident faces, a face the argmax of its corners' mean
+        probabilities (:func:`face_vote`): the rule by which per-face ground
+        truth gives vertex labels, so a vertex on a part boundary takes the
+        part covering most of the area around it. Probabilities are
+        exchanged as for ``min_island``.
     min_island : float, default 0.01
         After smoothing, islands of a predicted label smaller than this
         fraction of the vertices take the label around them
@@ -762,7 +863,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def __init__(self, vectorizer=None, classifier=None, neighbourhood=(4, 16), smoothing="vote",
                  smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
-                 distance_profile=20, assign_regions=False, local_shape=True, global_frame=True):
+                 distance_profile=20, assign_regions=False, local_shape=True, global_frame=True,
+                 face_vote=False, align_frame=False, branches=False):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -780,6 +882,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.assign_regions = assign_regions
         self.local_shape = local_shape
         self.global_frame = global_frame
+        self.face_vote = face_vote
+        self.align_frame = align_frame
+        self.branches = branches
 
     # -- parameters ------------------------------------------------------------------------
     def _options(self) -> dict:
@@ -810,9 +915,12 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
         if not isinstance(self.assign_regions, (bool, np.bool_)):
             raise TypeError(f"assign_regions must be True or False, got {_describe(self.assign_regions)}")
-        for name in ("local_shape", "global_frame"):
+        for name in ("local_shape", "global_frame", "face_vote", "align_frame", "branches"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise TypeError(f"{name} must be True or False, got {_describe(getattr(self, name))}")
+        if self.align_frame and not self.global_frame:
+            raise ValueError("align_frame=True orients the frame coordinates of global_frame=True; "
+                             "set global_frame=True or align_frame=False")
         dp = self.distance_profile
         if isinstance(dp, bool) or not isinstance(dp, numbers.Integral) or dp < 0:
             raise ValueError(f"distance_profile must be an int >= 0 (quantile levels; 0: off), got {dp!r}")
@@ -825,14 +933,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             return f"neighbourhood={self._steps()!r} averages features over each mesh"
         if self.distance_profile:
             return f"distance_profile={self.distance_profile!r} reads distances on each mesh"
-        for name in ("local_shape", "global_frame"):
+        for name in ("local_shape", "global_frame", "branches"):
             if getattr(self, name):
                 return f"{name}=True reads the shape of each mesh"
         return ""
 
     def _has_columns(self) -> bool:
         """Whether per-vertex columns (:meth:`_columns`) follow the vectorized signatures."""
-        return bool(self.distance_profile or self.local_shape or self.global_frame)
+        return bool(self.distance_profile or self.local_shape or self.global_frame or self.branches)
 
     def _steps(self) -> tuple:
         steps = () if self.neighbourhood is None else self.neighbourhood
@@ -1047,12 +1155,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         :func:`frame_features` with ``global_frame`` of ``basepoints``, side by side (None if
         there is nothing); ``scale``: the signatures', reused when it is the diameter."""
         parts = [] if profile is None else [profile]
-        if self.local_shape or self.global_frame:
+        if self.local_shape or self.global_frame or self.branches:
             diameter = scale if self.normalize == "diameter" else mesh_scale(graph, "diameter")
             if self.local_shape:
                 parts.append(local_shape_features(graph, basepoints, scale=diameter, n_threads=n_threads))
             if self.global_frame:
                 parts.append(frame_features(graph, basepoints, scale=diameter))
+            if self.branches:
+                parts.append(branch_features(graph, basepoints, scale=diameter))
         return np.hstack(parts) if parts else None
 
     def _vectors(self, ds, graph, columns=None):
@@ -1073,6 +1183,44 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         steps = self._steps()
         return neighbourhood_features(graph, X, steps) if steps else X
 
+    def _frame_columns(self, n_features):
+        """Column indices ``(3, k)`` of the coordinates along each frame axis in feature
+        rows of width ``n_features``: the frame's 4 columns (then the branches' 7, the
+        first 3 of them their tips' frame coordinates) end each block of ``_vectors``,
+        which the neighbourhood averages repeat (a sign change commutes with them).
+        Column 0 of the result: the vertices' own coordinates, in the first block."""
+        blocks = 1 + len(self._steps())
+        width = n_features // blocks
+        ends = [-4 - 7, -7] if self.branches else [-4]
+        return np.array([[k * width + width + e + a for e in ends for k in range(blocks)] for a in range(3)])
+
+    def _align_training_frames(self, blocks, labels):
+        """Flip the frame axes of each training mesh (``blocks``: its feature rows, in
+        place) so that the meshes' per-part centroids agree: from the first mesh's, each
+        mesh takes the sign pattern nearest the mean of the others, until no sign
+        changes. Sets ``frame_classes_``, ``frame_reference_`` (the aligned mean
+        centroid of each part, ``(n_parts, 3)``) and ``frame_signs_`` (per mesh)."""
+        cols = self._frame_columns(blocks[0].shape[1])
+        classes = np.unique(np.concatenate(labels))
+        cents = [_class_centroids(B[:, cols[:, 0]], np.searchsorted(classes, y), classes.size)
+                 for B, y in zip(blocks, labels)]
+        signs = [np.ones(3) for _ in cents]
+        ref = cents[0]
+        for _ in range(20):
+            new = [_nearest_signs(c, ref) for c in cents]
+            with np.errstate(invalid="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # a part absent from every mesh
+                ref = np.nanmean([s * c for s, c in zip(new, cents)], axis=0)
+            done = all(np.array_equal(a, b) for a, b in zip(new, signs))
+            signs = new
+            if done:
+                break
+        for B, s in zip(blocks, signs):
+            flip = cols[s < 0].ravel()
+            B[:, flip] = -B[:, flip]
+        self.frame_classes_, self.frame_reference_ = classes, ref
+        self.frame_signs_ = np.array(signs)
+
     def _fit_vectors(self, items, rng):
         """``items``: (signatures, their per-vertex columns or None, labels of the sample,
         sample indices or None, graph or None)."""
@@ -1081,11 +1229,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.vectorizer_ = default_vectorizer() if self.vectorizer is None else clone(self.vectorizer)
         self.vectorizer_.fit(sample, y)
         if self._steps():
-            X = np.vstack([self._features(ds, graph, prof)[idx] for ds, prof, _, idx, graph in items])
+            blocks = [self._features(ds, graph, prof)[idx] for ds, prof, _, idx, graph in items]
         elif self._has_columns():
-            X = np.vstack([self._vectors(ds, graph, prof) for ds, prof, _, _, graph in items])
+            blocks = [self._vectors(ds, graph, prof) for ds, prof, _, _, graph in items]
         else:
-            X = np.asarray(self.vectorizer_.transform(sample), dtype=np.float64)
+            blocks = [np.asarray(self.vectorizer_.transform(sample), dtype=np.float64)]
+        if self.align_frame:
+            self._align_training_frames(blocks, [it[2] for it in items])
+        X = np.vstack(blocks)
         if self.classifier is None:
             clf = ExtraTreesClassifier(n_estimators=300, n_jobs=as_n_threads(self.n_jobs, "n_jobs"),
                                        random_state=int(rng.integers(2**31)))
@@ -1145,7 +1296,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             X = np.asarray(self.vectorizer_.transform(signatures), dtype=np.float64)
         P = self._probabilities(X)
         method = "none" if self.smoothing is None else self.smoothing
-        if mesh is None or (method == "none" and not self.min_island and not self.assign_regions):
+        if mesh is None or (method == "none" and not self.min_island and not self.assign_regions
+                            and not self.face_vote):
             return P
         graph = _as_graph(mesh)
         if len(signatures) != graph.n_vertices or not np.array_equal(
@@ -1156,10 +1308,36 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return self._postprocess(graph, P)
 
     def _probabilities(self, X):
-        """The classifier's probabilities for feature rows ``X`` (checked against the fit)."""
+        """The classifier's probabilities for feature rows ``X`` (checked against the fit);
+        with ``align_frame``, after flipping the frame axes of ``X`` towards the training
+        meshes' (:meth:`_aligned_probabilities`)."""
         if X.shape[1] != self.n_features_:
             raise ValueError(f"the vectorizer gave {X.shape[1]} features, the classifier was fit on {self.n_features_}")
-        return np.asarray(self.classifier_.predict_proba(X), dtype=np.float64)
+        P = np.asarray(self.classifier_.predict_proba(X), dtype=np.float64)
+        if self.align_frame and len(X):
+            P = self._aligned_probabilities(X, P)
+        return P
+
+    def _aligned_probabilities(self, X, P):
+        """Predict, take the centroid of each predicted part in the frame coordinates,
+        flip the axes whose sign pattern brings them nearest the training meshes'
+        (``frame_reference_``), predict again; until no axis flips (at most 4 rounds,
+        stopping if a pattern comes back)."""
+        cols = self._frame_columns(X.shape[1])
+        ref = self.frame_reference_[np.searchsorted(self.frame_classes_, self.classes_)]
+        total, seen = np.ones(3), {(1.0, 1.0, 1.0)}
+        for _ in range(4):
+            cent = _class_centroids(X[:, cols[:, 0]], P.argmax(axis=1), self.classes_.size)
+            s = _nearest_signs(cent, ref)
+            total = total * s
+            if (s > 0).all() or tuple(total) in seen:
+                break
+            seen.add(tuple(total))
+            X = X.copy()
+            flip = cols[s < 0].ravel()
+            X[:, flip] = -X[:, flip]
+            P = np.asarray(self.classifier_.predict_proba(X), dtype=np.float64)
+        return P
 
     def _postprocess(self, graph, P):
         """Every vertex's probabilities ``P`` smoothed over the mesh, then small label islands
@@ -1173,6 +1351,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             relabel.append(lambda lab: remove_islands(graph, lab, self.min_island))
         if self.assign_regions:
             relabel.append(lambda lab: assign_regions(graph, Q, self.region_counts_))
+        if self.face_vote:
+            relabel.append(lambda lab: face_vote(graph, Q))
         for step in relabel:
             old = Q.argmax(axis=1)
             new = step(old)

@@ -202,12 +202,10 @@ def whole_job(lm, seg):
     P = seg.classifier_.predict_proba(X)
     t["classify"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    Q = smooth_probabilities(graph, P, method=seg.smoothing, n_iter=seg.smoothing_iter,
-                             strength=seg.smoothing_strength)
-    t["smooth"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    labels = remove_islands(graph, Q.argmax(1), seg.min_island) if seg.min_island else Q.argmax(1)
-    t["islands"] = time.perf_counter() - t0
+    labels = seg._postprocess(graph, P).argmax(axis=1)
+    steps = ["branches"] if seg.assign_branches else []
+    steps += ["smooth"] + (["islands"] if seg.min_island else []) + (["face vote"] if seg.face_vote else [])
+    t[", ".join(steps)] = time.perf_counter() - t0
     t["total"] = sum(t.values())
     t0 = time.perf_counter()
     pred = seg.predict(lm)

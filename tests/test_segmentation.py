@@ -22,7 +22,9 @@ from geodesic_tda.persistence import MeshGraph
 from geodesic_tda.segmentation import (
     PersistentPoints,
     VertexSegmenter,
+    assign_branches,
     assign_regions,
+    branch_counts,
     face_vote,
     mesh_scale,
     neighbourhood_features,
@@ -329,7 +331,7 @@ def test_segmenter_face_vote(humans):
     pred = seg.predict(humans[2])
     np.testing.assert_array_equal(pred, seg.classes_[P.argmax(axis=1)])
     # the rule, applied to the probabilities without it, gives the same labels
-    Q = fast().fit(humans[:2]).predict_proba(humans[2])
+    Q = fast(face_vote=False).fit(humans[:2]).predict_proba(humans[2])
     np.testing.assert_array_equal(pred, seg.classes_[face_vote(humans[2], Q)])
     assert np.allclose(np.sort(P, axis=1), np.sort(Q, axis=1))  # moved rows only swap two entries
     with pytest.raises(TypeError, match="face_vote must be True or False"):
@@ -373,6 +375,77 @@ def test_align_frame_undoes_flipped_axes(humans):
         fast(align_frame=True, global_frame=False).fit(humans[:2])
     with pytest.raises(TypeError, match="align_frame must be True or False"):
         fast(align_frame="yes").fit(humans[:2])
+
+
+def test_branch_counts_and_assignment_brute_force(humans):
+    import itertools
+
+    from geodesic_tda.branches import branch_of
+
+    lm = humans[0]
+    g = MeshGraph(lm.mesh)
+    branch = branch_of(g)
+    k = int(branch.max()) + 1
+    assert k == 5  # head, two arms, two legs
+    counts, purity = branch_counts(g, lm.vertex_labels, lm.n_parts)
+    table = np.array([np.bincount(lm.vertex_labels[branch == b], minlength=lm.n_parts) for b in range(k)])
+    np.testing.assert_array_equal(counts, np.bincount(table.argmax(axis=1), minlength=lm.n_parts))
+    assert purity == pytest.approx(table.max(axis=1).sum() / table.sum())
+    assert 0.3 < purity < 0.8  # limbs hold several parts
+    # the assignment: brute force over every labelling of the 5 branches with 3 labels
+    rng = np.random.default_rng(4)
+    P = rng.dirichlet(np.ones(3), lm.n_vertices)
+    cap = np.array([1, 2, 0])
+    got = assign_branches(g, P, cap, penalty=1.5)
+    trunk = branch < 0
+    np.testing.assert_array_equal(got[trunk], P[trunk].argmax(axis=1))
+    size = np.bincount(branch[~trunk], minlength=k).astype(float)
+    cost = np.array([-np.log(P[branch == b]).sum(axis=0) for b in range(k)])
+    best = min(_assignment_cost(size, cost, np.array(a), cap, 1.5) for a in itertools.product(range(3), repeat=k))
+    mine = np.array([got[branch == b][0] for b in range(k)])
+    for b in range(k):
+        assert np.unique(got[branch == b]).size == 1
+    assert _assignment_cost(size, cost, mine, cap, 1.5) == pytest.approx(best, rel=1e-12)
+    with pytest.raises(ValueError, match="counts must be 3 ints >= 0"):
+        assign_branches(g, P, [1, 1])
+    with pytest.raises(ValueError, match=r"labels must lie in \[-1, 2\)"):
+        branch_counts(g, lm.vertex_labels, 2)
+
+
+def test_segmenter_assign_branches(humans):
+    seg = fast(assign_branches=True).fit(humans[:2])
+    expected = [branch_counts(lm, lm.vertex_labels, lm.n_parts) for lm in humans[:2]]
+    np.testing.assert_array_equal(seg.branch_counts_, np.floor(np.median([c for c, _ in expected], axis=0) + 0.5))
+    assert seg.branch_purity_ == pytest.approx(np.mean([p for _, p in expected]))
+    # bodies' branches hold several parts: below the purity bar, nothing changes
+    assert seg.branch_purity_ < gt.segmentation.BRANCH_PURITY
+    plain = fast().fit(humans[:2])
+    np.testing.assert_array_equal(seg.predict_proba(humans[2]), plain.predict_proba(humans[2]))
+    # labels where every branch is one part (head, arms, legs; trunk the torso): it acts
+    lm = humans[2]
+    g = MeshGraph(lm.mesh)
+
+    def whole_branches(m):
+        b = gt.branches.branch_of(m)
+        return np.where(b >= 0, 1 + b % 2, 0)  # trunk 0, branches alternately 1 and 2
+
+    ys = [whole_branches(m) for m in humans[:2]]
+    seg = fast(assign_branches=True, smoothing="none", min_island=0.0, face_vote=False).fit(humans[:2], ys)
+    assert seg.branch_purity_ == 1.0
+    P = seg.predict_proba(g)
+    pred = seg.predict(g)
+    np.testing.assert_array_equal(pred, seg.classes_[P.argmax(axis=1)])
+    np.testing.assert_allclose(P.sum(axis=1), 1.0)
+    branch = gt.branches.branch_of(g)
+    for b in range(branch.max() + 1):  # one label per branch (no smoothing to blur its base)
+        assert np.unique(pred[branch == b]).size == 1
+    P0 = fast(smoothing="none", min_island=0.0, face_vote=False, assign_branches=False).fit(humans[:2], ys).predict_proba(g)
+    np.testing.assert_array_equal(pred, seg.classes_[assign_branches(g, P0, seg.branch_counts_)])
+    with pytest.raises(TypeError, match="assign_branches must be True or False"):
+        fast(assign_branches=1).fit(humans[:2])
+    with pytest.raises(ValueError, match="assign_branches=True counts the parts of each mesh's branches"):
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False,
+             assign_branches=True).fit_signatures([signatures(humans[0])], [humans[0].vertex_labels])
 
 
 def test_remove_islands_keeps_a_lone_component():
@@ -554,8 +627,8 @@ def test_segmenter_errors(humans):
     with pytest.raises(ValueError, match="needs a classifier whose fit takes sample_weight"):
         fast(classifier=KNeighborsClassifier(), balance="weight").fit([lm])
     with pytest.raises(ValueError, match="was normalized with 'area'"):
-        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False).fit_signatures(
-            [signatures(lm, normalize="area")], [lm.vertex_labels])
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False,
+             assign_branches=False).fit_signatures([signatures(lm, normalize="area")], [lm.vertex_labels])
     seg = fast(train_size=100, neighbourhood=()).fit([lm])
     with pytest.raises(ValueError, match="island removal need the signatures of every vertex"):
         seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)

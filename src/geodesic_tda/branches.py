@@ -32,7 +32,7 @@ import numpy as np
 
 from ._validation import as_basepoints, as_positive_int
 
-__all__ = ["branch_labels", "branch_features", "branch_names", "shape_centre"]
+__all__ = ["branch_labels", "branch_features", "branch_names", "branch_of", "shape_centre"]
 
 BRANCH_NAMES = ("tip_x", "tip_y", "tip_z", "tip_distance", "branch_length", "position", "distance")
 
@@ -169,6 +169,24 @@ def branch_labels(mesh: Any, f: Any, persistence: float) -> tuple[np.ndarray, np
     return tip, level
 
 
+def _clusters(graph, persistence, scale, centre):
+    """(f, tip, meet, scale): the distance from ``centre`` (default :func:`shape_centre`;
+    vertices it cannot reach count as 0) and its :func:`branch_labels` at ``persistence``
+    times ``scale`` (default the geodesic diameter)."""
+    from .shape import _as_scale
+
+    scale = _as_scale(graph, scale)
+    tau = _as_persistence(persistence)
+    if centre is None:
+        centre = shape_centre(graph)
+    else:
+        centre = int(as_basepoints([centre], graph.n_vertices, "centre")[0])
+    f = graph.distances([centre], n_threads=1)[0]
+    f[~np.isfinite(f)] = 0.0  # other components: as far as the centre itself
+    tip, meet = branch_labels(graph, f, tau * scale)
+    return f, tip, meet, scale
+
+
 def branch_features(mesh: Any, vertices: Any = None, *, persistence: float = 0.05,
                     scale: float | None = None, centre: int | None = None) -> np.ndarray:
     """What branch each of ``vertices`` is on, seen from the shape's centre.
@@ -201,19 +219,11 @@ def branch_features(mesh: Any, vertices: Any = None, *, persistence: float = 0.0
         tip, negative on the trunk below it) and the vertex's own distance
         from the centre; lengths over ``scale``.
     """
-    from .shape import _as_scale, frame_features
+    from .shape import frame_features
 
     graph = _graph(mesh)
     idx = as_basepoints(vertices, graph.n_vertices, "vertices")
-    scale = _as_scale(graph, scale)
-    tau = _as_persistence(persistence)
-    if centre is None:
-        centre = shape_centre(graph)
-    else:
-        centre = int(as_basepoints([centre], graph.n_vertices, "centre")[0])
-    f = graph.distances([centre], n_threads=1)[0]
-    f[~np.isfinite(f)] = 0.0  # other components: as far as the centre itself
-    tip, meet = branch_labels(graph, f, tau * scale)
+    f, tip, meet, scale = _clusters(graph, persistence, scale, centre)
     tip, meet, fv = tip[idx], meet[idx], f[idx]
     tips, inverse = np.unique(tip, return_inverse=True)
     coords = frame_features(graph, tips, scale=scale)[:, :3][inverse]
@@ -221,3 +231,20 @@ def branch_features(mesh: Any, vertices: Any = None, *, persistence: float = 0.0
     length = ft - meet
     position = (fv - meet) / np.where(length > 0, length, 1.0)
     return np.column_stack([coords, ft / scale, length / scale, position, fv / scale])
+
+
+def branch_of(mesh: Any, *, persistence: float = 0.05, scale: float | None = None,
+              centre: int | None = None) -> np.ndarray:
+    """The branches of a shape as a vertex labelling: ``0 .. k-1`` for the vertices of
+    each branch that lie above the level where it first meets another (a finger, a
+    limb), ``-1`` for the trunk below those levels (and for a shape of one branch).
+
+    The clustering of :func:`branch_features` (same ``persistence``, ``scale`` and
+    ``centre``); branches are numbered by their tip vertex.
+    """
+    f, tip, meet, _ = _clusters(_graph(mesh), persistence, scale, centre)
+    tips, index = np.unique(tip, return_inverse=True)
+    out = np.where(f >= meet, index.reshape(-1), -1).astype(np.int64)
+    if tips.size < 2:
+        out[:] = -1
+    return out

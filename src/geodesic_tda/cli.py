@@ -411,6 +411,12 @@ def _add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--assign-regions", action="store_true",
                    help="relabel whole regions so that each part has as many regions as in the training "
                         "meshes (VertexSegmenter assign_regions)")
+    p.add_argument("--no-assign-branches", dest="assign_branches", action="store_false",
+                   help="do not give each branch of the shape (a finger) one label where the training "
+                        "meshes' branches are single parts (VertexSegmenter assign_branches=False)")
+    p.add_argument("--no-face-vote", dest="face_vote", action="store_false",
+                   help="label vertices by their own probabilities, not through their faces' "
+                        "(VertexSegmenter face_vote=False)")
 
 
 def _segmenter(args):
@@ -418,7 +424,8 @@ def _segmenter(args):
     from .segmentation import VertexSegmenter
 
     options = dict(random_state=args.seed, n_jobs=args.threads, assign_regions=args.assign_regions,
-                   local_shape=args.local_shape, global_frame=args.global_frame)
+                   local_shape=args.local_shape, global_frame=args.global_frame,
+                   assign_branches=args.assign_branches, face_vote=args.face_vote)
     if args.train_size is not None:
         options["train_size"] = args.train_size
     if args.distance_profile is not None:

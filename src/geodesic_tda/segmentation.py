@@ -59,7 +59,7 @@ from sklearn.utils.validation import check_is_fitted, has_fit_parameter
 
 from ._validation import as_choice, as_n_threads
 from ._validation import describe as _describe
-from .branches import branch_features
+from .branches import branch_features, branch_of
 from .datasets import LabeledMesh
 from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
@@ -77,11 +77,15 @@ __all__ = [
     "smooth_probabilities",
     "remove_islands",
     "face_vote",
+    "assign_branches",
+    "branch_counts",
     "neighbourhood_features",
     "VertexSegmenter",
 ]
 
 NORMALIZATIONS = ("diameter", "area", "none")
+#: ``assign_branches`` acts when the training meshes' branches are at least this pure.
+BRANCH_PURITY = 0.95
 SMOOTHINGS = ("vote", "crf", "none")
 
 
@@ -589,33 +593,104 @@ def assign_regions(mesh: Any, proba: Any, counts: Any, *, penalty: float = 2.0) 
     >>> assign_regions(strip, P, [1, 1]).tolist()  # two label-0 ends, 0 allowed once
     [0, 0, 0, 0, 1, 1, 1, 1, 1, 1]
     """
-    from scipy.optimize import linear_sum_assignment
-
     graph = _as_graph(mesh)
     P = np.asarray(proba, dtype=np.float64)
     if P.ndim != 2 or P.shape[0] != graph.n_vertices:
         raise ValueError(f"proba must have shape (n_vertices, n_classes) = ({graph.n_vertices}, c), got {P.shape}")
+    cap = _check_counts(P, counts, penalty)
+    lab = P.argmax(axis=1)
+    if lab.size == 0:
+        return lab.astype(np.int64)
+    n_comp, comp = _label_components(graph.edges, lab)
+    return _assign_groups(P, comp, n_comp, cap, penalty)[comp]
+
+
+def _check_counts(P, counts, penalty):
     cap = np.asarray(counts)
     if cap.shape != (P.shape[1],) or not np.issubdtype(cap.dtype, np.integer) or (cap < 0).any():
         raise ValueError(f"counts must be {P.shape[1]} ints >= 0 (regions per label), got {_describe(cap)}")
     if isinstance(penalty, bool) or not isinstance(penalty, numbers.Real) or not penalty >= 0:
         raise ValueError(f"penalty must be a number >= 0, got {penalty!r}")
-    lab = P.argmax(axis=1)
-    if lab.size == 0:
-        return lab.astype(np.int64)
-    n_comp, comp = _label_components(graph.edges, lab)
-    cost = np.zeros((n_comp, P.shape[1]))
-    np.add.at(cost, comp, -np.log(np.maximum(P, 1e-12)))
-    size = np.bincount(comp, minlength=n_comp).astype(np.float64)
-    # columns: each label's counted slots, then n_comp overflow slots each (enough for any assignment)
+    return cap
+
+
+def _assign_groups(P, group, n_groups, cap, penalty):
+    """A label for each group ``0..n_groups-1`` of vertices (``group``: each vertex's, -1 for
+    none), by the min-cost assignment of :func:`assign_regions`: label ``c`` to group ``g``
+    costs ``-sum log P[v, c]`` over its vertices; ``cap[c]`` groups per label at that cost,
+    more at ``penalty`` per vertex."""
+    from scipy.optimize import linear_sum_assignment
+
+    inside = group >= 0
+    cost = np.zeros((n_groups, P.shape[1]))
+    np.add.at(cost, group[inside], -np.log(np.maximum(P[inside], 1e-12)))
+    size = np.bincount(group[inside], minlength=n_groups).astype(np.float64)
+    # columns: each label's counted slots, then n_groups overflow slots each (enough for any assignment)
     slots = np.concatenate([np.repeat(np.arange(P.shape[1]), cap),
-                            np.repeat(np.arange(P.shape[1]), n_comp)])
-    extra = np.concatenate([np.zeros(int(cap.sum())), np.ones(P.shape[1] * n_comp)])
+                            np.repeat(np.arange(P.shape[1]), n_groups)])
+    extra = np.concatenate([np.zeros(int(cap.sum())), np.ones(P.shape[1] * n_groups)])
     matrix = cost[:, slots] + penalty * size[:, None] * extra[None, :]
     rows, cols = linear_sum_assignment(matrix)
-    new = np.empty(n_comp, dtype=np.int64)
+    new = np.empty(n_groups, dtype=np.int64)
     new[rows] = slots[cols]
-    return new[comp]
+    return new
+
+
+def branch_counts(mesh: Any, labels: Any, n_classes: int, *, persistence: float = 0.05) -> tuple[np.ndarray, float]:
+    """How many branches of the shape (:func:`~geodesic_tda.branches.branch_of`) each label
+    is the majority of, and how pure the branches are: the fraction of branch vertices
+    (``-1`` labels left out) whose label is their branch's majority.
+
+    Returns
+    -------
+    counts : ndarray of int64, shape (n_classes,)
+    purity : float
+        1 when every branch is one part (fingers of a hand); about 0.5 on bodies, whose
+        limbs hold several parts.
+    """
+    graph = _as_graph(mesh)
+    lab = np.asarray(labels, dtype=np.int64)
+    if lab.shape != (graph.n_vertices,):
+        raise ValueError(f"labels must have one label per vertex, shape ({graph.n_vertices},), got shape {lab.shape}")
+    if lab.size and (lab.min() < -1 or lab.max() >= n_classes):
+        raise ValueError(f"labels must lie in [-1, {n_classes}), got values in [{lab.min()}, {lab.max()}]")
+    branch = branch_of(graph, persistence=persistence)
+    keep = (branch >= 0) & (lab >= 0)
+    table = np.zeros((int(branch.max()) + 1 if branch.size else 0, n_classes), dtype=np.int64)
+    np.add.at(table, (branch[keep], lab[keep]), 1)
+    table = table[table.sum(axis=1) > 0]
+    counts = np.bincount(table.argmax(axis=1), minlength=n_classes).astype(np.int64)
+    purity = float(table.max(axis=1).sum() / table.sum()) if table.size else 0.0
+    return counts, purity
+
+
+def assign_branches(mesh: Any, proba: Any, counts: Any, *, penalty: float = 2.0,
+                    persistence: float = 0.05) -> np.ndarray:
+    """One label per branch of the shape, by the assignment of :func:`assign_regions`.
+
+    The branches (:func:`~geodesic_tda.branches.branch_of`: the fingers of a hand
+    above where they meet, seen from the shape's centre) take one label each, label
+    ``c`` at most ``counts[c]`` of them at ``-sum log proba`` over their vertices, more
+    at ``penalty`` nats per vertex; the trunk keeps the argmax. Where every branch is
+    one part, this settles which finger is which as a whole: two fingers cannot both
+    be the thumb.
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+        A label (column of ``proba``) per vertex.
+    """
+    graph = _as_graph(mesh)
+    P = np.asarray(proba, dtype=np.float64)
+    if P.ndim != 2 or P.shape[0] != graph.n_vertices:
+        raise ValueError(f"proba must have shape (n_vertices, n_classes) = ({graph.n_vertices}, c), got {P.shape}")
+    cap = _check_counts(P, counts, penalty)
+    lab = P.argmax(axis=1).astype(np.int64)
+    branch = branch_of(graph, persistence=persistence)
+    if not (branch >= 0).any():
+        return lab
+    new = _assign_groups(P, branch, int(branch.max()) + 1, cap, penalty)
+    return np.where(branch >= 0, new[np.maximum(branch, 0)], lab)
 
 
 def neighbourhood_features(mesh: Any, X: Any, steps: Any = (4, 16)) -> np.ndarray:
@@ -815,8 +890,23 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         columns: the branch tip's frame coordinates, its distance from the
         centre, the branch's length, the vertex's position along it and its
         own distance), after the frame, before the neighbourhood averages.
-        Every vertex of a finger shares its tip's columns, so the finger is
-        told apart as a whole.
+        Every vertex of a finger shares its tip's columns. Leave-one-mesh-
+        out (before ``face_vote`` and ``assign_branches`` were defaults):
+        Hand 0.836 -> 0.823, Ant 0.980 -> 0.979, Human 0.889 and Airplane
+        0.929 unchanged; not a default.
+    assign_branches : bool, default True
+        Before smoothing, give each branch of the shape one label
+        (:func:`assign_branches`: the fingers of a hand above where they
+        meet, seen from the shape's centre, by a min-cost assignment with
+        the number of branches each part had in the training meshes,
+        ``branch_counts_``), when the training meshes' branches are single
+        parts: ``branch_purity_`` (:func:`branch_counts`) at least
+        ``BRANCH_PURITY`` (0.95; Labeled PSB Hand 0.99, Ant 0.98, Airplane
+        0.90, Human 0.58, so bodies and airplanes are left as they are).
+        Two fingers can then no longer both be the thumb. Leave-one-mesh-out
+        on the Labeled PSB (``benchmarks/results/bench_segmentation.md``),
+        False -> True: Hand 0.836 -> 0.887, Ant 0.980 -> 0.979, Human and
+        Airplane untouched (below the bar).
     align_frame : bool, default False
         With ``global_frame``: orient the frame's axes by the parts rather
         than by the moments alone. At fit, each training mesh's axes are
@@ -827,13 +917,19 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         classifier runs again (at most 4 rounds, usually 1 or 2). An axis
         along which the shape is nearly symmetric (a hand's length: third
         moments of 0.01 to 0.16) takes an arbitrary sign from the moments.
-    face_vote : bool, default False
+        Leave-one-mesh-out (before ``face_vote`` and ``assign_branches``
+        were defaults): Hand 0.836 -> 0.838, Airplane 0.930 -> 0.933, Ant
+        0.980 -> 0.979, Human unchanged; not a default.
+    face_vote : bool, default True
         Last, each vertex takes the label of the area-weighted majority of
         its incident faces, a face the argmax of its corners' mean
         probabilities (:func:`face_vote`): the rule by which per-face ground
         truth gives vertex labels, so a vertex on a part boundary takes the
         part covering most of the area around it. Probabilities are
-        exchanged as for ``min_island``.
+        exchanged as for ``min_island``. Within-mesh Human 5% (the same
+        benchmark), False -> True: mean 0.961 -> 0.964, worst mesh 0.935 ->
+        0.941; leave-one-mesh-out Human 0.889 -> 0.891, the others within
+        0.001.
     min_island : float, default 0.01
         After smoothing, islands of a predicted label smaller than this
         fraction of the vertices take the label around them
@@ -864,7 +960,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
                  distance_profile=20, assign_regions=False, local_shape=True, global_frame=True,
-                 face_vote=False, align_frame=False, branches=False):
+                 face_vote=True, align_frame=False, branches=False, assign_branches=True):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -885,6 +981,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.face_vote = face_vote
         self.align_frame = align_frame
         self.branches = branches
+        self.assign_branches = assign_branches
 
     # -- parameters ------------------------------------------------------------------------
     def _options(self) -> dict:
@@ -915,7 +1012,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
         if not isinstance(self.assign_regions, (bool, np.bool_)):
             raise TypeError(f"assign_regions must be True or False, got {_describe(self.assign_regions)}")
-        for name in ("local_shape", "global_frame", "face_vote", "align_frame", "branches"):
+        for name in ("local_shape", "global_frame", "face_vote", "align_frame", "branches", "assign_branches"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise TypeError(f"{name} must be True or False, got {_describe(getattr(self, name))}")
         if self.align_frame and not self.global_frame:
@@ -1032,6 +1129,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.train_vertices_ = chosen
         if self.assign_regions:
             self._fit_region_counts([(it[4], y) for it, y in zip(items, labels)])
+        if self.assign_branches:
+            self._fit_branch_counts([(it[4], y) for it, y in zip(items, labels)])
         return self
 
     def fit_signatures(self, signatures, labels, meshes=None, *, _profiles=None):
@@ -1061,12 +1160,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         why = self._needs_mesh()
         if not why and self.assign_regions:
             why = "assign_regions=True counts part regions on each mesh"
+        if not why and self.assign_branches:
+            why = "assign_branches=True counts the parts of each mesh's branches"
         if why:
             if meshes is None:
                 raise ValueError(
                     f"{why}: pass the meshes (fit_signatures(signatures, labels, meshes)), or set "
-                    "neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False and "
-                    "assign_regions=False"
+                    "neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, "
+                    "branches=False, assign_regions=False and assign_branches=False"
                 )
             meshes = list(meshes)
             if len(meshes) != len(signatures):
@@ -1094,6 +1195,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.train_vertices_ = chosen
         if self.assign_regions:
             self._fit_region_counts([(_as_graph(m), y) for m, y in zip(meshes, labels)])
+        if self.assign_branches:
+            self._fit_branch_counts([(_as_graph(m), y) for m, y in zip(meshes, labels)])
         return self
 
     def _fit_region_counts(self, meshes_and_labels):
@@ -1106,6 +1209,21 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             idx = np.where((y >= 0) & (self.classes_[k] == y), k, -1)
             counts.append(region_counts(graph, idx, c))
         self.region_counts_ = np.floor(np.median(counts, axis=0) + 0.5).astype(np.int64)
+
+    def _fit_branch_counts(self, meshes_and_labels):
+        """``branch_counts_`` (the median over training meshes of the branches each class is
+        the majority of) and ``branch_purity_`` (the mean of their :func:`branch_counts`
+        purities)."""
+        counts, purity = [], []
+        for graph, y in meshes_and_labels:
+            y = np.asarray(y)
+            k = np.minimum(np.searchsorted(self.classes_, y), self.classes_.size - 1)
+            idx = np.where((y >= 0) & (self.classes_[k] == y), k, -1)
+            c, p = branch_counts(graph, idx, self.classes_.size)
+            counts.append(c)
+            purity.append(p)
+        self.branch_counts_ = np.floor(np.median(counts, axis=0) + 0.5).astype(np.int64)
+        self.branch_purity_ = float(np.mean(purity))
 
     def _check_signatures(self, ds, name):
         if not isinstance(ds, DiagramSet):
@@ -1297,7 +1415,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         P = self._probabilities(X)
         method = "none" if self.smoothing is None else self.smoothing
         if mesh is None or (method == "none" and not self.min_island and not self.assign_regions
-                            and not self.face_vote):
+                            and not self.face_vote and not self.assign_branches):
             return P
         graph = _as_graph(mesh)
         if len(signatures) != graph.n_vertices or not np.array_equal(
@@ -1344,6 +1462,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         (``min_island``) and, with ``assign_regions``, whole regions relabelled, each by
         swapping the two labels' probabilities, so that the label stays the argmax."""
         method = "none" if self.smoothing is None else self.smoothing
+        if self.assign_branches and self.branch_purity_ >= BRANCH_PURITY:
+            # each branch's assigned label becomes its argmax before smoothing
+            lab = assign_branches(graph, P, self.branch_counts_)
+            P = 0.5 * P
+            P[np.arange(len(P)), lab] += 0.5
         Q = smooth_probabilities(graph, P, method=method, n_iter=self.smoothing_iter,
                                  strength=self.smoothing_strength)
         relabel = []

@@ -527,6 +527,16 @@ def remove_islands(mesh: Any, labels: Any, min_size: float = 0.01, max_rounds: i
     return values[lab]
 
 
+def _as_class_labels(labels, n_vertices, n_classes):
+    """``labels`` as int64, one per vertex, in ``[-1, n_classes)``."""
+    lab = np.asarray(labels, dtype=np.int64)
+    if lab.shape != (n_vertices,):
+        raise ValueError(f"labels must have one label per vertex, shape ({n_vertices},), got shape {lab.shape}")
+    if lab.size and (lab.min() < -1 or lab.max() >= n_classes):
+        raise ValueError(f"labels must lie in [-1, {n_classes}), got values in [{lab.min()}, {lab.max()}]")
+    return lab
+
+
 def region_counts(mesh: Any, labels: Any, n_classes: int, min_size: float = 0.01) -> np.ndarray:
     """How many regions each label forms: connected components (over the edge
     graph of ``mesh``) of vertices sharing a label, of at least ``min_size *
@@ -543,11 +553,7 @@ def region_counts(mesh: Any, labels: Any, n_classes: int, min_size: float = 0.01
     [3, 2]
     """
     graph = _as_graph(mesh)
-    lab = np.asarray(labels, dtype=np.int64)
-    if lab.shape != (graph.n_vertices,):
-        raise ValueError(f"labels must have one label per vertex, shape ({graph.n_vertices},), got shape {lab.shape}")
-    if lab.size and (lab.min() < -1 or lab.max() >= n_classes):
-        raise ValueError(f"labels must lie in [-1, {n_classes}), got values in [{lab.min()}, {lab.max()}]")
+    lab = _as_class_labels(labels, graph.n_vertices, n_classes)
     n_comp, comp = _label_components(graph.edges, lab)
     size = np.bincount(comp, minlength=n_comp)
     label_of = np.empty(n_comp, dtype=np.int64)
@@ -649,11 +655,7 @@ def branch_counts(mesh: Any, labels: Any, n_classes: int, *, persistence: float 
         limbs hold several parts.
     """
     graph = _as_graph(mesh)
-    lab = np.asarray(labels, dtype=np.int64)
-    if lab.shape != (graph.n_vertices,):
-        raise ValueError(f"labels must have one label per vertex, shape ({graph.n_vertices},), got shape {lab.shape}")
-    if lab.size and (lab.min() < -1 or lab.max() >= n_classes):
-        raise ValueError(f"labels must lie in [-1, {n_classes}), got values in [{lab.min()}, {lab.max()}]")
+    lab = _as_class_labels(labels, graph.n_vertices, n_classes)
     branch = branch_of(graph, persistence=persistence)
     keep = (branch >= 0) & (lab >= 0)
     table = np.zeros((int(branch.max()) + 1 if branch.size else 0, n_classes), dtype=np.int64)
@@ -946,6 +948,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     n_features_ : int
     train_vertices_ : list of ndarray
         The vertices sampled from each training mesh.
+    region_counts_ : ndarray
+        With ``assign_regions``: regions per class.
+    branch_counts_, branch_purity_ : ndarray, float
+        With ``assign_branches``: branches per class and how pure the
+        training meshes' branches are (the bar is ``BRANCH_PURITY``).
+    frame_classes_, frame_reference_, frame_signs_ : ndarray
+        With ``align_frame``: the classes, their aligned mean centroids in
+        the frame and each training mesh's axis signs.
 
     Notes
     -----
@@ -1202,13 +1212,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def _fit_region_counts(self, meshes_and_labels):
         """``region_counts_``: the median over training meshes of each class's region count."""
         c = self.classes_.size
-        counts = []
-        for graph, y in meshes_and_labels:
-            y = np.asarray(y)
-            k = np.minimum(np.searchsorted(self.classes_, y), c - 1)
-            idx = np.where((y >= 0) & (self.classes_[k] == y), k, -1)
-            counts.append(region_counts(graph, idx, c))
+        counts = [region_counts(graph, self._class_index(y), c) for graph, y in meshes_and_labels]
         self.region_counts_ = np.floor(np.median(counts, axis=0) + 0.5).astype(np.int64)
+
+    def _class_index(self, y):
+        """Each label of ``y`` as its index in ``classes_`` (-1 for unlabelled or unknown)."""
+        y = np.asarray(y)
+        k = np.minimum(np.searchsorted(self.classes_, y), self.classes_.size - 1)
+        return np.where((y >= 0) & (self.classes_[k] == y), k, -1)
 
     def _fit_branch_counts(self, meshes_and_labels):
         """``branch_counts_`` (the median over training meshes of the branches each class is
@@ -1216,10 +1227,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         purities)."""
         counts, purity = [], []
         for graph, y in meshes_and_labels:
-            y = np.asarray(y)
-            k = np.minimum(np.searchsorted(self.classes_, y), self.classes_.size - 1)
-            idx = np.where((y >= 0) & (self.classes_[k] == y), k, -1)
-            c, p = branch_counts(graph, idx, self.classes_.size)
+            c, p = branch_counts(graph, self._class_index(y), self.classes_.size)
             counts.append(c)
             purity.append(p)
         self.branch_counts_ = np.floor(np.median(counts, axis=0) + 0.5).astype(np.int64)

@@ -203,10 +203,7 @@ def whole_job(lm, seg):
     t["classify"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     labels = seg._postprocess(graph, P).argmax(axis=1)
-    from geodesic_tda.segmentation import BRANCH_PURITY
-
-    acting = seg.assign_branches and seg.branch_purity_ >= BRANCH_PURITY  # below the bar it does nothing
-    steps = ["branches"] if acting else []
+    steps = ["branches"] if seg._branches_act() else []  # below the purity bar it does nothing
     steps += ["smooth"] + (["islands"] if seg.min_island else []) + (["face vote"] if seg.face_vote else [])
     t[", ".join(steps)] = time.perf_counter() - t0
     t["total"] = sum(t.values())

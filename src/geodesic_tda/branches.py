@@ -43,10 +43,9 @@ def branch_names() -> list[str]:
 
 
 def _graph(mesh: Any):
-    from .persistence import MeshGraph
-    from .segmentation import _as_graph
+    from .segmentation import _as_graph  # imported late: segmentation imports this module
 
-    return mesh if isinstance(mesh, MeshGraph) else _as_graph(mesh)
+    return _as_graph(mesh)
 
 
 def shape_centre(mesh: Any, n_landmarks: int = 64) -> int:

@@ -59,7 +59,7 @@ from sklearn.utils.validation import check_is_fitted, has_fit_parameter
 
 from ._validation import as_choice, as_n_threads
 from ._validation import describe as _describe
-from .branches import branch_features, branch_of
+from .branches import BRANCH_NAMES, branch_features, branch_of
 from .datasets import LabeledMesh
 from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
@@ -328,6 +328,14 @@ def _walk_matrix(graph: MeshGraph) -> sp.csr_matrix:
     return sp.diags(1.0 / deg) @ W
 
 
+def _as_proba(proba: Any, n_vertices: int, min_classes: int = 0) -> np.ndarray:
+    """``proba`` as float64, one row per vertex (and at least ``min_classes`` columns)."""
+    P = np.asarray(proba, dtype=np.float64)
+    if P.ndim != 2 or P.shape[0] != n_vertices or P.shape[1] < min_classes:
+        raise ValueError(f"proba must have shape (n_vertices, n_classes) = ({n_vertices}, c), got {P.shape}")
+    return P
+
+
 def smooth_probabilities(mesh: Any, proba: Any, *, method: str = "vote", n_iter: int = 20,
                          strength: float = 0.9) -> np.ndarray:
     """Smooth per-vertex class probabilities over the edge graph of ``mesh``.
@@ -371,11 +379,7 @@ def smooth_probabilities(mesh: Any, proba: Any, *, method: str = "vote", n_iter:
     """
     method = as_choice(method, SMOOTHINGS, "method")
     graph = _as_graph(mesh)
-    P = np.asarray(proba, dtype=np.float64)
-    if P.ndim != 2 or P.shape[0] != graph.n_vertices:
-        raise ValueError(
-            f"proba must have shape (n_vertices, n_classes) = ({graph.n_vertices}, c), got {P.shape}"
-        )
+    P = _as_proba(proba, graph.n_vertices)
     if isinstance(n_iter, bool) or not isinstance(n_iter, numbers.Integral) or n_iter < 0:
         raise ValueError(f"n_iter must be an int >= 0, got {n_iter!r}")
     if isinstance(strength, bool) or not isinstance(strength, numbers.Real) or not np.isfinite(strength):
@@ -439,11 +443,7 @@ def face_vote(mesh: Any, proba: Any) -> np.ndarray:
     from .datasets import face_to_vertex_labels
 
     m = _as_graph(mesh).mesh
-    P = np.asarray(proba, dtype=np.float64)
-    if P.ndim != 2 or P.shape[0] != m.n_vertices or P.shape[1] == 0:
-        raise ValueError(
-            f"proba must have shape (n_vertices, n_classes) = ({m.n_vertices}, c), got {P.shape}"
-        )
+    P = _as_proba(proba, m.n_vertices, min_classes=1)
     own = P.argmax(axis=1).astype(np.int64)
     if m.n_faces == 0:
         return own
@@ -600,9 +600,7 @@ def assign_regions(mesh: Any, proba: Any, counts: Any, *, penalty: float = 2.0) 
     [0, 0, 0, 0, 1, 1, 1, 1, 1, 1]
     """
     graph = _as_graph(mesh)
-    P = np.asarray(proba, dtype=np.float64)
-    if P.ndim != 2 or P.shape[0] != graph.n_vertices:
-        raise ValueError(f"proba must have shape (n_vertices, n_classes) = ({graph.n_vertices}, c), got {P.shape}")
+    P = _as_proba(proba, graph.n_vertices)
     cap = _check_counts(P, counts, penalty)
     lab = P.argmax(axis=1)
     if lab.size == 0:
@@ -683,9 +681,7 @@ def assign_branches(mesh: Any, proba: Any, counts: Any, *, penalty: float = 2.0,
         A label (column of ``proba``) per vertex.
     """
     graph = _as_graph(mesh)
-    P = np.asarray(proba, dtype=np.float64)
-    if P.ndim != 2 or P.shape[0] != graph.n_vertices:
-        raise ValueError(f"proba must have shape (n_vertices, n_classes) = ({graph.n_vertices}, c), got {P.shape}")
+    P = _as_proba(proba, graph.n_vertices)
     cap = _check_counts(P, counts, penalty)
     lab = P.argmax(axis=1).astype(np.int64)
     branch = branch_of(graph, persistence=persistence)
@@ -1221,6 +1217,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         k = np.minimum(np.searchsorted(self.classes_, y), self.classes_.size - 1)
         return np.where((y >= 0) & (self.classes_[k] == y), k, -1)
 
+    def _branches_act(self) -> bool:
+        """Whether ``assign_branches`` acts: the training meshes' branches are pure enough."""
+        return bool(self.assign_branches and self.branch_purity_ >= BRANCH_PURITY)
+
     def _fit_branch_counts(self, meshes_and_labels):
         """``branch_counts_`` (the median over training meshes of the branches each class is
         the majority of) and ``branch_purity_`` (the mean of their :func:`branch_counts`
@@ -1317,7 +1317,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         Column 0 of the result: the vertices' own coordinates, in the first block."""
         blocks = 1 + len(self._steps())
         width = n_features // blocks
-        ends = [-4 - 7, -7] if self.branches else [-4]
+        nb = len(BRANCH_NAMES)
+        ends = [-4 - nb, -nb] if self.branches else [-4]
         return np.array([[k * width + width + e + a for e in ends for k in range(blocks)] for a in range(3)])
 
     def _align_training_frames(self, blocks, labels):
@@ -1470,7 +1471,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         (``min_island``) and, with ``assign_regions``, whole regions relabelled, each by
         swapping the two labels' probabilities, so that the label stays the argmax."""
         method = "none" if self.smoothing is None else self.smoothing
-        if self.assign_branches and self.branch_purity_ >= BRANCH_PURITY:
+        if self._branches_act():
             # each branch's assigned label becomes its argmax before smoothing
             lab = assign_branches(graph, P, self.branch_counts_)
             P = 0.5 * P

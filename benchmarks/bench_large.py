@@ -229,7 +229,7 @@ def markdown(report) -> str:
     load = report.get("load_average")
     load = f" Load average {load[0]:.1f} before, {load[1]:.1f} after." if load else ""
     lines = ["# Segmenting big meshes: accuracy cost of not signing every vertex", "",
-             f"Machine: 2 cores (shared with another job: timings are noisy), n_jobs={report['n_jobs']}. "
+             f"Machine: {os.cpu_count()} cores (shared: timings are noisy), n_jobs={report['n_jobs']}. "
              f"Total {report['total_seconds']:.0f} s.{load} `geodesic_tda.transfer.predict_large`: "
              "probabilities (unsmoothed) are transferred, then smoothed once over the full mesh "
              "with the segmenter's smoothing.", ""]

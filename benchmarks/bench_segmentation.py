@@ -211,7 +211,7 @@ def whole_job(lm, seg):
     pred = seg.predict(lm)
     t["predict() end to end"] = time.perf_counter() - t0
     assert np.array_equal(pred, seg.classes_[labels])
-    return {"mesh": f"Human {lm.id}", "n_vertices": lm.n_vertices,
+    return {"mesh": f"{lm.category} {lm.id}", "n_vertices": lm.n_vertices,
             "accuracy": float((pred == lm.vertex_labels).mean()), "seconds": t}
 
 
@@ -262,6 +262,19 @@ def timed_whole_job(humans, n_jobs, log) -> dict:
     log(f"predict() with distance_profile={p['levels']}: {p['fused']:.2f}s (profiles in a second "
         f"Dijkstra pass: {p['second pass']:.2f}s; distance_profile=0: {p['without']:.2f}s; "
         f"local_shape=False: {p['without local shape']:.2f}s)")
+    return job
+
+
+def timed_hand_job(hands, n_jobs, log) -> dict:
+    """The whole job on Hand 182 (10,283 vertices), trained on three other hands: where the
+    branch assignment and its layout search act (on Human 2 they do not)."""
+    lm_job = next(e[0] for e in hands if e[0].id == 182)
+    train = [e[0] for e in hands if e[0].id != 182][:3]
+    seg = VertexSegmenter(random_state=0, n_jobs=n_jobs).fit(train)
+    job = whole_job(lm_job, seg)
+    job["load_average"] = os.getloadavg()[0]
+    log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
+        + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
     return job
 
 
@@ -375,6 +388,12 @@ def markdown(report) -> str:
             out.append(f"| predict() end to end with local_shape=False | {p['without local shape']:.2f} |")
     load = f" (1-min load average {j['load_average']:.1f} when it ran)" if "load_average" in j else ""
     out += ["", f"target: < 10 s{load}", ""]
+    h = report.get("whole_job_hand")
+    if h:
+        out += [f"## Whole job where the branch assignment acts ({h['mesh']}, {h['n_vertices']} vertices, "
+                "trained on 3 other hands)", "", "| stage | seconds |", "|---|---|"]
+        out += [f"| {k} | {v:.2f} |" for k, v in h["seconds"].items()]
+        out += ["", f"1-min load average {h['load_average']:.1f} when it ran", ""]
     return "\n".join(out)
 
 
@@ -408,8 +427,9 @@ def main(argv=None):
         report = previous_report(previous, args, "--whole-job-only")
         if report is None:
             return 1
-        data, _ = load_all(["Human"], args.n_jobs)
+        data, _ = load_all(["Human", "Hand"], args.n_jobs)
         report["whole_job"] = timed_whole_job(data["Human"], args.n_jobs, log)
+        report["whole_job_hand"] = timed_hand_job(data["Hand"], args.n_jobs, log)
         # a full run stopped at the whole job is complete now
         report["complete"] = report.get("within_mesh") is not None and \
             set(report["leave_one_mesh_out"]) == set(CATEGORIES)
@@ -451,6 +471,7 @@ def main(argv=None):
         report["leave_one_mesh_out"][cat] = r.as_dict()
         save()
     report["whole_job"] = timed_whole_job(humans, args.n_jobs, log)
+    report["whole_job_hand"] = timed_hand_job(data["Hand"], args.n_jobs, log)
     save()
     if not args.no_grid:
         for config in grid_configs(args.quick):

@@ -157,3 +157,37 @@ def test_branch_features_on_several_components():
     assert np.all(np.isfinite(B))
     assert np.all(B[a.n_vertices:, 6] == 0.0)
     assert shape_centre(g) < a.n_vertices  # the first of two equal components
+
+
+def test_branch_layout_against_scipy(body):
+    from geodesic_tda.branches import branch_layout, branch_of, shape_centre
+
+    lm, g = body
+    branch, dist = branch_layout(g)
+    np.testing.assert_array_equal(branch, branch_of(g))
+    k = int(branch.max()) + 1
+    assert dist.shape == (k, k) and k == 5
+    # each base: the branch's vertex nearest the centre (ties: the smaller index), found by a loop
+    f = dijkstra(g.to_scipy(), indices=[shape_centre(g)])[0]
+    bases = []
+    for b in range(k):
+        members = np.flatnonzero(branch == b)
+        bases.append(members[np.argmin(f[members])])
+    d = dijkstra(g.to_scipy(), indices=bases)[:, bases]
+    off = ~np.eye(k, dtype=bool)
+    np.testing.assert_allclose(dist, d / np.median(d[off]), rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(dist, dist.T)
+    assert np.median(dist[off]) == pytest.approx(1.0)
+    # free of scale and of rigid motions
+    R = np.linalg.qr(np.random.default_rng(0).normal(size=(3, 3)))[0]
+    moved = MeshGraph(gt.Mesh(3.0 * lm.mesh.vertices @ R.T + 1.0, lm.mesh.faces))
+    b2, d2 = branch_layout(moved)
+    np.testing.assert_array_equal(b2, branch)
+    np.testing.assert_allclose(d2, dist, rtol=1e-9)
+    # two branches (the strip's ends); one at a persistence above the peaks': no layout
+    strip = ([[i, j, 0] for i in range(5) for j in range(2)],
+             [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)] + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)])
+    b3, d3 = branch_layout(strip)
+    assert b3.max() == 1 and d3.tolist() == [[0.0, 1.0], [1.0, 0.0]]
+    b4, d4 = branch_layout(strip, persistence=10.0)
+    assert (b4 == -1).all() and d4.shape == (0, 0)

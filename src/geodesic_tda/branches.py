@@ -20,7 +20,9 @@ place in the shape's principal frame, how far the tip is from the centre,
 how long the branch is above its first meeting with another, and where the
 vertex sits along it. All vertices of a finger share their tip's columns, so
 a classifier sees the whole finger at once, not only the neighbourhood of
-one point.
+one point. :func:`branch_layout` tells where the branches sit around the
+trunk: the geodesic distances between their bases, the vertices where they
+leave it.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ import numpy as np
 
 from ._validation import as_basepoints, as_positive_int
 
-__all__ = ["branch_labels", "branch_features", "branch_names", "branch_of", "shape_centre"]
+__all__ = ["branch_labels", "branch_features", "branch_layout", "branch_names", "branch_of", "shape_centre"]
 
 BRANCH_NAMES = ("tip_x", "tip_y", "tip_z", "tip_distance", "branch_length", "position", "distance")
 
@@ -237,13 +239,65 @@ def branch_of(mesh: Any, *, persistence: float = 0.05, scale: float | None = Non
     """The branches of a shape as a vertex labelling: ``0 .. k-1`` for the vertices of
     each branch that lie above the level where it first meets another (a finger, a
     limb), ``-1`` for the trunk below those levels (and for a shape of one branch).
-
     The clustering of :func:`branch_features` (same ``persistence``, ``scale`` and
     ``centre``); branches are numbered by their tip vertex.
     """
-    f, tip, meet, _ = _clusters(_graph(mesh), persistence, scale, centre)
+    return _branches(_graph(mesh), persistence, scale, centre)[0]
+
+
+def _branches(graph, persistence, scale, centre):
+    """(:func:`branch_of`'s labelling, the distance from the centre)."""
+    f, tip, meet, _ = _clusters(graph, persistence, scale, centre)
     tips, index = np.unique(tip, return_inverse=True)
     out = np.where(f >= meet, index.reshape(-1), -1).astype(np.int64)
     if tips.size < 2:
         out[:] = -1
-    return out
+    return out, f
+
+
+def branch_layout(mesh: Any, *, persistence: float = 0.05, scale: float | None = None,
+                  centre: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """How the branches sit around the trunk: :func:`branch_of` and the geodesic
+    distances between the branches' bases.
+
+    A branch's base is its vertex nearest the centre, where it leaves the trunk
+    (the web between two fingers). The distances between bases say which
+    branch is next to which (on a hand the thumb's base is next to the index
+    finger's, far from the little finger's) whatever the branches' lengths;
+    divided by their median over the pairs, they are also free of the shape's
+    size and of how long the trunk is (a hand with a long or a short wrist).
+
+    Returns
+    -------
+    branch : ndarray of int64, shape (n_vertices,)
+        :func:`branch_of` (same parameters).
+    distances : ndarray of float64, shape (k, k)
+        For ``k`` branches, the geodesic distance between the bases of branches
+        ``i`` and ``j`` over the median of those distances for ``i != j`` (0 on
+        the diagonal; empty for fewer than two branches).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import geodesic_tda as gt
+    >>> from geodesic_tda.branches import branch_layout
+    >>> branch, dist = branch_layout(gt.datasets.make_humanoid(2000, seed=0))
+    >>> int(branch.max()) + 1, dist.shape   # head, arms, legs
+    (5, (5, 5))
+    >>> float(np.median(dist[dist > 0]))
+    1.0
+    """
+    graph = _graph(mesh)
+    branch, f = _branches(graph, persistence, scale, centre)
+    k = int(branch.max()) + 1
+    if k < 2:
+        return branch, np.zeros((0, 0))
+    order = np.lexsort((f, branch))  # by branch, then distance from the centre
+    first = np.searchsorted(branch[order], np.arange(k))
+    bases = order[first]
+    d = graph.distances(bases, n_threads=1)[:, bases]
+    d = np.minimum(d, d.T)  # the same distance both ways, to the last bit
+    off = d[~np.eye(k, dtype=bool)]
+    off = off[np.isfinite(off)]  # branches on other components: infinitely far
+    med = float(np.median(off)) if off.size else 1.0
+    return branch, d / (med if med > 0 else 1.0)

@@ -414,6 +414,10 @@ def _add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--no-assign-branches", dest="assign_branches", action="store_false",
                    help="do not give each branch of the shape (a finger) one label where the training "
                         "meshes' branches are single parts (VertexSegmenter assign_branches=False)")
+    p.add_argument("--branch-layout", type=_nonnegative_float, metavar="W",
+                   help="weight of where the branches sit around the trunk (the thumb next to the index "
+                        "finger) in that assignment (VertexSegmenter branch_layout; default: the "
+                        "segmenter's, 0.2; 0: off)")
     p.add_argument("--no-face-vote", dest="face_vote", action="store_false",
                    help="label vertices by their own probabilities, not through their faces' "
                         "(VertexSegmenter face_vote=False)")
@@ -430,6 +434,8 @@ def _segmenter(args):
         options["train_size"] = args.train_size
     if args.distance_profile is not None:
         options["distance_profile"] = args.distance_profile
+    if args.branch_layout is not None:
+        options["branch_layout"] = args.branch_layout
     return VertexSegmenter(**options)
 
 

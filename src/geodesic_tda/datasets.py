@@ -130,7 +130,7 @@ class LabeledMesh:
         category: str | None = None,
         metadata: dict | None = None,
     ):
-        self.mesh = _as_mesh(mesh)
+        self.mesh = as_mesh(mesh)
         names = _as_part_names(part_names)
         fl = _as_labels(face_labels, self.mesh.n_faces, len(names), "face_labels", "faces", allow_unlabeled=False)
         if vertex_labels is None:
@@ -186,12 +186,6 @@ class LabeledMesh:
             f"LabeledMesh{what}({self.n_vertices} vertices, {self.n_faces} faces, "
             f"{self.n_parts} parts: {', '.join(self.part_names)})"
         )
-
-
-def _as_mesh(mesh: Any) -> Mesh:
-    if isinstance(mesh, LabeledMesh):
-        return mesh.mesh
-    return as_mesh(mesh)
 
 
 def _as_part_names(part_names: Any) -> tuple[str, ...]:
@@ -630,7 +624,7 @@ def face_to_vertex_labels(mesh: Any, face_labels: Any, n_labels: int | None = No
     >>> face_to_vertex_labels((v, f), [0, 1, 1]).tolist()   # vertex 5 is isolated
     [0, 1, 1, 0, 1, -1]
     """
-    m = _as_mesh(mesh)
+    m = as_mesh(mesh)
     labels = _as_labels(face_labels, m.n_faces, None, "face_labels", "faces", allow_unlabeled=True)
     top = int(labels.max()) + 1 if labels.size else 0
     if n_labels is None:
@@ -704,7 +698,7 @@ def vertex_to_face_labels(mesh: Any, vertex_labels: Any) -> np.ndarray:
     >>> vertex_to_face_labels((v, f), [0, 1, 2, 2]).tolist()  # face 0 tied: right angle at vertex 0
     [0, 2]
     """
-    m = _as_mesh(mesh)
+    m = as_mesh(mesh)
     labels = _as_labels(vertex_labels, m.n_vertices, None, "vertex_labels", "vertices", allow_unlabeled=True)
     fl = labels[m.faces]  # (m, 3)
     votes = (fl[:, :, None] == fl[:, None, :]).sum(axis=2)  # how many corners share my label

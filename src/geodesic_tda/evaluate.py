@@ -115,7 +115,7 @@ def face_accuracy(mesh: Any, face_labels: Any, vertex_pred: Any, mask: Any = Non
     each face counts with its area. Faces labelled ``-1`` are not scored, nor
     faces outside ``mask`` (boolean over faces) when given.
     """
-    m = mesh.mesh if isinstance(mesh, LabeledMesh) else as_mesh(mesh)
+    m = as_mesh(mesh)
     t = _labels(face_labels, "face_labels")
     if t.size != m.n_faces:
         raise ValueError(f"face_labels must have one label per face ({m.n_faces}), got {t.size}")

@@ -71,11 +71,15 @@ class Mesh:
 
 def as_mesh(mesh: Any, faces: Any = None, name: str = "mesh") -> Mesh:
     """Turn a :class:`Mesh`, a ``trimesh.Trimesh``, a ``(vertices, faces)`` pair
-    or ``vertices, faces`` given separately into a :class:`Mesh`."""
+    or ``vertices, faces`` given separately into a :class:`Mesh`; a labelled mesh
+    or a :class:`~geodesic_tda.MeshGraph` gives the :class:`Mesh` it holds."""
     if faces is not None:
         return Mesh(mesh, faces)
     if isinstance(mesh, Mesh):
         return mesh
+    inner = getattr(mesh, "mesh", None)  # LabeledMesh, MeshGraph
+    if isinstance(inner, Mesh):
+        return inner
     if hasattr(mesh, "vertices") and hasattr(mesh, "faces"):  # trimesh.Trimesh and alike
         return Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces))
     if isinstance(mesh, (str, os.PathLike)):

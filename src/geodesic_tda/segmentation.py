@@ -59,7 +59,7 @@ from sklearn.utils.validation import check_is_fitted, has_fit_parameter
 
 from ._validation import as_choice, as_n_threads
 from ._validation import describe as _describe
-from .branches import BRANCH_NAMES, branch_features, branch_of
+from .branches import BRANCH_NAMES, branch_features, branch_layout, branch_of
 from .datasets import LabeledMesh
 from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
@@ -79,6 +79,7 @@ __all__ = [
     "face_vote",
     "assign_branches",
     "branch_counts",
+    "branch_layout_model",
     "neighbourhood_features",
     "VertexSegmenter",
 ]
@@ -86,17 +87,16 @@ __all__ = [
 NORMALIZATIONS = ("diameter", "area", "none")
 #: ``assign_branches`` acts when the training meshes' branches are at least this pure.
 BRANCH_PURITY = 0.95
+#: In the layout term of ``assign_branches``, two branches whose labels were never seen
+#: together cost as much as a pair lying this many standard deviations off.
+UNSEEN_PAIR_Z = 3.0
 SMOOTHINGS = ("vote", "crf", "none")
 
 
 
 
 def _as_graph(mesh: Any) -> MeshGraph:
-    if isinstance(mesh, MeshGraph):
-        return mesh
-    if isinstance(mesh, LabeledMesh):
-        return MeshGraph(mesh.mesh)
-    return MeshGraph(as_mesh(mesh))
+    return mesh if isinstance(mesh, MeshGraph) else MeshGraph(as_mesh(mesh))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -142,7 +142,7 @@ def mesh_scale(mesh: Any, normalize: str = "diameter") -> float:
     if normalize == "none":
         return 1.0
     if normalize == "area":
-        m = mesh.mesh if isinstance(mesh, (LabeledMesh, MeshGraph)) else as_mesh(mesh)
+        m = as_mesh(mesh)
         scale = np.sqrt(m.area())
     else:
         scale = _diameter(_as_graph(mesh))
@@ -623,21 +623,39 @@ def _assign_groups(P, group, n_groups, cap, penalty):
     none), by the min-cost assignment of :func:`assign_regions`: label ``c`` to group ``g``
     costs ``-sum log P[v, c]`` over its vertices; ``cap[c]`` groups per label at that cost,
     more at ``penalty`` per vertex."""
-    from scipy.optimize import linear_sum_assignment
-
     inside = group >= 0
     cost = np.zeros((n_groups, P.shape[1]))
     np.add.at(cost, group[inside], -np.log(np.maximum(P[inside], 1e-12)))
     size = np.bincount(group[inside], minlength=n_groups).astype(np.float64)
+    return _assign_groups_from_cost(cost, size, cap, penalty)
+
+
+def _assign_groups_from_cost(cost, size, cap, penalty):
+    """:func:`_assign_groups` from each group's cost per label and size."""
+    from scipy.optimize import linear_sum_assignment
+
+    n_groups, n_labels = cost.shape
     # columns: each label's counted slots, then n_groups overflow slots each (enough for any assignment)
-    slots = np.concatenate([np.repeat(np.arange(P.shape[1]), cap),
-                            np.repeat(np.arange(P.shape[1]), n_groups)])
-    extra = np.concatenate([np.zeros(int(cap.sum())), np.ones(P.shape[1] * n_groups)])
+    slots = np.concatenate([np.repeat(np.arange(n_labels), cap),
+                            np.repeat(np.arange(n_labels), n_groups)])
+    extra = np.concatenate([np.zeros(int(cap.sum())), np.ones(n_labels * n_groups)])
     matrix = cost[:, slots] + penalty * size[:, None] * extra[None, :]
     rows, cols = linear_sum_assignment(matrix)
     new = np.empty(n_groups, dtype=np.int64)
     new[rows] = slots[cols]
     return new
+
+
+def _branch_summary(graph, lab, n_classes, persistence):
+    """(branch labelling, its base distances, each branch's majority class or -1, purity)."""
+    branch, dist = branch_layout(graph, persistence=persistence)
+    keep = (branch >= 0) & (lab >= 0)
+    table = np.zeros((int(branch.max()) + 1 if branch.size else 0, n_classes), dtype=np.int64)
+    np.add.at(table, (branch[keep], lab[keep]), 1)
+    seen = table.sum(axis=1) > 0
+    major = np.where(seen, table.argmax(axis=1), -1)
+    purity = float(table.max(axis=1).sum() / table.sum()) if table.sum() else 0.0
+    return branch, dist, major, purity
 
 
 def branch_counts(mesh: Any, labels: Any, n_classes: int, *, persistence: float = 0.05) -> tuple[np.ndarray, float]:
@@ -654,18 +672,134 @@ def branch_counts(mesh: Any, labels: Any, n_classes: int, *, persistence: float 
     """
     graph = _as_graph(mesh)
     lab = _as_class_labels(labels, graph.n_vertices, n_classes)
-    branch = branch_of(graph, persistence=persistence)
-    keep = (branch >= 0) & (lab >= 0)
-    table = np.zeros((int(branch.max()) + 1 if branch.size else 0, n_classes), dtype=np.int64)
-    np.add.at(table, (branch[keep], lab[keep]), 1)
-    table = table[table.sum(axis=1) > 0]
-    counts = np.bincount(table.argmax(axis=1), minlength=n_classes).astype(np.int64)
-    purity = float(table.max(axis=1).sum() / table.sum()) if table.size else 0.0
-    return counts, purity
+    _, _, major, purity = _branch_summary(graph, lab, n_classes, persistence)
+    return np.bincount(major[major >= 0], minlength=n_classes).astype(np.int64), purity
 
 
-def assign_branches(mesh: Any, proba: Any, counts: Any, *, penalty: float = 2.0,
-                    persistence: float = 0.05) -> np.ndarray:
+def branch_layout_model(meshes: Any, labels: Any, n_classes: int, *, persistence: float = 0.05,
+                        spread: float = 0.1) -> np.ndarray:
+    """How far apart the branches of each pair of labels lie, learnt from labelled meshes.
+
+    For each mesh, each branch takes its majority label and each pair of
+    branches gives the distance between their bases
+    (:func:`~geodesic_tda.branches.branch_layout`: geodesic, over the
+    mesh's median base distance). For labels ``a`` and ``b`` the model holds
+    the mean of those distances over every mesh and pair of branches
+    labelled ``a`` and ``b``, and their standard deviation, at least
+    ``spread`` times the mean (one hand does not tell how much another
+    varies).
+
+    Parameters
+    ----------
+    meshes : list of Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    labels : list of array_like of int
+        Per-vertex labels ``0 .. n_classes-1`` of each mesh (``-1`` for none).
+    n_classes : int
+    persistence : float, default 0.05
+    spread : float, default 0.1
+
+    Returns
+    -------
+    ndarray of float64, shape (2, n_classes, n_classes)
+        The means and standard deviations, symmetric; NaN for pairs never seen.
+    """
+    if len(meshes) != len(labels):
+        raise ValueError(f"meshes and labels must have the same length, got {len(meshes)} and {len(labels)}")
+    if isinstance(spread, bool) or not isinstance(spread, numbers.Real) or not spread > 0:
+        raise ValueError(f"spread must be a number > 0, got {spread!r}")
+    summaries = []
+    for m, y in zip(meshes, labels):
+        graph = _as_graph(m)
+        summaries.append(_branch_summary(graph, _as_class_labels(y, graph.n_vertices, n_classes),
+                                         n_classes, persistence))
+    return _layout_model([(d, major) for _, d, major, _ in summaries], n_classes, spread)
+
+
+def _layout_model(layouts, n_classes, spread=0.1):
+    """:func:`branch_layout_model` from each mesh's (base distances, majority class per branch)."""
+    total = np.zeros((n_classes, n_classes))
+    square = np.zeros((n_classes, n_classes))
+    count = np.zeros((n_classes, n_classes))
+    for d, major in layouts:
+        i, j = np.triu_indices(major.size, 1)
+        ok = (major[i] >= 0) & (major[j] >= 0) & np.isfinite(d[i, j])
+        a, b, v = major[i[ok]], major[j[ok]], d[i[ok], j[ok]]
+        flat = np.minimum(a, b) * n_classes + np.maximum(a, b)  # upper triangle, mirrored below
+        np.add.at(total.reshape(-1), flat, v)
+        np.add.at(square.reshape(-1), flat, v * v)
+        np.add.at(count.reshape(-1), flat, 1.0)
+    for t in (total, square, count):
+        t += np.triu(t, 1).T
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = total / count
+        std = np.sqrt(np.maximum(square / count - mean * mean, 0.0))
+    std = np.maximum(std, np.maximum(spread * mean, 1e-9))
+    return np.stack([mean, std])
+
+
+def _check_layout(layout, n_classes, weight):
+    L = np.asarray(layout, dtype=np.float64)
+    if L.shape != (2, n_classes, n_classes):
+        raise ValueError(f"layout must be a (2, {n_classes}, {n_classes}) array (branch_layout_model), "
+                         f"got {_describe(layout)}")
+    seen = np.isfinite(L[0])
+    if (np.isfinite(L[1]) != seen).any() or (L[1][seen] <= 0).any() or (L[0][seen] < 0).any():
+        raise ValueError("layout must hold means >= 0 and standard deviations > 0, NaN in both for unseen pairs")
+    if isinstance(weight, bool) or not isinstance(weight, numbers.Real) or not (np.isfinite(weight) and weight >= 0):
+        raise ValueError(f"layout_weight must be a finite number >= 0, got {weight!r}")
+    return L
+
+
+def _layout_search(U, size, cap, penalty, dist, layout, weight, budget=50_000):
+    """The labelling of the branches (rows of ``U``: ``-sum log p`` per label) of least
+    unary + overflow + layout cost, over every labelling drawn from each branch's ``k``
+    cheapest labels, ``k`` as large as ``budget`` labellings allow; the assignment
+    without the layout term is a candidate too, so the result never costs more than it."""
+    nb, n_classes = U.shape
+    hung = _assign_groups_from_cost(U, size, cap, penalty)
+    k = 1
+    while k < n_classes and (k + 1) ** nb <= budget:
+        k += 1
+    cand = np.argsort(U, axis=1, kind="stable")[:, :k]
+    combos = np.indices((k,) * nb).reshape(nb, -1).T
+    lab = np.vstack([cand[np.arange(nb), combos], hung[None, :]])
+    cost = _labelling_cost(lab, U, size, cap, penalty, dist, layout, weight)
+    return lab[int(np.argmin(cost))]
+
+
+def _labelling_cost(lab, U, size, cap, penalty, dist, layout, weight):
+    """Cost of each row of ``lab`` (a label per branch): ``sum U``, ``penalty`` per vertex of
+    the smallest branches beyond each label's ``cap``, and ``weight`` times the mean branch
+    size times ``sum log(1 + z^2 / 2)`` over pairs of branches with ``z`` the base distance's
+    deviation from the layout's mean for their labels in standard deviations (``UNSEEN_PAIR_Z``
+    for labels never seen together)."""
+    nb = U.shape[0]
+    rows = np.arange(nb)[None, :]
+    cost = U[rows, lab].sum(axis=1)
+    for c in np.flatnonzero(cap < nb):
+        on = lab == c
+        excess = on.sum(axis=1) - cap[c]
+        if not (excess > 0).any():
+            continue
+        sizes = np.sort(np.where(on, size[None, :], 0.0), axis=1)[:, ::-1]  # label c's sizes first, largest first
+        total = np.where(on, size[None, :], 0.0).sum(axis=1)
+        kept = np.cumsum(sizes, axis=1)[np.arange(len(lab)), np.clip(cap[c] - 1, 0, nb - 1)] if cap[c] else 0.0
+        cost += np.where(excess > 0, penalty * (total - kept), 0.0)
+    if weight > 0 and nb > 1:
+        mean, std = layout
+        scale = weight * float(size.mean())
+        for i, j in zip(*np.triu_indices(nb, 1)):
+            if not np.isfinite(dist[i, j]):
+                continue
+            mu, sd = mean[lab[:, i], lab[:, j]], std[lab[:, i], lab[:, j]]
+            ok = np.isfinite(mu)
+            z = np.where(ok, (dist[i, j] - np.where(ok, mu, 0.0)) / np.where(ok, sd, 1.0), UNSEEN_PAIR_Z)
+            cost += scale * np.log1p(0.5 * z * z)
+    return cost
+
+
+def assign_branches(mesh: Any, proba: Any, counts: Any, *, layout: Any = None, layout_weight: float = 0.2,
+                    penalty: float = 2.0, persistence: float = 0.05) -> np.ndarray:
     """One label per branch of the shape, by the assignment of :func:`assign_regions`.
 
     The branches (:func:`~geodesic_tda.branches.branch_of`: the fingers of a hand
@@ -674,6 +808,18 @@ def assign_branches(mesh: Any, proba: Any, counts: Any, *, penalty: float = 2.0,
     at ``penalty`` nats per vertex; the trunk keeps the argmax. Where every branch is
     one part, this settles which finger is which as a whole: two fingers cannot both
     be the thumb.
+
+    With a ``layout`` (:func:`branch_layout_model` of training meshes), the labelling
+    must also put the branches where the training meshes had them: each pair of
+    branches adds ``layout_weight`` times the mean branch size (in vertices) times
+    ``log(1 + z^2 / 2)``, ``z`` the deviation of their base distance
+    (:func:`~geodesic_tda.branches.branch_layout`) from the layout's mean for their
+    labels, in its standard deviations (a robust cost: one odd pair cannot outweigh
+    the rest; labels never seen together count as ``UNSEEN_PAIR_Z`` = 3 deviations). So a finger between the middle and the little finger is the ring
+    finger even where the classifier's probabilities say index. The search is exact
+    over every labelling when ``n_classes ** n_branches`` is at most 50,000 (a hand:
+    6 ** 6 = 46,656); beyond, each branch's candidates are its cheapest labels, as many as
+    fit in that budget, and the plain assignment is always a candidate.
 
     Returns
     -------
@@ -684,11 +830,23 @@ def assign_branches(mesh: Any, proba: Any, counts: Any, *, penalty: float = 2.0,
     P = _as_proba(proba, graph.n_vertices)
     cap = _check_counts(P, counts, penalty)
     lab = P.argmax(axis=1).astype(np.int64)
-    branch = branch_of(graph, persistence=persistence)
+    if layout is None:
+        branch = branch_of(graph, persistence=persistence)
+    else:
+        model = _check_layout(layout, P.shape[1], layout_weight)
+        branch, dist = branch_layout(graph, persistence=persistence)
     if not (branch >= 0).any():
         return lab
-    new = _assign_groups(P, branch, int(branch.max()) + 1, cap, penalty)
-    return np.where(branch >= 0, new[np.maximum(branch, 0)], lab)
+    nb = int(branch.max()) + 1
+    inside = branch >= 0
+    if layout is None or layout_weight == 0:
+        new = _assign_groups(P, branch, nb, cap, penalty)
+    else:
+        U = np.zeros((nb, P.shape[1]))
+        np.add.at(U, branch[inside], -np.log(np.maximum(P[inside], 1e-12)))
+        size = np.bincount(branch[inside], minlength=nb).astype(np.float64)
+        new = _layout_search(U, size, cap, penalty, dist, model, float(layout_weight))
+    return np.where(inside, new[np.maximum(branch, 0)], lab)
 
 
 def neighbourhood_features(mesh: Any, X: Any, steps: Any = (4, 16)) -> np.ndarray:
@@ -905,6 +1063,17 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         on the Labeled PSB (``benchmarks/results/bench_segmentation.md``),
         False -> True: Hand 0.836 -> 0.887, Ant 0.980 -> 0.979, Human and
         Airplane untouched (below the bar).
+    branch_layout : float, default 0.2
+        With ``assign_branches``, the weight of where the branches sit around
+        the trunk: the training meshes' distances between the bases of each
+        pair of labelled branches (``branch_layout_``,
+        :func:`branch_layout_model`: the thumb's base is next to the index
+        finger's, far from the little finger's) enter the assignment's cost
+        (``layout_weight`` of :func:`assign_branches`); 0 for none.
+        Leave-one-mesh-out on the Labeled PSB, 0 -> 0.2: Hand 0.887 ->
+        0.911 (mesh 188, whose little finger the classifier took for the
+        index finger, 0.677 -> 0.915; no other hand changes), Ant unchanged;
+        0.1 to 0.3 give the same labels.
     align_frame : bool, default False
         With ``global_frame``: orient the frame's axes by the parts rather
         than by the moments alone. At fit, each training mesh's axes are
@@ -949,6 +1118,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     branch_counts_, branch_purity_ : ndarray, float
         With ``assign_branches``: branches per class and how pure the
         training meshes' branches are (the bar is ``BRANCH_PURITY``).
+    branch_layout_ : ndarray, shape (2, n_classes, n_classes)
+        With ``assign_branches``: :func:`branch_layout_model` of the training
+        meshes (means and standard deviations of the base distances).
     frame_classes_, frame_reference_, frame_signs_ : ndarray
         With ``align_frame``: the classes, their aligned mean centroids in
         the frame and each training mesh's axis signs.
@@ -966,7 +1138,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
                  distance_profile=20, assign_regions=False, local_shape=True, global_frame=True,
-                 face_vote=True, align_frame=False, branches=False, assign_branches=True):
+                 face_vote=True, align_frame=False, branches=False, assign_branches=True,
+                 branch_layout=0.2):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -988,6 +1161,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.align_frame = align_frame
         self.branches = branches
         self.assign_branches = assign_branches
+        self.branch_layout = branch_layout
 
     # -- parameters ------------------------------------------------------------------------
     def _options(self) -> dict:
@@ -1021,6 +1195,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         for name in ("local_shape", "global_frame", "face_vote", "align_frame", "branches", "assign_branches"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise TypeError(f"{name} must be True or False, got {_describe(getattr(self, name))}")
+        w = self.branch_layout
+        if isinstance(w, bool) or not isinstance(w, numbers.Real) or not (np.isfinite(w) and w >= 0):
+            raise ValueError(f"branch_layout must be a finite number >= 0 (0 for none), got {_describe(w)}")
         if self.align_frame and not self.global_frame:
             raise ValueError("align_frame=True orients the frame coordinates of global_frame=True; "
                              "set global_frame=True or align_frame=False")
@@ -1223,15 +1400,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def _fit_branch_counts(self, meshes_and_labels):
         """``branch_counts_`` (the median over training meshes of the branches each class is
-        the majority of) and ``branch_purity_`` (the mean of their :func:`branch_counts`
-        purities)."""
-        counts, purity = [], []
-        for graph, y in meshes_and_labels:
-            c, p = branch_counts(graph, self._class_index(y), self.classes_.size)
-            counts.append(c)
-            purity.append(p)
+        the majority of), ``branch_purity_`` (the mean of their :func:`branch_counts`
+        purities) and ``branch_layout_`` (:func:`branch_layout_model`)."""
+        c = self.classes_.size
+        summaries = [_branch_summary(graph, self._class_index(y), c, 0.05) for graph, y in meshes_and_labels]
+        counts = [np.bincount(major[major >= 0], minlength=c) for _, _, major, _ in summaries]
         self.branch_counts_ = np.floor(np.median(counts, axis=0) + 0.5).astype(np.int64)
-        self.branch_purity_ = float(np.mean(purity))
+        self.branch_purity_ = float(np.mean([p for _, _, _, p in summaries]))
+        self.branch_layout_ = _layout_model([(d, major) for _, d, major, _ in summaries], c)
 
     def _check_signatures(self, ds, name):
         if not isinstance(ds, DiagramSet):
@@ -1473,7 +1649,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         method = "none" if self.smoothing is None else self.smoothing
         if self._branches_act():
             # each branch's assigned label becomes its argmax before smoothing
-            lab = assign_branches(graph, P, self.branch_counts_)
+            lab = assign_branches(graph, P, self.branch_counts_, layout=self.branch_layout_,
+                                  layout_weight=self.branch_layout)
             P = 0.5 * P
             P[np.arange(len(P)), lab] += 0.5
         Q = smooth_probabilities(graph, P, method=method, n_iter=self.smoothing_iter,

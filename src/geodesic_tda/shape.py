@@ -37,19 +37,13 @@ import numpy as np
 
 from . import _core
 from ._validation import as_basepoints, as_n_threads, as_positive_int, describe
+from .mesh import as_mesh
 
 __all__ = ["frame_features", "local_shape_features", "local_shape_names", "surface_samples",
            "vertex_normals"]
 
 DEFAULT_RADII = (0.02, 0.05, 0.1, 0.2)
 NO_HIT = 2.0  # thickness, in diameters, of a vertex whose inward cone meets no sample
-
-
-def _mesh(mesh: Any):
-    from .mesh import Mesh, as_mesh
-
-    inner = getattr(mesh, "mesh", None)
-    return inner if isinstance(inner, Mesh) else as_mesh(mesh)
 
 
 def _orientation(m) -> float:
@@ -63,7 +57,7 @@ def vertex_normals(mesh: Any) -> np.ndarray:
     """Unit outward normals at the vertices, ``(n, 3)``: the area-weighted mean of the
     incident faces' normals, oriented by the sign of the enclosed volume (a vertex
     with no face of positive area gets 0)."""
-    m = _mesh(mesh)
+    m = as_mesh(mesh)
     a, b, c = (m.vertices[m.faces[:, i]] for i in range(3))
     fn = np.cross(b - a, c - a) * _orientation(m)  # twice the area times the unit normal
     N = np.zeros_like(m.vertices)
@@ -76,7 +70,7 @@ def vertex_normals(mesh: Any) -> np.ndarray:
 def surface_samples(mesh: Any, n_samples: int = 6000, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """``n_samples`` points uniform on the surface (faces drawn by area, uniform
     barycentric coordinates) and their faces' unit outward normals, both ``(n_samples, 3)``."""
-    m = _mesh(mesh)
+    m = as_mesh(mesh)
     n_samples = as_positive_int(n_samples, "n_samples")
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise ValueError(f"seed must be an int >= 0, got {seed!r}")
@@ -119,7 +113,7 @@ def frame_features(mesh: Any, vertices: Any = None, *, n_samples: int = 20000,
         The three coordinates over ``scale`` (default the geodesic diameter)
         and the distance to the centroid over ``scale``.
     """
-    m = _mesh(mesh)
+    m = as_mesh(mesh)
     idx = as_basepoints(vertices, m.n_vertices, "vertices")
     scale = _as_scale(m, scale)
     P, _ = surface_samples(m, n_samples, seed)
@@ -208,7 +202,7 @@ def local_shape_features(mesh: Any, vertices: Any = None, *, radii: Any = DEFAUL
     >>> bool(np.isfinite(X).all())
     True
     """
-    m = _mesh(mesh)
+    m = as_mesh(mesh)
     idx = as_basepoints(vertices, m.n_vertices, "vertices")
     r = _as_radii(radii)
     if isinstance(cone_angle, bool) or not isinstance(cone_angle, numbers.Real) or not 0 < cone_angle < 90:

@@ -93,10 +93,6 @@ _FEATURE_BLOCK = 64  # feature columns averaged at a time on the full mesh (boun
 
 
 def _mesh_of(mesh: Any, name: str) -> Mesh:
-    if isinstance(mesh, LabeledMesh):
-        return mesh.mesh
-    if isinstance(mesh, MeshGraph):
-        return mesh.mesh
     try:
         return as_mesh(mesh, name=name)
     except TypeError as exc:

@@ -204,7 +204,8 @@ def whole_job(lm, seg):
     t0 = time.perf_counter()
     labels = seg._postprocess(graph, P).argmax(axis=1)
     steps = ["branches"] if seg._branches_act() else []  # below the purity bar it does nothing
-    steps += ["smooth"] + (["islands"] if seg.min_island else []) + (["face vote"] if seg.face_vote else [])
+    steps += ["smooth"] + (["islands"] if seg.min_island else []) + (["regions"] if seg.assign_regions else []) \
+        + (["detached branch parts"] if seg._branches_act() else []) + (["face vote"] if seg.face_vote else [])
     t[", ".join(steps)] = time.perf_counter() - t0
     t["total"] = sum(t.values())
     t0 = time.perf_counter()

@@ -406,7 +406,7 @@ def test_evaluate_loo_matches_library(capsys, psb_root, tmp_path, profile, regio
     out_json = tmp_path / "loo.json"
     code, out, err = run(capsys, "evaluate", "--root", psb_root, "--category", "Toy", "--protocol", "loo",
                          "--ids", "0-1", "--train-size", 200, "--seed", 1, "--confusion", "--json", out_json,
-                         "--distance-profile", profile, *(["--assign-regions"] if regions else []),
+                         "--distance-profile", profile, *([] if regions else ["--no-assign-regions"]),
                          *([] if shape else ["--no-local-shape", "--no-global-frame", "--no-assign-branches",
                                              "--no-face-vote", "--branch-layout", "0.5"]))
     assert code == 0, err

@@ -533,7 +533,7 @@ def test_segmenter_assign_branches(humans):
         return np.where(b >= 0, 1 + b % 2, 0)  # trunk 0, branches alternately 1 and 2
 
     ys = [whole_branches(m) for m in humans[:2]]
-    seg = fast(assign_branches=True, smoothing="none", min_island=0.0, face_vote=False).fit(humans[:2], ys)
+    seg = fast(assign_branches=True, smoothing="none", min_island=0.0, face_vote=False, assign_regions=False).fit(humans[:2], ys)
     assert seg.branch_purity_ == 1.0
     P = seg.predict_proba(g)
     pred = seg.predict(g)
@@ -542,19 +542,27 @@ def test_segmenter_assign_branches(humans):
     branch = gt.branches.branch_of(g)
     for b in range(branch.max() + 1):  # one label per branch (no smoothing to blur its base)
         assert np.unique(pred[branch == b]).size == 1
-    P0 = fast(smoothing="none", min_island=0.0, face_vote=False, assign_branches=False).fit(humans[:2], ys).predict_proba(g)
-    np.testing.assert_array_equal(pred, seg.classes_[assign_branches(g, P0, seg.branch_counts_,
-                                                                     layout=seg.branch_layout_, layout_weight=0.2)])
+    P0 = fast(smoothing="none", min_island=0.0, face_vote=False, assign_branches=False,
+              assign_regions=False).fit(humans[:2], ys).predict_proba(g)
+    from geodesic_tda.segmentation import attach_branch_parts
+
+    def expected(model, **kw):  # the assignment, then the regions detached from their branches
+        lab = assign_branches(g, P0, model.branch_counts_, **kw)
+        own = np.array([lab[branch == b][0] for b in range(branch.max() + 1)])
+        return model.classes_[attach_branch_parts(g, lab, branch, own)]
+
+    np.testing.assert_array_equal(pred, expected(seg, layout=seg.branch_layout_, layout_weight=0.2))
     np.testing.assert_array_equal(seg.branch_layout_, branch_layout_model(humans[:2], ys, 3))
-    off = fast(assign_branches=True, smoothing="none", min_island=0.0, face_vote=False, branch_layout=0).fit(humans[:2], ys)
-    np.testing.assert_array_equal(off.predict(g), off.classes_[assign_branches(g, P0, off.branch_counts_)])
+    off = fast(assign_branches=True, smoothing="none", min_island=0.0, face_vote=False, assign_regions=False,
+               branch_layout=0).fit(humans[:2], ys)
+    np.testing.assert_array_equal(off.predict(g), expected(off))
     for bad in (-0.5, np.inf, "0.2", True):
         with pytest.raises(ValueError, match="branch_layout must be a finite number >= 0"):
             fast(branch_layout=bad).fit(humans[:2])
     with pytest.raises(TypeError, match="assign_branches must be True or False"):
         fast(assign_branches=1).fit(humans[:2])
     with pytest.raises(ValueError, match="assign_branches=True counts the parts of each mesh's branches"):
-        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False,
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, assign_regions=False,
              assign_branches=True).fit_signatures([signatures(humans[0])], [humans[0].vertex_labels])
 
 
@@ -737,7 +745,7 @@ def test_segmenter_errors(humans):
     with pytest.raises(ValueError, match="needs a classifier whose fit takes sample_weight"):
         fast(classifier=KNeighborsClassifier(), balance="weight").fit([lm])
     with pytest.raises(ValueError, match="was normalized with 'area'"):
-        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False,
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, assign_regions=False,
              assign_branches=False).fit_signatures([signatures(lm, normalize="area")], [lm.vertex_labels])
     seg = fast(train_size=100, neighbourhood=()).fit([lm])
     with pytest.raises(ValueError, match="island removal need the signatures of every vertex"):
@@ -767,3 +775,83 @@ def test_segmenter_errors(humans):
         profiled.predict_proba_signatures(sig)
     with pytest.raises(ValueError, match="must hold the signature of every vertex"):
         seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)
+
+
+def _attach_reference(graph, lab, branch, own, rounds=3):
+    """attach_branch_parts by a loop over the regions, one region at a time."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    lab = lab.copy()
+    E = graph.edges
+    n = lab.size
+    for _ in range(rounds):
+        same = E[lab[E[:, 0]] == lab[E[:, 1]]]
+        _, comp = connected_components(csr_matrix((np.ones(len(same)), (same[:, 0], same[:, 1])), shape=(n, n)),
+                                       directed=False)
+        new = lab.copy()
+        moved = False
+        for k in np.unique(comp):
+            members = np.flatnonzero(comp == k)
+            c = lab[members[0]]
+            if c not in set(own.tolist()):
+                continue
+            if any(branch[v] >= 0 and own[branch[v]] == c for v in members):
+                continue
+            inner = np.zeros(n, dtype=bool)
+            inner[members] = True
+            votes = [lab[b] for a, b in E if inner[a] and not inner[b]] + [lab[a] for a, b in E if inner[b] and not inner[a]]
+            if votes:
+                new[members] = np.bincount(votes).argmax()
+                moved = True
+        lab = new
+        if not moved:
+            break
+    return lab
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_attach_branch_parts_against_a_loop(humans, seed):
+    from geodesic_tda.branches import branch_of
+    from geodesic_tda.segmentation import attach_branch_parts
+
+    g = MeshGraph(humans[0].mesh)
+    branch = branch_of(g)
+    k = int(branch.max()) + 1
+    rng = np.random.default_rng(seed)
+    own = rng.permutation(6)[:k] % 5  # two branches may share a label
+    # each branch its label, the trunk 5, then patches of random labels grown from random seeds
+    lab = np.where(branch >= 0, own[np.maximum(branch, 0)], 5)
+    for v in rng.choice(g.n_vertices, 12, replace=False):
+        d = dijkstra(g.to_scipy(), indices=[v])[0]
+        lab[d < np.quantile(d, 0.01)] = rng.integers(0, 6)
+    got = attach_branch_parts(g, lab, branch, own)
+    np.testing.assert_array_equal(got, _attach_reference(g, lab, branch, own))
+    assert (got != lab).any()  # some patches were detached
+    # run to the end, no region is left apart from its branches: a fixed point
+    full = attach_branch_parts(g, lab, branch, own, max_rounds=50)
+    np.testing.assert_array_equal(full, _attach_reference(g, lab, branch, own, rounds=50))
+    np.testing.assert_array_equal(attach_branch_parts(g, full, branch, own), full)
+    # and no round at all changes nothing
+    np.testing.assert_array_equal(attach_branch_parts(g, lab, branch, own, max_rounds=0), lab)
+
+
+def test_attach_branch_parts_errors(humans):
+    from geodesic_tda.segmentation import attach_branch_parts
+
+    g = MeshGraph(humans[0].mesh)
+    n = g.n_vertices
+    branch = np.full(n, -1)
+    branch[:10] = 0
+    lab = np.zeros(n, dtype=np.int64)
+    np.testing.assert_array_equal(attach_branch_parts(g, lab, np.full(n, -1), np.zeros(0, int)), lab)
+    with pytest.raises(ValueError, match="labels must be"):
+        attach_branch_parts(g, lab[:-1], branch, [0])
+    with pytest.raises(ValueError, match="labels must be"):
+        attach_branch_parts(g, lab - 1, branch, [0])
+    with pytest.raises(ValueError, match="branch must be"):
+        attach_branch_parts(g, lab, branch - 1, [0])
+    with pytest.raises(ValueError, match="branch_labels must be 1 integer labels"):
+        attach_branch_parts(g, lab, branch, [0, 1])
+    with pytest.raises(ValueError, match="max_rounds must be an int >= 0"):
+        attach_branch_parts(g, lab, branch, [0], max_rounds=-1)

@@ -408,9 +408,9 @@ def _add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--no-global-frame", dest="global_frame", action="store_false",
                    help="leave out the coordinates in the shape's principal frame from the features "
                         "(VertexSegmenter global_frame=False)")
-    p.add_argument("--assign-regions", action="store_true",
-                   help="relabel whole regions so that each part has as many regions as in the training "
-                        "meshes (VertexSegmenter assign_regions)")
+    p.add_argument("--no-assign-regions", dest="assign_regions", action="store_false",
+                   help="do not relabel whole regions so that each part has as many regions as in the "
+                        "training meshes (VertexSegmenter assign_regions=False)")
     p.add_argument("--no-assign-branches", dest="assign_branches", action="store_false",
                    help="do not give each branch of the shape (a finger) one label where the training "
                         "meshes' branches are single parts (VertexSegmenter assign_branches=False)")

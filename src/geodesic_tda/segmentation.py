@@ -78,6 +78,7 @@ __all__ = [
     "remove_islands",
     "face_vote",
     "assign_branches",
+    "attach_branch_parts",
     "branch_counts",
     "branch_layout_model",
     "neighbourhood_features",
@@ -828,6 +829,11 @@ def assign_branches(mesh: Any, proba: Any, counts: Any, *, layout: Any = None, l
     """
     graph = _as_graph(mesh)
     P = _as_proba(proba, graph.n_vertices)
+    return _branch_assignment(graph, P, counts, layout, layout_weight, penalty, persistence)[0]
+
+
+def _branch_assignment(graph, P, counts, layout, layout_weight, penalty, persistence):
+    """(:func:`assign_branches`' labels, the branch of each vertex, the label of each branch)."""
     cap = _check_counts(P, counts, penalty)
     lab = P.argmax(axis=1).astype(np.int64)
     if layout is None:
@@ -836,7 +842,7 @@ def assign_branches(mesh: Any, proba: Any, counts: Any, *, layout: Any = None, l
         model = _check_layout(layout, P.shape[1], layout_weight)
         branch, dist = branch_layout(graph, persistence=persistence)
     if not (branch >= 0).any():
-        return lab
+        return lab, branch, np.zeros(0, dtype=np.int64)
     nb = int(branch.max()) + 1
     inside = branch >= 0
     if layout is None or layout_weight == 0:
@@ -846,7 +852,95 @@ def assign_branches(mesh: Any, proba: Any, counts: Any, *, layout: Any = None, l
         np.add.at(U, branch[inside], -np.log(np.maximum(P[inside], 1e-12)))
         size = np.bincount(branch[inside], minlength=nb).astype(np.float64)
         new = _layout_search(U, size, cap, penalty, dist, model, float(layout_weight))
-    return np.where(inside, new[np.maximum(branch, 0)], lab)
+    return np.where(inside, new[np.maximum(branch, 0)], lab), branch, new
+
+
+def attach_branch_parts(mesh: Any, labels: Any, branch: Any, branch_labels: Any, *, max_rounds: int = 3) -> np.ndarray:
+    """Relabel the regions of a branch's part that lie apart from every branch of that part.
+
+    Where each branch of the shape has one part (:func:`assign_branches`), a
+    region of vertices sharing a branch's label (a connected component of the
+    labelling) that holds no vertex of a branch with that label is detached
+    from the part: a patch of the middle finger's label at the base of the
+    ring finger. Every such region takes the label most of its boundary edges
+    lead to (all at once), ``max_rounds`` times or until none is left; a
+    region with no boundary (a whole component of the mesh) is kept.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    labels : array_like of int, shape (n_vertices,)
+        Labels ``>= 0``.
+    branch : array_like of int, shape (n_vertices,)
+        Each vertex's branch ``0 .. k-1``, ``-1`` for none
+        (:func:`~geodesic_tda.branches.branch_of`).
+    branch_labels : array_like of int, shape (k,)
+        The label of each branch.
+    max_rounds : int, default 3
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import attach_branch_parts
+    >>> strip = ([[i, j, 0] for i in range(5) for j in range(2)],
+    ...          [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)]
+    ...          + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)])
+    >>> branch = [0, 0, -1, -1, -1, -1, -1, -1, 1, 1]    # two branches at the ends
+    >>> labels = [1, 1, 0, 0, 2, 2, 0, 0, 2, 2]          # a patch of branch 1's label in the middle
+    >>> attach_branch_parts(strip, labels, branch, [1, 2]).tolist()
+    [1, 1, 0, 0, 0, 0, 0, 0, 2, 2]
+    """
+    graph = _as_graph(mesh)
+    n = graph.n_vertices
+    lab = np.asarray(labels)
+    if lab.dtype == np.bool_ or not np.issubdtype(lab.dtype, np.integer) or lab.shape != (n,) or \
+            (lab.size and lab.min() < 0):
+        raise ValueError(f"labels must be {n} integer labels >= 0 (one per vertex), got {_describe(lab)}")
+    br = np.asarray(branch)
+    if br.dtype == np.bool_ or not np.issubdtype(br.dtype, np.integer) or br.shape != (n,) or \
+            (br.size and br.min() < -1):
+        raise ValueError(f"branch must be {n} integer branch indices >= -1 (one per vertex), got {_describe(br)}")
+    own = np.asarray(branch_labels)
+    k = int(br.max()) + 1 if br.size else 0
+    if own.dtype == np.bool_ or not np.issubdtype(own.dtype, np.integer) or own.shape != (k,) or \
+            (own.size and own.min() < 0):
+        raise ValueError(f"branch_labels must be {k} integer labels >= 0 (one per branch), got {_describe(own)}")
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 0:
+        raise ValueError(f"max_rounds must be an int >= 0, got {max_rounds!r}")
+    lab = lab.astype(np.int64)
+    if k == 0:
+        return lab
+    edges = graph.edges
+    n_labels = int(max(lab.max(), own.max())) + 1
+    branch_part = np.zeros(n_labels, dtype=bool)
+    branch_part[own] = True
+    inside = br >= 0
+    for _ in range(int(max_rounds)):
+        n_comp, comp = _label_components(edges, lab)
+        comp_label = np.zeros(n_comp, dtype=np.int64)
+        comp_label[comp] = lab
+        # a region is attached when one of its vertices lies on a branch of its own label
+        attached = np.zeros(n_comp, dtype=bool)
+        mine = inside & (own[np.maximum(br, 0)] == lab)
+        attached[comp[mine]] = True
+        stray = branch_part[comp_label] & ~attached
+        if not stray.any():
+            break
+        a, b = comp[edges[:, 0]], comp[edges[:, 1]]
+        cross = a != b
+        votes = np.zeros((n_comp, n_labels))
+        for x, y_ in ((a, b), (b, a)):
+            e = cross & stray[x]
+            np.add.at(votes, (x[e], comp_label[y_[e]]), 1.0)
+        move = stray & (votes.sum(axis=1) > 0)
+        if not move.any():
+            break
+        new_label = np.where(move, votes.argmax(axis=1), comp_label)
+        lab = new_label[comp]
+    return lab
 
 
 def neighbourhood_features(mesh: Any, X: Any, steps: Any = (4, 16)) -> np.ndarray:
@@ -1006,17 +1100,19 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         (``benchmarks/results/bench_segmentation.md``), 0 -> 20: Hand 0.765
         -> 0.798, Airplane 0.797 -> 0.810, Ant 0.974 both, Human 0.891 ->
         0.886; within-mesh Human 0.961 / worst mesh 0.936 both.
-    assign_regions : bool, default False
+    assign_regions : bool, default True
         After island removal, relabel whole regions so that each part has
         as many connected regions as it has in the training meshes (the
         median count, regions of at least 1% of the vertices;
         :func:`assign_regions`, learnt counts in ``region_counts_``).
         Leave-one-mesh-out on the Labeled PSB
-        (``benchmarks/results/bench_segmentation.md``), with the defaults:
-        Airplane 0.930 -> 0.937, Hand 0.836 -> 0.841, Human and Ant
-        unchanged; without the local shape and the frame it had given
-        Airplane 0.810 -> 0.828 and Hand 0.798 -> 0.794 (two fingers given
-        one label often touch at the palm: one region).
+        (``benchmarks/results/bench_segmentation.md``), False -> True over
+        the other defaults (with ``branch_layout``): Airplane 0.929 ->
+        0.936, Human 0.891, Ant 0.980 and Hand 0.911 unchanged; within-mesh
+        Human unchanged (0.964 / 0.941). Before the branch assignment it
+        had given Hand 0.836 -> 0.841, and without the local shape and the
+        frame Airplane 0.810 -> 0.828 and Hand 0.798 -> 0.794 (two fingers
+        given one label often touch at the palm: one region).
     local_shape : bool, default True
         Append to each vertex's features its local extrinsic shape
         (:func:`~geodesic_tda.shape.local_shape_features`: the thickness of
@@ -1059,10 +1155,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         parts: ``branch_purity_`` (:func:`branch_counts`) at least
         ``BRANCH_PURITY`` (0.95; Labeled PSB Hand 0.99, Ant 0.98, Airplane
         0.90, Human 0.58, so bodies and airplanes are left as they are).
-        Two fingers can then no longer both be the thumb. Leave-one-mesh-out
-        on the Labeled PSB (``benchmarks/results/bench_segmentation.md``),
+        Two fingers can then no longer both be the thumb. After smoothing,
+        a region of a branch's label that touches no branch of that label (a
+        patch of the middle finger's label at the base of the ring finger)
+        takes the label around it (:func:`attach_branch_parts`). Leave-one-
+        mesh-out on the Labeled PSB (``benchmarks/results/bench_segmentation.md``),
         False -> True: Hand 0.836 -> 0.887, Ant 0.980 -> 0.979, Human and
-        Airplane untouched (below the bar).
+        Airplane untouched (below the bar); the detached regions then Hand
+        0.911 -> 0.915 (with ``branch_layout``).
     branch_layout : float, default 0.2
         With ``assign_branches``, the weight of where the branches sit around
         the trunk: the training meshes' distances between the bases of each
@@ -1137,7 +1237,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def __init__(self, vectorizer=None, classifier=None, neighbourhood=(4, 16), smoothing="vote",
                  smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
-                 distance_profile=20, assign_regions=False, local_shape=True, global_frame=True,
+                 distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
                  branch_layout=0.2):
         self.vectorizer = vectorizer
@@ -1643,14 +1743,18 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return P
 
     def _postprocess(self, graph, P):
-        """Every vertex's probabilities ``P`` smoothed over the mesh, then small label islands
-        (``min_island``) and, with ``assign_regions``, whole regions relabelled, each by
-        swapping the two labels' probabilities, so that the label stays the argmax."""
+        """Every vertex's probabilities ``P``, with ``assign_branches`` (where it acts) one label
+        per branch mixed in, smoothed over the mesh; then small label islands (``min_island``),
+        with ``assign_regions`` whole regions, where the branch assignment acts the regions of a
+        branch's label detached from its branch (:func:`attach_branch_parts`), and with
+        ``face_vote`` the vertices through their faces relabelled, each by swapping the two
+        labels' probabilities, so that the label stays the argmax."""
         method = "none" if self.smoothing is None else self.smoothing
-        if self._branches_act():
+        branches = self._branches_act()
+        if branches:
             # each branch's assigned label becomes its argmax before smoothing
-            lab = assign_branches(graph, P, self.branch_counts_, layout=self.branch_layout_,
-                                  layout_weight=self.branch_layout)
+            lab, branch, own = _branch_assignment(graph, _as_proba(P, graph.n_vertices), self.branch_counts_,
+                                                  self.branch_layout_, self.branch_layout, 2.0, 0.05)
             P = 0.5 * P
             P[np.arange(len(P)), lab] += 0.5
         Q = smooth_probabilities(graph, P, method=method, n_iter=self.smoothing_iter,
@@ -1660,6 +1764,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             relabel.append(lambda lab: remove_islands(graph, lab, self.min_island))
         if self.assign_regions:
             relabel.append(lambda lab: assign_regions(graph, Q, self.region_counts_))
+        if branches:  # a patch of a finger's label away from that finger
+            relabel.append(lambda lab: attach_branch_parts(graph, lab, branch, own))
         if self.face_vote:
             relabel.append(lambda lab: face_vote(graph, Q))
         for step in relabel:

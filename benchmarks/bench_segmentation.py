@@ -203,9 +203,10 @@ def whole_job(lm, seg):
     t["classify"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     labels = seg._postprocess(graph, P).argmax(axis=1)
-    steps = ["branches"] if seg._branches_act() else []  # below the purity bar it does nothing
-    steps += ["smooth"] + (["islands"] if seg.min_island else []) + (["regions"] if seg.assign_regions else []) \
-        + (["detached branch parts"] if seg._branches_act() else []) + (["face vote"] if seg.face_vote else [])
+    acts = seg._branches_act()  # below the purity bar the branch step does nothing
+    steps = (["branches"] if acts else []) + ["smooth"] + (["islands"] if seg.min_island else []) \
+        + (["regions"] if seg.assign_regions else []) + (["detached branch parts"] if acts else []) \
+        + (["face vote"] if seg.face_vote else [])
     t[", ".join(steps)] = time.perf_counter() - t0
     t["total"] = sum(t.values())
     t0 = time.perf_counter()
@@ -249,16 +250,23 @@ def profile_cost(lm, n_jobs, train, seg, repeats=3):
             "repeats": repeats}
 
 
-def timed_whole_job(humans, n_jobs, log) -> dict:
-    """The whole job on Human 2, trained on three other Human meshes, with the load it ran under;
-    and predict() with distance profiles, both ways."""
-    lm_job = next(e[0] for e in humans if e[0].id == 2)
-    train = [e[0] for e in humans if e[0].id != 2][:3]
+def _timed_job(entries, mesh_id, n_jobs, log):
+    """The whole job on mesh ``mesh_id`` of ``entries``, the default segmenter trained on three
+    other meshes of them, with the load it ran under: (job, mesh, training meshes, segmenter)."""
+    lm_job = next(e[0] for e in entries if e[0].id == mesh_id)
+    train = [e[0] for e in entries if e[0].id != mesh_id][:3]
     seg = VertexSegmenter(random_state=0, n_jobs=n_jobs).fit(train)
     job = whole_job(lm_job, seg)
     job["load_average"] = os.getloadavg()[0]
     log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
         + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
+    return job, lm_job, train, seg
+
+
+def timed_whole_job(humans, n_jobs, log) -> dict:
+    """The whole job on Human 2, trained on three other Human meshes, with the load it ran under;
+    and predict() with distance profiles, both ways."""
+    job, lm_job, train, seg = _timed_job(humans, 2, n_jobs, log)
     job["distance_profile"] = p = profile_cost(lm_job, n_jobs, train, seg)
     log(f"predict() with distance_profile={p['levels']}: {p['fused']:.2f}s (profiles in a second "
         f"Dijkstra pass: {p['second pass']:.2f}s; distance_profile=0: {p['without']:.2f}s; "
@@ -269,14 +277,7 @@ def timed_whole_job(humans, n_jobs, log) -> dict:
 def timed_hand_job(hands, n_jobs, log) -> dict:
     """The whole job on Hand 182 (10,283 vertices), trained on three other hands: where the
     branch assignment and its layout search act (on Human 2 they do not)."""
-    lm_job = next(e[0] for e in hands if e[0].id == 182)
-    train = [e[0] for e in hands if e[0].id != 182][:3]
-    seg = VertexSegmenter(random_state=0, n_jobs=n_jobs).fit(train)
-    job = whole_job(lm_job, seg)
-    job["load_average"] = os.getloadavg()[0]
-    log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
-        + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
-    return job
+    return _timed_job(hands, 182, n_jobs, log)[0]
 
 
 def previous_report(previous, args, flag):

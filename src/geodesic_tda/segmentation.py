@@ -461,6 +461,18 @@ def _label_components(edges: np.ndarray, labels: np.ndarray) -> tuple[int, np.nd
     return connected_components(A, directed=False)
 
 
+def _region_votes(edges, lab, comp, n_comp, movable, into, n_labels):
+    """For each region (``comp``: each vertex's, of ``n_comp``) that is ``movable``, the label
+    most of its edges into regions marked ``into`` lead to (ties: the smaller label); -1 for
+    a region that does not move or has no such edge."""
+    a = np.concatenate([edges[:, 0], edges[:, 1]])
+    b = np.concatenate([edges[:, 1], edges[:, 0]])
+    cross = (comp[a] != comp[b]) & movable[comp[a]] & into[comp[b]]
+    votes = sp.csr_matrix((np.ones(int(cross.sum())), (comp[a[cross]], lab[b[cross]])),
+                          shape=(n_comp, n_labels)).toarray()
+    return np.where(votes.sum(axis=1) > 0, votes.argmax(axis=1), -1)
+
+
 def remove_islands(mesh: Any, labels: Any, min_size: float = 0.01, max_rounds: int = 10) -> np.ndarray:
     """Relabel the small islands of a vertex labelling with the label around them.
 
@@ -514,16 +526,10 @@ def remove_islands(mesh: Any, labels: Any, min_size: float = 0.01, max_rounds: i
     for _ in range(int(max_rounds)):
         n_comp, comp = _label_components(edges, lab)
         small = np.bincount(comp, minlength=n_comp) < min_size * n
-        a = np.concatenate([edges[:, 0], edges[:, 1]])
-        b = np.concatenate([edges[:, 1], edges[:, 0]])
-        cross = (lab[a] != lab[b]) & small[comp[a]] & ~small[comp[b]]
-        if not cross.any():
+        new = _region_votes(edges, lab, comp, n_comp, small, ~small, values.size)
+        if not (new >= 0).any():
             break
-        votes = sp.csr_matrix((np.ones(int(cross.sum())), (comp[a[cross]], lab[b[cross]])),
-                              shape=(n_comp, values.size)).toarray()
-        voted = votes.sum(axis=1) > 0
-        new = np.where(voted, votes.argmax(axis=1), -1)
-        move = small[comp] & voted[comp]
+        move = new[comp] >= 0
         lab[move] = new[comp[move]]
     return values[lab]
 
@@ -624,11 +630,15 @@ def _assign_groups(P, group, n_groups, cap, penalty):
     none), by the min-cost assignment of :func:`assign_regions`: label ``c`` to group ``g``
     costs ``-sum log P[v, c]`` over its vertices; ``cap[c]`` groups per label at that cost,
     more at ``penalty`` per vertex."""
+    return _assign_groups_from_cost(*_group_costs(P, group, n_groups), cap, penalty)
+
+
+def _group_costs(P, group, n_groups):
+    """``(cost, size)``: each group's ``-sum log P`` per label and its vertex count."""
     inside = group >= 0
     cost = np.zeros((n_groups, P.shape[1]))
     np.add.at(cost, group[inside], -np.log(np.maximum(P[inside], 1e-12)))
-    size = np.bincount(group[inside], minlength=n_groups).astype(np.float64)
-    return _assign_groups_from_cost(cost, size, cap, penalty)
+    return cost, np.bincount(group[inside], minlength=n_groups).astype(np.float64)
 
 
 def _assign_groups_from_cost(cost, size, cap, penalty):
@@ -782,10 +792,10 @@ def _labelling_cost(lab, U, size, cap, penalty, dist, layout, weight):
         excess = on.sum(axis=1) - cap[c]
         if not (excess > 0).any():
             continue
-        sizes = np.sort(np.where(on, size[None, :], 0.0), axis=1)[:, ::-1]  # label c's sizes first, largest first
-        total = np.where(on, size[None, :], 0.0).sum(axis=1)
-        kept = np.cumsum(sizes, axis=1)[np.arange(len(lab)), np.clip(cap[c] - 1, 0, nb - 1)] if cap[c] else 0.0
-        cost += np.where(excess > 0, penalty * (total - kept), 0.0)
+        sizes = np.where(on, size[None, :], 0.0)
+        largest = np.sort(sizes, axis=1)[:, ::-1]  # label c's branches first, largest first
+        kept = largest[:, :cap[c]].sum(axis=1)  # cap[c] branches at no penalty, the largest
+        cost += np.where(excess > 0, penalty * (sizes.sum(axis=1) - kept), 0.0)
     if weight > 0 and nb > 1:
         mean, std = layout
         scale = weight * float(size.mean())
@@ -845,14 +855,22 @@ def _branch_assignment(graph, P, counts, layout, layout_weight, penalty, persist
         return lab, branch, np.zeros(0, dtype=np.int64)
     nb = int(branch.max()) + 1
     inside = branch >= 0
+    U, size = _group_costs(P, branch, nb)
     if layout is None or layout_weight == 0:
-        new = _assign_groups(P, branch, nb, cap, penalty)
+        new = _assign_groups_from_cost(U, size, cap, penalty)
     else:
-        U = np.zeros((nb, P.shape[1]))
-        np.add.at(U, branch[inside], -np.log(np.maximum(P[inside], 1e-12)))
-        size = np.bincount(branch[inside], minlength=nb).astype(np.float64)
         new = _layout_search(U, size, cap, penalty, dist, model, float(layout_weight))
     return np.where(inside, new[np.maximum(branch, 0)], lab), branch, new
+
+
+def _int_array(x, size, low, message):
+    """``x`` as an integer array of shape ``(size,)`` with values ``>= low``, or a ValueError
+    ``message`` saying what it got."""
+    a = np.asarray(x)
+    if a.dtype == np.bool_ or not np.issubdtype(a.dtype, np.integer) or a.shape != (size,) or \
+            (a.size and a.min() < low):
+        raise ValueError(f"{message}, got {_describe(a)}")
+    return a
 
 
 def attach_branch_parts(mesh: Any, labels: Any, branch: Any, branch_labels: Any, *, max_rounds: int = 3) -> np.ndarray:
@@ -895,19 +913,10 @@ def attach_branch_parts(mesh: Any, labels: Any, branch: Any, branch_labels: Any,
     """
     graph = _as_graph(mesh)
     n = graph.n_vertices
-    lab = np.asarray(labels)
-    if lab.dtype == np.bool_ or not np.issubdtype(lab.dtype, np.integer) or lab.shape != (n,) or \
-            (lab.size and lab.min() < 0):
-        raise ValueError(f"labels must be {n} integer labels >= 0 (one per vertex), got {_describe(lab)}")
-    br = np.asarray(branch)
-    if br.dtype == np.bool_ or not np.issubdtype(br.dtype, np.integer) or br.shape != (n,) or \
-            (br.size and br.min() < -1):
-        raise ValueError(f"branch must be {n} integer branch indices >= -1 (one per vertex), got {_describe(br)}")
-    own = np.asarray(branch_labels)
+    lab = _int_array(labels, n, 0, f"labels must be {n} integer labels >= 0 (one per vertex)")
+    br = _int_array(branch, n, -1, f"branch must be {n} integer branch indices >= -1 (one per vertex)")
     k = int(br.max()) + 1 if br.size else 0
-    if own.dtype == np.bool_ or not np.issubdtype(own.dtype, np.integer) or own.shape != (k,) or \
-            (own.size and own.min() < 0):
-        raise ValueError(f"branch_labels must be {k} integer labels >= 0 (one per branch), got {_describe(own)}")
+    own = _int_array(branch_labels, k, 0, f"branch_labels must be {k} integer labels >= 0 (one per branch)")
     if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 0:
         raise ValueError(f"max_rounds must be an int >= 0, got {max_rounds!r}")
     lab = lab.astype(np.int64)
@@ -927,19 +936,10 @@ def attach_branch_parts(mesh: Any, labels: Any, branch: Any, branch_labels: Any,
         mine = inside & (own[np.maximum(br, 0)] == lab)
         attached[comp[mine]] = True
         stray = branch_part[comp_label] & ~attached
-        if not stray.any():
+        new = _region_votes(edges, lab, comp, n_comp, stray, np.ones(n_comp, dtype=bool), n_labels)
+        if not (new >= 0).any():
             break
-        a, b = comp[edges[:, 0]], comp[edges[:, 1]]
-        cross = a != b
-        votes = np.zeros((n_comp, n_labels))
-        for x, y_ in ((a, b), (b, a)):
-            e = cross & stray[x]
-            np.add.at(votes, (x[e], comp_label[y_[e]]), 1.0)
-        move = stray & (votes.sum(axis=1) > 0)
-        if not move.any():
-            break
-        new_label = np.where(move, votes.argmax(axis=1), comp_label)
-        lab = new_label[comp]
+        lab = np.where(new[comp] >= 0, new[comp], lab)
     return lab
 
 

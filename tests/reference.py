@@ -2,6 +2,9 @@
 
 * The edge graph and its lengths, in plain numpy.
 * Geodesic (graph) distances: ``scipy.sparse.csgraph.dijkstra``.
+* Weighted distance profiles (quantiles inverting the weighted distribution
+  function, weighted mean), by a plain sort and running sum; vertex areas by a
+  loop over the faces.
 * H0 diagrams of the lower-star filtration of ``f = -d`` restricted to the
   reachable vertices: ``gudhi.SimplexTree`` (vertices at ``-d``, edges at the max
   of their ends, ``compute_persistence``) and, as a second reference on small
@@ -26,6 +29,8 @@ __all__ = [
     "union_find_diagram",
     "sort_pairs",
     "assert_same_diagram",
+    "vertex_areas",
+    "weighted_profile",
 ]
 
 
@@ -195,3 +200,29 @@ def bottleneck_reference(a, b) -> float:
         if over[rows, cols].sum() == 0:
             return max(float(t), essential)
     raise AssertionError("unreachable: the largest candidate always admits a matching")
+
+
+def weighted_profile(d, w, levels):
+    """The definition, by hand: sort the reached distances, accumulate their weights in that
+    order, over the total, take the first distance whose share is >= the level (not 0)."""
+    keep = np.isfinite(d)
+    d, w = d[keep], w[keep]
+    order = np.argsort(d, kind="stable")
+    d, w = d[order], w[order]
+    cdf = np.cumsum(w)
+    cdf /= cdf[-1]  # the running total's end: so that the last weighed vertex's share is exactly 1
+    out = []
+    for q in levels:
+        out.append(d[next(i for i in range(len(d)) if cdf[i] != 0 and cdf[i] >= q)])
+    return np.append(out, (w * d).sum() / w.sum())
+
+
+def vertex_areas(vertices, faces) -> np.ndarray:
+    """A third of each face's area (half the norm of its edge cross product) to each corner."""
+    v = np.asarray(vertices, dtype=np.float64)
+    out = np.zeros(len(v))
+    for a, b, c in np.asarray(faces):
+        area = 0.5 * np.linalg.norm(np.cross(v[b] - v[a], v[c] - v[a]))
+        for i in (a, b, c):
+            out[i] += area / 3.0
+    return out

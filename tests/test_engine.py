@@ -30,6 +30,8 @@ from reference import (
     reference_distances,
     reference_n_components,
     sort_pairs,
+    vertex_areas,
+    weighted_profile,
 )
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial.transform import Rotation
@@ -241,6 +243,76 @@ def test_distance_profile_matches_numpy_quantiles(mesh, n_levels):
     np.testing.assert_allclose(g.distance_profile(x, odd)[0, :-1], np.quantile(reached, odd),
                                rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(got, g.distance_profile(None, n_levels, n_threads=1))
+
+
+@given(meshes(), st.sampled_from([1, 4, 20]), st.integers(0, 2**32 - 1), st.sampled_from([0.0, 0.3]))
+def test_weighted_distance_profile_matches_its_definition(mesh, n_levels, seed, zeros):
+    v, f = mesh
+    g = graph_of(v, f)
+    n = len(v)
+    rng = np.random.default_rng(seed)
+    w = rng.random(n) * (rng.random(n) >= zeros)
+    comp = g.components
+    w[np.bincount(comp, weights=w)[comp] == 0] = 1.0  # every component weighs something
+    d = reference_distances(v, f, np.arange(n))
+    levels = np.append(np.arange(1, n_levels + 1) / n_levels, [0.0, 0.37])
+    got = g.distance_profile(None, levels, weights=w)
+    for x in range(n):
+        np.testing.assert_allclose(got[x], weighted_profile(d[x], w, levels), rtol=1e-12, atol=1e-12,
+                                   err_msg=describe(v, f))
+        if np.lib.NumpyVersion(np.__version__) >= "2.0.0":  # numpy's own weighted quantiles
+            r = np.isfinite(d[x])
+            np.testing.assert_allclose(got[x, :-1], np.quantile(d[x][r], levels, weights=w[r], method="inverted_cdf"),
+                                       rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(got, g.distance_profile(None, levels, weights=w, n_threads=1))
+    ds, prof = g.diagrams_and_profiles(np.arange(n)[::-1], levels, weights=w, n_threads=2)
+    np.testing.assert_array_equal(prof, got[::-1])
+    np.testing.assert_array_equal(ds.pairs, g.diagrams(np.arange(n)[::-1]).pairs)
+    np.testing.assert_allclose(g.mesh.vertex_areas(), vertex_areas(v, f), rtol=1e-12, atol=1e-15)
+
+
+def test_area_weighted_profile_is_the_surface_distribution():
+    # a 2 x 1 strip meshed 5 times finer on its left half than on its right: counting vertices,
+    # the distances from the left edge look short; counting area they are those of an even mesh
+    def strip(xs, ny=11):
+        ys = np.linspace(0, 1, ny)
+        V = np.array([[x, y, 0.0] for x in xs for y in ys])
+        F = []
+        for i in range(len(xs) - 1):
+            for j in range(ny - 1):
+                a, b, c, e = i * ny + j, (i + 1) * ny + j, (i + 1) * ny + j + 1, i * ny + j + 1
+                F += [[a, b, c], [a, c, e]]
+        return gt.MeshGraph(V, np.array(F))
+    uneven = strip(np.r_[np.linspace(0, 1, 51), np.linspace(1, 2, 11)[1:]])
+    even = strip(np.linspace(0, 2, 21))
+    levels = [0.25, 0.5, 0.75]
+    a = uneven.distance_profile(5, levels, weights="area")[0]  # vertex 5: (0, 0.5)
+    b = even.distance_profile(5, levels, weights="area")[0]
+    plain = uneven.distance_profile(5, levels)[0]
+    np.testing.assert_allclose(a, b, atol=0.05)  # within half the coarse spacing (0.1)
+    np.testing.assert_allclose(even.distance_profile(5, levels)[0], b, atol=0.05)  # an even mesh: both alike
+    assert (plain[:3] < a[:3] - 0.15).all()  # two thirds of the vertices lie left of x = 1
+    np.testing.assert_allclose(uneven.mesh.vertex_areas().sum(), 2.0)
+
+
+def test_weighted_profile_errors():
+    with pytest.warns(UserWarning, match="component"):
+        g = gt.MeshGraph(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]]), np.array([[0, 1, 2]]))
+    with pytest.raises(ValueError, match=r"weights must have shape \(4,\), one per vertex, got shape \(3,\)"):
+        g.distance_profile(0, weights=[1, 1, 1])
+    with pytest.raises(ValueError, match=r"finite and >= 0, got -1.0 at vertex 1"):
+        g.distance_profile(0, weights=[1, -1, 1, 1])
+    with pytest.raises(ValueError, match=r"finite and >= 0, got nan at vertex 2"):
+        g.diagrams_and_profiles(0, weights=[1, 1, np.nan, 1])
+    with pytest.raises(ValueError, match="weights must be None, 'area' or an array"):
+        g.distance_profile(0, weights="volume")
+    with pytest.raises(TypeError, match="weights must be None, 'area' or an array"):
+        g.distance_profile(0, weights=object())
+    # vertex 3 is in no face: no area, and its profile undefined under "area"
+    with pytest.raises(ValueError, match="weights sum to 0 on the connected component of basepoint 3"):
+        g.distance_profile([0, 3], weights="area")
+    np.testing.assert_allclose(g.distance_profile(0, [0.5], weights="area"), [[1.0, (1 + 1) / 3]])
+    np.testing.assert_array_equal(g.mesh.vertex_areas(), [1 / 6, 1 / 6, 1 / 6, 0.0])
 
 
 @given(meshes(), st.sampled_from(["inf", "drop", "finite"]), st.sampled_from([None, 1, 2]))

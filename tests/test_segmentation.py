@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from reference import vertex_areas as reference_vertex_areas
+from reference import weighted_profile
 from scipy.sparse.csgraph import dijkstra
 from sklearn.base import clone
 from sklearn.ensemble import ExtraTreesClassifier
@@ -623,17 +625,23 @@ def test_fit_equals_fit_signatures(humans, neighbourhood):
     assert a.n_features_ == (271 + 21 + 22 + 4) * (1 + len(neighbourhood))
 
 
-@pytest.mark.parametrize("neighbourhood", [(), (2, 5)])
-def test_distance_profile_features(humans, neighbourhood):
-    # the profile columns are the SciPy distances' quantiles and mean over the diameter
+@pytest.mark.parametrize("neighbourhood,weights", [((), "area"), ((2, 5), "area"), ((2, 5), None)])
+def test_distance_profile_features(humans, neighbourhood, weights):
+    # the profile columns are the SciPy distances' quantiles and mean over the diameter, each
+    # vertex counting with its area (the default) or once
     lm = humans[0]
-    kw = dict(smoothing="none", neighbourhood=neighbourhood, distance_profile=4)
+    kw = dict(smoothing="none", neighbourhood=neighbourhood, distance_profile=4, profile_weights=weights)
     seg = fast(**kw).fit(humans[:2])
     assert seg.n_features_ == (271 + 5 + 22 + 4) * (1 + len(neighbourhood))
     graph = MeshGraph(lm.mesh)
     sig = signatures(graph)
     d = dijkstra(graph.to_scipy(), indices=np.arange(0, graph.n_vertices, 97)) / mesh_scale(lm)
-    expected = np.column_stack([np.quantile(d, [0.25, 0.5, 0.75, 1.0], axis=1).T, d.mean(axis=1)])
+    levels = [0.25, 0.5, 0.75, 1.0]
+    if weights is None:
+        expected = np.column_stack([np.quantile(d, levels, axis=1).T, d.mean(axis=1)])
+    else:
+        w = reference_vertex_areas(lm.mesh.vertices, lm.mesh.faces)
+        expected = np.array([weighted_profile(row, w, levels) for row in d])
     got = seg._vectors(sig, graph)[::97, 271:276]
     np.testing.assert_allclose(got, expected, rtol=1e-12)
     b = fast(**kw).fit_signatures([signatures(m) for m in humans[:2]], [m.vertex_labels for m in humans[:2]],
@@ -643,6 +651,20 @@ def test_distance_profile_features(humans, neighbourhood):
     np.testing.assert_array_equal(seg.predict_proba(humans[2]),
                                   b.predict_proba_signatures(signatures(humans[2]), humans[2]))
     assert (seg.predict(humans[2]) == humans[2].vertex_labels).mean() > 0.7
+
+
+def test_area_profile_counts_stray_vertices_once(humans):
+    # a vertex in no face has no area: it counts once, and the rest of the mesh as before
+    lm = humans[0]
+    seg = fast(smoothing="none", neighbourhood=()).fit(humans[:2])
+    stray = gt.Mesh(np.vstack([lm.mesh.vertices, [[9.0, 9.0, 9.0]]]), lm.mesh.faces)
+    with pytest.warns(UserWarning, match="component"):
+        graph = MeshGraph(stray)
+    X = seg._vectors(signatures(graph), graph)
+    np.testing.assert_allclose(X[:-1], seg._vectors(signatures(lm), MeshGraph(lm.mesh)), rtol=1e-12)
+    np.testing.assert_array_equal(X[-1, 271:292], 0.0)  # its own distances: all 0
+    with pytest.raises(ValueError, match="profile_weights must be 'area' or None, got str 'volume'"):
+        fast(profile_weights="volume").fit(humans[:1])
 
 
 def test_neighbourhood_features_against_dense_powers(humans):

@@ -61,6 +61,14 @@ std::vector<double> read_levels(const DoubleArray& levels, const std::string& na
     return std::vector<double>(levels.data(), levels.data() + levels.size());
 }
 
+// Per-vertex weights (n,) of the graph's vertices, or empty for none.
+std::vector<double> read_weights(const std::optional<DoubleArray>& weights, const MeshGraph& g) {
+    if (!weights) return {};
+    if (weights->ndim() != 1 || weights->shape(0) != g.n)
+        throw std::invalid_argument("weights must have shape (" + std::to_string(g.n) + ",)");
+    return std::vector<double>(weights->data(), weights->data() + weights->size());
+}
+
 gtda::Essential parse_essential(const std::string& s) {
     if (s == "inf") return gtda::Essential::Inf;
     if (s == "drop") return gtda::Essential::Drop;
@@ -133,26 +141,30 @@ PYBIND11_MODULE(_core, m) {
             "Geodesic distances, (k, n) float64, inf where unreachable.")
         .def(
             "distance_profiles",
-            [](const MeshGraph& g, const IndexArray& basepoints, const DoubleArray& levels, int n_threads) {
+            [](const MeshGraph& g, const IndexArray& basepoints, const DoubleArray& levels, int n_threads,
+               const std::optional<DoubleArray>& weights) {
                 std::vector<int64_t> bp = read_basepoints(basepoints);
                 std::vector<double> lv = read_levels(levels, "levels");
+                std::vector<double> w = read_weights(weights, g);
                 const auto k = static_cast<py::ssize_t>(bp.size());
                 py::array_t<double> out({k, static_cast<py::ssize_t>(lv.size() + 1)});
                 double* dst = out.mutable_data();
                 {
                     py::gil_scoped_release release;
-                    gtda::compute_distance_profiles(g, bp, lv, dst, n_threads);
+                    gtda::compute_distance_profiles(g, bp, lv, dst, n_threads, weights ? w.data() : nullptr);
                 }
                 return out;
             },
-            py::arg("basepoints"), py::arg("levels"), py::arg("n_threads") = 1,
-            "Quantiles of d_x over the reached vertices at `levels`, then their mean: (k, L + 1).")
+            py::arg("basepoints"), py::arg("levels"), py::arg("n_threads") = 1, py::arg("weights") = py::none(),
+            "Quantiles of d_x over the reached vertices at `levels`, then their mean: (k, L + 1); with "
+            "`weights` (n,), weighted (inverted-cdf quantiles, weighted mean).")
         .def(
             "diagrams",
             [](const MeshGraph& g, const IndexArray& basepoints, int n_threads,
                const std::string& essential, double min_persistence, int64_t max_pairs,
-               const std::optional<DoubleArray>& profile_levels) {
+               const std::optional<DoubleArray>& profile_levels, const std::optional<DoubleArray>& profile_weights) {
                 std::vector<int64_t> bp = read_basepoints(basepoints);
+                std::vector<double> w = read_weights(profile_weights, g);
                 gtda::DiagramOptions opt;
                 opt.essential = parse_essential(essential);
                 opt.min_persistence = min_persistence;
@@ -170,7 +182,7 @@ PYBIND11_MODULE(_core, m) {
                 {
                     py::gil_scoped_release release;
                     batch = gtda::compute_diagrams(g, bp, opt, n_threads, profile_levels ? &lv : nullptr,
-                                                   profile_dst);
+                                                   profile_dst, profile_weights ? w.data() : nullptr);
                 }
                 const auto n_pairs = static_cast<py::ssize_t>(batch.pairs.size() / 2);
                 const auto k = static_cast<py::ssize_t>(batch.offsets.size());
@@ -181,7 +193,7 @@ PYBIND11_MODULE(_core, m) {
             },
             py::arg("basepoints"), py::arg("n_threads") = 1, py::arg("essential") = "inf",
             py::arg("min_persistence") = 0.0, py::arg("max_pairs") = -1,
-            py::arg("profile_levels") = py::none(),
+            py::arg("profile_levels") = py::none(), py::arg("profile_weights") = py::none(),
             "H0 diagrams of -d_x for each basepoint: (pairs (N, 2), offsets (k + 1,)), and with "
             "profile_levels the distance profiles (k, L + 1) of the same Dijkstra runs.");
 

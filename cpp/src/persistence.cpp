@@ -1,6 +1,7 @@
 #include "geodesic_tda/persistence.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,7 @@ struct Workspace {
     H0Workspace h0;
     std::vector<double> finite;  // this basepoint's finite pairs
     std::vector<int64_t> idx;
+    std::vector<double> cdf;  // the weighted distance profile's scratch
     explicit Workspace(const MeshGraph& g) : dijkstra(g), h0(g.n) {}
 };
 
@@ -70,10 +72,38 @@ void check_levels(const std::vector<double>& levels) {
 
 // The distance profile of the Dijkstra run in `ws` (before its reset): the
 // quantiles at `levels` of the reached vertices' distances, then their mean.
-void profile_row(const Dijkstra& ws, const std::vector<double>& levels, double* row) {
+// Unweighted (`weights` null): numpy's default "linear" quantiles. Weighted
+// (`weights[v]` per internal vertex v, >= 0, positive in total over the reached
+// vertices): the inverse of the weighted distribution function, as numpy's
+// quantile(..., weights=w, method="inverted_cdf") computes it (the cumulative
+// weight in pop order over its last value, the first entry >= the level that
+// is not 0), and the weighted mean. `cdf`: scratch space.
+void profile_row(const Dijkstra& ws, const std::vector<double>& levels, double* row,
+                 const double* weights, std::vector<double>& cdf) {
     const std::vector<int32_t>& order = ws.order;  // non-decreasing distance
     const size_t m = order.size();                 // >= 1: the basepoint itself
     auto d = [&](size_t j) { return ws.nodes[static_cast<size_t>(order[j])].d; };
+    if (weights != nullptr) {
+        cdf.resize(m);
+        double cum = 0.0, sum = 0.0;
+        for (size_t j = 0; j < m; ++j) {
+            const double w = weights[order[j]];
+            cum += w;
+            cdf[j] = cum;
+            sum += w * d(j);
+        }
+        if (!(cum > 0.0)) throw std::invalid_argument("profile weights sum to 0 over the vertices a basepoint reaches");
+        for (size_t j = 0; j < m; ++j) cdf[j] /= cum;
+        for (size_t l = 0; l < levels.size(); ++l) {
+            const double q = levels[l];
+            // first j with cdf[j] >= q among the nonzero entries (binary search: cdf is non-decreasing)
+            size_t j = static_cast<size_t>(std::lower_bound(cdf.begin(), cdf.end(), q) - cdf.begin());
+            while (j < m && cdf[j] == 0.0) ++j;
+            row[l] = d(std::min(j, m - 1));
+        }
+        row[levels.size()] = sum / cum;
+        return;
+    }
     for (size_t l = 0; l < levels.size(); ++l) {
         const double h = static_cast<double>(m - 1) * levels[l];
         const size_t lo = std::min(static_cast<size_t>(h), m - 1);
@@ -88,11 +118,27 @@ void profile_row(const Dijkstra& ws, const std::vector<double>& levels, double* 
     row[levels.size()] = sum / static_cast<double>(m);
 }
 
+// `weights` (original vertex order, or null) in the graph's internal order.
+std::vector<double> internal_weights(const MeshGraph& g, const double* weights) {
+    std::vector<double> w;
+    if (weights == nullptr) return w;
+    w.resize(static_cast<size_t>(g.n));
+    for (int32_t v = 0; v < g.n; ++v) {
+        const double x = weights[g.perm[v]];
+        if (!(x >= 0.0) || !std::isfinite(x))
+            throw std::invalid_argument("profile weights must be finite and >= 0, got " + std::to_string(x) +
+                                        " at vertex " + std::to_string(g.perm[v]));
+        w[static_cast<size_t>(v)] = x;
+    }
+    return w;
+}
+
 }  // namespace
 
 DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& basepoints,
                               const DiagramOptions& opt, int n_threads,
-                              const std::vector<double>* profile_levels, double* profile_out) {
+                              const std::vector<double>* profile_levels, double* profile_out,
+                              const double* profile_weights) {
     check_basepoints(g, basepoints);
     if (!(opt.min_persistence >= 0.0))
         throw std::invalid_argument("min_persistence must be >= 0");
@@ -101,6 +147,8 @@ DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& ba
         if (profile_out == nullptr) throw std::invalid_argument("profile_levels given without profile_out");
     }
     const size_t profile_width = profile_levels != nullptr ? profile_levels->size() + 1 : 0;
+    const std::vector<double> w = internal_weights(g, profile_levels != nullptr ? profile_weights : nullptr);
+    const double* wp = w.empty() ? nullptr : w.data();
     const int64_t k = static_cast<int64_t>(basepoints.size());
     const int64_t n_blocks = (k + kBlock - 1) / kBlock;
     std::vector<std::vector<double>> block_pairs(static_cast<size_t>(n_blocks));
@@ -115,7 +163,8 @@ DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& ba
             ws.finite.clear();
             const double eb = ws.h0.run(g, ws.dijkstra, opt.min_persistence, ws.finite);
             if (profile_levels != nullptr)
-                profile_row(ws.dijkstra, *profile_levels, profile_out + static_cast<size_t>(i) * profile_width);
+                profile_row(ws.dijkstra, *profile_levels, profile_out + static_cast<size_t>(i) * profile_width, wp,
+                            ws.cdf);
             ws.dijkstra.reset();
             std::vector<double>& out = block_pairs[static_cast<size_t>(i / kBlock)];
             const size_t before = out.size();
@@ -169,17 +218,24 @@ void compute_distances(const MeshGraph& g, const std::vector<int64_t>& basepoint
 }
 
 void compute_distance_profiles(const MeshGraph& g, const std::vector<int64_t>& basepoints,
-                               const std::vector<double>& levels, double* out, int n_threads) {
+                               const std::vector<double>& levels, double* out, int n_threads,
+                               const double* weights) {
     check_basepoints(g, basepoints);
     check_levels(levels);
     const int64_t k = static_cast<int64_t>(basepoints.size());
     const size_t width = levels.size() + 1;
-    parallel_blocks<Dijkstra>(
-        k, kBlock, n_threads, [&]() { return Dijkstra(g.n); },
-        [&](Dijkstra& ws, int64_t i) {
-            ws.run(g, g.inv[static_cast<size_t>(basepoints[i])]);
-            profile_row(ws, levels, out + static_cast<size_t>(i) * width);
-            ws.reset();
+    const std::vector<double> w = internal_weights(g, weights);
+    const double* wp = w.empty() ? nullptr : w.data();
+    struct State {
+        Dijkstra dijkstra;
+        std::vector<double> cdf;
+    };
+    parallel_blocks<State>(
+        k, kBlock, n_threads, [&]() { return State{Dijkstra(g.n), {}}; },
+        [&](State& ws, int64_t i) {
+            ws.dijkstra.run(g, g.inv[static_cast<size_t>(basepoints[i])]);
+            profile_row(ws.dijkstra, levels, out + static_cast<size_t>(i) * width, wp, ws.cdf);
+            ws.dijkstra.reset();
         });
 }
 

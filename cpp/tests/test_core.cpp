@@ -157,6 +157,45 @@ void check_soup(const Soup& s, int trial) {
                 mean /= static_cast<double>(r.size());
                 CHECK(std::fabs(row[levels.size()] - mean) <= 1e-12, "profile mean, trial " + std::to_string(trial));
             }
+            // weighted profiles: first sorted distance whose running weight share reaches the
+            // level (skipping leading zero weights), and the weighted mean; some weights 0, the
+            // others halves of integers, so every running sum is exact in any order
+            std::vector<double> w(static_cast<size_t>(n));
+            for (int j = 0; j < n; ++j) w[static_cast<size_t>(j)] = (j * 7 + trial) % 5 == 0 ? 0.0 : 0.5 + (j * 13 % 11);
+            std::vector<double> wprof(prof.size());
+            bool weighable = true;  // every basepoint reaches some weight
+            for (int b = 0; b < n && weighable; ++b) {
+                double tot = 0.0;
+                for (int j = 0; j < n; ++j)
+                    if (ref[static_cast<size_t>(b) * n + j] < kInf) tot += w[static_cast<size_t>(j)];
+                weighable = tot > 0.0;
+            }
+            if (weighable) {
+                gtda::compute_distance_profiles(g, bps, levels, wprof.data(), 1 + trial % 2, w.data());
+                for (int b = 0; b < n; ++b) {
+                    std::vector<std::pair<double, double>> r;  // (distance, weight)
+                    for (int j = 0; j < n; ++j)
+                        if (ref[static_cast<size_t>(b) * n + j] < kInf)
+                            r.emplace_back(ref[static_cast<size_t>(b) * n + j], w[static_cast<size_t>(j)]);
+                    std::sort(r.begin(), r.end());
+                    double tot = 0.0, mean = 0.0;
+                    for (auto& [d, x] : r) tot += x, mean += x * d;
+                    const double* row = &wprof[static_cast<size_t>(b) * (levels.size() + 1)];
+                    for (size_t l = 0; l < levels.size(); ++l) {
+                        double cum = 0.0, want = r.back().first;
+                        for (auto& [d, x] : r) {
+                            cum += x;
+                            if (cum > 0.0 && cum / tot >= levels[l]) { want = d; break; }
+                        }
+                        CHECK(std::fabs(row[l] - want) <= 1e-12, "weighted profile quantile, trial " + std::to_string(trial));
+                    }
+                    CHECK(std::fabs(row[levels.size()] - mean / tot) <= 1e-12,
+                          "weighted profile mean, trial " + std::to_string(trial));
+                }
+                std::vector<double> wfused(prof.size(), -1.0);
+                gtda::compute_diagrams(g, bps, gtda::DiagramOptions{}, 1 + trial % 3, &levels, wfused.data(), w.data());
+                CHECK(wfused == wprof, "fused weighted profiles differ, trial " + std::to_string(trial));
+            }
             gtda::DiagramOptions opt;
             gtda::DiagramBatch batch = gtda::compute_diagrams(g, bps, opt, 1 + trial % 4);
             CHECK(batch.offsets.size() == bps.size() + 1, "offsets size");
@@ -321,6 +360,13 @@ void test_errors() {
     CHECK(gtda_test::throws<std::invalid_argument>(
               [&] { gtda::compute_diagrams(g, {0}, gtda::DiagramOptions{}, 1, &bad, out); }),
           "fused profile level outside [0, 1] must throw");
+    const std::vector<double> zero{0.0, 0.0, 0.0}, negative{1.0, -1.0, 1.0};
+    CHECK(gtda_test::throws<std::invalid_argument>(
+              [&] { gtda::compute_distance_profiles(g, {0}, {0.5}, out, 1, zero.data()); }),
+          "profile weights summing to 0 must throw");
+    CHECK(gtda_test::throws<std::invalid_argument>(
+              [&] { gtda::compute_distance_profiles(g, {0}, {0.5}, out, 1, negative.data()); }),
+          "negative profile weight must throw");
     CHECK(g.n_edges == 3 && g.n_components == 1, "triangle graph");
 }
 

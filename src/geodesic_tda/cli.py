@@ -402,6 +402,9 @@ def _add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--distance-profile", type=_nonnegative_int, metavar="N",
                    help="the N quantiles and the mean of each vertex's geodesic distances in its features "
                         "(VertexSegmenter distance_profile; default: the segmenter's, 20; 0: off)")
+    p.add_argument("--no-area-profile", dest="area_profile", action="store_false",
+                   help="count each vertex once in the distance profile, not with its share of the "
+                        "surface (VertexSegmenter profile_weights=None)")
     p.add_argument("--no-local-shape", dest="local_shape", action="store_false",
                    help="leave out the local shape (thickness and local PCA) from the features "
                         "(VertexSegmenter local_shape=False)")
@@ -429,7 +432,8 @@ def _segmenter(args):
 
     options = dict(random_state=args.seed, n_jobs=args.threads, assign_regions=args.assign_regions,
                    local_shape=args.local_shape, global_frame=args.global_frame,
-                   assign_branches=args.assign_branches, face_vote=args.face_vote)
+                   assign_branches=args.assign_branches, face_vote=args.face_vote,
+                   profile_weights="area" if args.area_profile else None)
     if args.train_size is not None:
         options["train_size"] = args.train_size
     if args.distance_profile is not None:

@@ -54,6 +54,14 @@ class Mesh:
         a, b, c = (self.vertices[self.faces[:, i]] for i in range(3))
         return 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
 
+    def vertex_areas(self) -> np.ndarray:
+        """Each vertex's share of the surface, ``(n,)`` float64: a third of the area of
+        every face it is a corner of (the lumped mass matrix; 0 for a vertex in no face).
+        They sum to :meth:`area`."""
+        w = np.zeros(self.n_vertices)
+        np.add.at(w, self.faces.ravel(), np.repeat(self.face_areas() / 3.0, 3))
+        return w
+
     def area(self) -> float:
         """Total surface area."""
         return float(self.face_areas().sum())

@@ -155,7 +155,7 @@ class MeshGraph:
         bp = as_basepoints(basepoints, self.n_vertices)
         return self._graph.distances(bp, as_n_threads(n_threads))
 
-    def distance_profile(self, basepoints: Any = None, levels: Any = 20, *,
+    def distance_profile(self, basepoints: Any = None, levels: Any = 20, *, weights: Any = None,
                          n_threads: int | None = None) -> np.ndarray:
         """Quantiles and mean of each basepoint's geodesic distances.
 
@@ -165,12 +165,23 @@ class MeshGraph:
         costs one Dijkstra run per basepoint, nothing is stored per vertex:
         the quantiles are read off Dijkstra's pop order, which is sorted.
 
+        With ``weights`` each reached vertex counts with its weight, so that
+        ``"area"`` gives the distribution of the distance over the surface,
+        whatever the triangulation's density: row ``b`` is then
+        ``np.quantile(d, levels, weights=w, method="inverted_cdf")`` and
+        ``np.average(d, weights=w)`` (``w`` of the reached vertices).
+
         Parameters
         ----------
         basepoints : int or array_like of int, optional
             Vertex indices; ``None`` (default) means every vertex.
         levels : int or array_like of float, default 20
             Quantile levels in [0, 1]; an int ``N`` means ``1/N, 2/N, ..., 1``.
+        weights : None, "area" or array_like of float, optional
+            ``None``: every vertex counts once. ``"area"``: each vertex's share
+            of the surface (:meth:`Mesh.vertex_areas`). An array: one finite
+            weight >= 0 per vertex, positive in total on each basepoint's
+            connected component.
         n_threads : int, optional
             Threads to spread basepoints over; default all cores.
 
@@ -186,9 +197,39 @@ class MeshGraph:
         >>> g = MeshGraph(np.array([[0., 0, 0], [1, 0, 0], [0, 2, 0]]), np.array([[0, 1, 2]]))
         >>> g.distance_profile(0, levels=[0.0, 0.5, 1.0])
         array([[0., 1., 2., 1.]])
+        >>> g.distance_profile(0, levels=[0.5], weights=[0.0, 1.0, 3.0])
+        array([[2.  , 1.75]])
         """
         bp = as_basepoints(basepoints, self.n_vertices)
-        return self._graph.distance_profiles(bp, as_levels(levels), as_n_threads(n_threads))
+        w = self._profile_weights(weights, bp)
+        return self._graph.distance_profiles(bp, as_levels(levels), as_n_threads(n_threads), w)
+
+    def _profile_weights(self, weights: Any, bp: np.ndarray) -> np.ndarray | None:
+        """``weights`` of :meth:`distance_profile` as ``(n,)`` float64, checked (None stays None)."""
+        if weights is None:
+            return None
+        if isinstance(weights, str):
+            if weights != "area":
+                raise ValueError(f"weights must be None, 'area' or an array of per-vertex weights, got {weights!r}")
+            w = self.mesh.vertex_areas()
+        else:
+            try:
+                w = np.asarray(weights, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise TypeError(f"weights must be None, 'area' or an array of per-vertex weights, "
+                                f"got {type(weights).__name__}") from None
+            if w.shape != (self.n_vertices,):
+                raise ValueError(f"weights must have shape ({self.n_vertices},), one per vertex, got shape {w.shape}")
+            bad = np.flatnonzero(~(np.isfinite(w) & (w >= 0)))
+            if bad.size:
+                raise ValueError(f"weights must be finite and >= 0, got {float(w[bad[0]])!r} at vertex {int(bad[0])}")
+        comp = self.components
+        total = np.bincount(comp, weights=w, minlength=int(comp.max()) + 1 if comp.size else 0)
+        empty = bp[total[comp[bp]] <= 0] if bp.size else bp
+        if empty.size:
+            raise ValueError(f"weights sum to 0 on the connected component of basepoint {int(empty[0])}: "
+                             f"its profile is undefined (give its component a positive weight)")
+        return w
 
     def diagrams(
         self,
@@ -232,12 +273,13 @@ class MeshGraph:
         essential: str = "inf",
         min_persistence: float = 0.0,
         max_pairs: int | None = None,
+        weights: Any = None,
     ) -> tuple[DiagramSet, np.ndarray]:
         """:meth:`diagrams` and :meth:`distance_profile` together, from one Dijkstra
         run per basepoint (so in about the time of :meth:`diagrams` alone).
 
         Returns ``(diagrams, profiles)``, equal to ``diagrams(basepoints, ...)``
-        and ``distance_profile(basepoints, levels)``.
+        and ``distance_profile(basepoints, levels, weights=weights)``.
 
         Examples
         --------
@@ -248,15 +290,17 @@ class MeshGraph:
         >>> ds[1].tolist(), profiles.tolist()
         ([[-2.23606797749979, inf]], [[1.0, 2.0, 1.0], [2.0, 2.23606797749979, 1.4120226591665965]])
         """
-        return self._diagrams(basepoints, as_levels(levels), n_threads, essential, min_persistence, max_pairs)
+        return self._diagrams(basepoints, as_levels(levels), n_threads, essential, min_persistence, max_pairs,
+                              weights)
 
-    def _diagrams(self, basepoints, levels, n_threads, essential, min_persistence, max_pairs):
+    def _diagrams(self, basepoints, levels, n_threads, essential, min_persistence, max_pairs, weights=None):
         bp = as_basepoints(basepoints, self.n_vertices)
         essential, min_persistence, max_pairs_c = _diagram_options(
             essential=essential, min_persistence=min_persistence, max_pairs=max_pairs
         )
+        w = self._profile_weights(weights, bp) if levels is not None else None
         out = self._graph.diagrams(
-            bp, as_n_threads(n_threads), essential, min_persistence, max_pairs_c, levels
+            bp, as_n_threads(n_threads), essential, min_persistence, max_pairs_c, levels, w
         )
         meta = {"essential": essential, "min_persistence": min_persistence}
         if max_pairs is not None:

@@ -1100,6 +1100,19 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         (``benchmarks/results/bench_segmentation.md``), 0 -> 20: Hand 0.765
         -> 0.798, Airplane 0.797 -> 0.810, Ant 0.974 both, Human 0.891 ->
         0.886; within-mesh Human 0.961 / worst mesh 0.936 both.
+    profile_weights : {"area", None}, default "area"
+        How the vertices count in the distance profile: ``"area"``, each
+        with its share of the surface (:meth:`Mesh.vertex_areas`), so the
+        profile is the distribution of the geodesic distance over the
+        surface, the same on a coarse or fine, even or uneven triangulation
+        of a shape; ``None``, each vertex once (a mesh with a densely
+        meshed head then has a profile skewed towards its head). Stray
+        vertices in no face (no area) count once each.
+        Leave-one-mesh-out on the Labeled PSB
+        (``benchmarks/results/bench_segmentation.md``), None -> "area":
+        Human 0.891 -> 0.896 (mesh 2 0.851 -> 0.882), Hand 0.915 -> 0.921,
+        Ant 0.980 both, Airplane 0.936 -> 0.934; within-mesh Human 0.964 /
+        0.941 -> 0.963 / 0.940; the same time.
     assign_regions : bool, default True
         After island removal, relabel whole regions so that each part has
         as many connected regions as it has in the training meshes (the
@@ -1239,7 +1252,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
                  distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
-                 branch_layout=0.2):
+                 branch_layout=0.2, profile_weights="area"):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -1262,6 +1275,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.branches = branches
         self.assign_branches = assign_branches
         self.branch_layout = branch_layout
+        self.profile_weights = profile_weights
 
     # -- parameters ------------------------------------------------------------------------
     def _options(self) -> dict:
@@ -1304,6 +1318,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         dp = self.distance_profile
         if isinstance(dp, bool) or not isinstance(dp, numbers.Integral) or dp < 0:
             raise ValueError(f"distance_profile must be an int >= 0 (quantile levels; 0: off), got {dp!r}")
+        if self.profile_weights not in ("area", None):
+            raise ValueError(f"profile_weights must be 'area' or None, got {_describe(self.profile_weights)}")
         self._steps()
         self._options()
 
@@ -1537,9 +1553,22 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         if not self.distance_profile:
             ds = _normalized(graph.diagrams(basepoints, **opts), scale, self.normalize)
             return ds, self._joined(None, graph, ds.basepoints, scale, opts["n_threads"])
-        ds, profile = graph.diagrams_and_profiles(basepoints, self.distance_profile, **opts)
+        ds, profile = graph.diagrams_and_profiles(basepoints, self.distance_profile, weights=self._profile_weight_values(graph),
+                                                  **opts)
         ds = _normalized(ds, scale, self.normalize)
         return ds, self._joined(profile / scale, graph, ds.basepoints, scale, opts["n_threads"])
+
+    def _profile_weight_values(self, graph):
+        """The distance profile's per-vertex weights under ``profile_weights`` (None: none);
+        for ``"area"``, a component without area (stray vertices in no face) counts its
+        vertices once each."""
+        if self.profile_weights is None:
+            return None
+        w = graph.mesh.vertex_areas()
+        comp = graph.components
+        flat = np.bincount(comp, weights=w)[comp] <= 0
+        w[flat] = 1.0
+        return w
 
     def _columns(self, graph, basepoints, scale):
         """The per-vertex columns appended to the vectorized signatures of ``basepoints``
@@ -1549,7 +1578,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         n_threads = self._options()["n_threads"]
         profile = None
         if self.distance_profile:
-            profile = graph.distance_profile(basepoints, self.distance_profile, n_threads=n_threads) / scale
+            profile = graph.distance_profile(basepoints, self.distance_profile, weights=self._profile_weight_values(graph),
+                                             n_threads=n_threads) / scale
         return self._joined(profile, graph, basepoints, scale, n_threads)
 
     def _joined(self, profile, graph, basepoints, scale, n_threads):

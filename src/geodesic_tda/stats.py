@@ -731,8 +731,7 @@ def diagram_family(
         raise ValueError(f"n_basepoints must be at most the number of vertices ({nv}), got {k}")
     rng = _as_rng(seed)
     if sampling == "area":
-        w = np.zeros(nv)
-        np.add.at(w, mesh.faces.ravel(), np.repeat(mesh.face_areas() / 3.0, 3))
+        w = mesh.vertex_areas()
         if np.count_nonzero(w) < k:  # isolated or degenerate vertices: fall back to uniform
             w = np.ones(nv)
         basepoints = rng.choice(nv, size=k, replace=False, p=w / w.sum())

@@ -46,7 +46,6 @@ from geodesic_tda.segmentation import (
     VertexSegmenter,
     default_vectorizer,
     mesh_scale,
-    neighbourhood_features,
     remove_islands,
     smooth_probabilities,
 )
@@ -194,9 +193,7 @@ def whole_job(lm, seg):
     t["signatures" + (" + distance profiles" if seg.distance_profile else "")
       + (" + local shape" if seg.local_shape else "")] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    X = seg._vectors(ds, graph, profile)
-    if seg.neighbourhood:
-        X = neighbourhood_features(graph, X, seg.neighbourhood)
+    X = seg._neighbourhood(graph, seg._vectors(ds, graph, profile))
     t["vectorize" + (" + neighbourhood" if seg.neighbourhood else "")] = time.perf_counter() - t0
     t0 = time.perf_counter()
     P = seg.classifier_.predict_proba(X)

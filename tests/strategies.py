@@ -149,3 +149,16 @@ def meshes():
     """Any of the above: spheres, tori, unions of components, degenerate faces."""
     base = st.one_of(sphere_meshes(), torus_meshes(), mesh_unions())
     return st.one_of(base, with_degenerate_faces(base))
+
+
+def strip(xs, ny: int = 11) -> tuple[np.ndarray, np.ndarray]:
+    """A flat strip over ``[0, 1]`` in y, with columns of vertices at ``xs``, each square of the
+    grid cut into two triangles: ``(vertices, faces)``."""
+    ys = np.linspace(0, 1, ny)
+    V = np.array([[x, y, 0.0] for x in xs for y in ys])
+    F = []
+    for i in range(len(xs) - 1):
+        for j in range(ny - 1):
+            a, b, c, e = i * ny + j, (i + 1) * ny + j, (i + 1) * ny + j + 1, i * ny + j + 1
+            F += [[a, b, c], [a, c, e]]
+    return V, np.array(F)

@@ -35,7 +35,7 @@ from reference import (
 )
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial.transform import Rotation
-from strategies import connected_meshes, meshes, permute_vertices
+from strategies import connected_meshes, meshes, permute_vertices, strip
 
 import geodesic_tda as gt
 
@@ -274,17 +274,8 @@ def test_weighted_distance_profile_matches_its_definition(mesh, n_levels, seed, 
 def test_area_weighted_profile_is_the_surface_distribution():
     # a 2 x 1 strip meshed 5 times finer on its left half than on its right: counting vertices,
     # the distances from the left edge look short; counting area they are those of an even mesh
-    def strip(xs, ny=11):
-        ys = np.linspace(0, 1, ny)
-        V = np.array([[x, y, 0.0] for x in xs for y in ys])
-        F = []
-        for i in range(len(xs) - 1):
-            for j in range(ny - 1):
-                a, b, c, e = i * ny + j, (i + 1) * ny + j, (i + 1) * ny + j + 1, i * ny + j + 1
-                F += [[a, b, c], [a, c, e]]
-        return gt.MeshGraph(V, np.array(F))
-    uneven = strip(np.r_[np.linspace(0, 1, 51), np.linspace(1, 2, 11)[1:]])
-    even = strip(np.linspace(0, 2, 21))
+    uneven = gt.MeshGraph(*strip(np.r_[np.linspace(0, 1, 51), np.linspace(1, 2, 11)[1:]]))
+    even = gt.MeshGraph(*strip(np.linspace(0, 2, 21)))
     levels = [0.25, 0.5, 0.75]
     a = uneven.distance_profile(5, levels, weights="area")[0]  # vertex 5: (0, 0.5)
     b = even.distance_profile(5, levels, weights="area")[0]

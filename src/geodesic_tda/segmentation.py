@@ -82,6 +82,8 @@ __all__ = [
     "branch_counts",
     "branch_layout_model",
     "neighbourhood_features",
+    "heat_features",
+    "cotangent_laplacian",
     "VertexSegmenter",
 ]
 
@@ -990,6 +992,104 @@ def neighbourhood_features(mesh: Any, X: Any, steps: Any = (4, 16)) -> np.ndarra
     return np.hstack(out)
 
 
+def cotangent_laplacian(mesh: Any) -> sp.csr_matrix:
+    """The cotangent Laplacian ``L`` of a triangle mesh, ``(n, n)``, symmetric positive
+    semi-definite: ``L[i, j] = -(cot a + cot b) / 2`` over the angles facing edge ``ij``,
+    rows summing to 0 (the stiffness matrix of linear finite elements). Faces of no area
+    (their angles' sines vanish) add nothing."""
+    m = as_mesh(mesh)
+    V, F = m.vertices, m.faces
+    n = m.n_vertices
+    rows, cols, vals = [], [], []
+    for k in range(3):
+        i, j, o = F[:, k], F[:, (k + 1) % 3], F[:, (k + 2) % 3]
+        a, b = V[i] - V[o], V[j] - V[o]
+        cross = np.linalg.norm(np.cross(a, b), axis=1)
+        dot = np.einsum("ij,ij->i", a, b)
+        ok = cross > 1e-12 * np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
+        c = np.where(ok, 0.5 * dot / np.where(ok, cross, 1.0), 0.0)
+        rows += [i, j]
+        cols += [j, i]
+        vals += [c, c]
+    W = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+    return (sp.diags(np.asarray(W.sum(axis=1)).ravel()) - W).tocsr()
+
+
+def heat_features(mesh: Any, X: Any, radii: Any = (0.016, 0.032), *, scale: float | None = None) -> np.ndarray:
+    """Multi-scale features: ``X`` next to its heat-diffused averages at growing radii.
+
+    ``[X, H_1 X, H_2 X, ...]`` with ``H = (M + t L)^-1 M`` one implicit step of the
+    heat equation on the surface (``L`` the :func:`cotangent_laplacian`, ``M`` the
+    lumped mass, :meth:`Mesh.vertex_areas`), ``t = (r scale)^2 / 2`` so that ``r`` is
+    about the reach in units of ``scale`` (default the geodesic diameter). Unlike
+    :func:`neighbourhood_features`, whose reach is a number of edges, the average
+    covers the same piece of surface on a coarse or fine, even or uneven
+    triangulation. Vertices in no face keep their own row.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    X : array_like, shape (n_vertices, n_features)
+    radii : sequence of float, default (0.016, 0.032)
+        Increasing radii in ``(0, 1)``, in units of ``scale``; empty gives ``X``.
+    scale : float, optional
+        Default :func:`mesh_scale` (the geodesic diameter).
+
+    Returns
+    -------
+    ndarray, shape (n_vertices, n_features * (1 + len(radii)))
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.datasets import make_humanoid
+    >>> from geodesic_tda.segmentation import heat_features
+    >>> lm = make_humanoid(1000, seed=0)
+    >>> H = heat_features(lm, np.ones((lm.n_vertices, 1)), (0.05,))
+    >>> H.shape == (lm.n_vertices, 2), bool(np.allclose(H, 1.0))  # averages of a constant
+    (True, True)
+    """
+    graph = _as_graph(mesh)
+    X = np.asarray(X, dtype=np.float64)
+    if X.ndim != 2 or X.shape[0] != graph.n_vertices:
+        raise ValueError(f"X must have one row per vertex, shape ({graph.n_vertices}, n_features), "
+                         f"got shape {X.shape}")
+    radii = _heat_radii(radii, "radii")
+    if scale is not None and not (isinstance(scale, numbers.Real) and np.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
+    return _heat_operator(graph, radii, scale)(X) if radii else X
+
+
+def _heat_operator(graph: MeshGraph, radii: tuple, scale: float | None = None):
+    """``X -> heat_features(graph, X, radii, scale=scale)`` (checked arguments), each
+    radius' system factorized once."""
+    from scipy.sparse.linalg import splu
+
+    if scale is None:
+        scale = mesh_scale(graph, "diameter")
+    m = graph.mesh.vertex_areas()
+    mass = np.where(m > 0, m, 1.0)  # a vertex in no face: its own row, kept
+    L = cotangent_laplacian(graph.mesh)
+    solvers = [splu((sp.diags(mass) + (r * float(scale)) ** 2 / 2.0 * L).tocsc(), permc_spec="COLAMD")
+               for r in radii]
+
+    def apply(X):
+        X = np.asarray(X, dtype=np.float64)
+        return np.hstack([X] + [lu.solve(mass[:, None] * X) for lu in solvers])
+
+    return apply
+
+
+def _heat_radii(radii: Any, name: str) -> tuple:
+    if isinstance(radii, (str, bytes)) or not hasattr(radii, "__iter__"):
+        raise TypeError(f"{name} must be a tuple of radii, got {_describe(radii)}")
+    radii = tuple(radii)
+    if any(isinstance(r, bool) or not isinstance(r, numbers.Real) or not 0 < r < 1 for r in radii) or \
+            list(radii) != sorted(set(radii)):
+        raise ValueError(f"{name} must be increasing numbers in (0, 1) (fractions of the diameter), got {radii!r}")
+    return tuple(float(r) for r in radii)
+
+
 # ---------------------------------------------------------------------------------------------
 # the segmenter
 # ---------------------------------------------------------------------------------------------
@@ -1050,10 +1150,20 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         Any scikit-learn classifier (random forest, kNN, SVM, a pipeline with
         a scaler...); default ``ExtraTreesClassifier(n_estimators=300)``.
         Cloned at fit.
-    neighbourhood : tuple of int, default (4, 16)
-        Steps of neighbour averaging of the feature vectors appended to them
-        (:func:`neighbourhood_features`); ``()`` or ``None`` for the
-        vertex's own features only. On the Labeled PSB leave-one-mesh-out
+    neighbourhood : tuple of float or tuple of int, default (0.016, 0.032)
+        Averages of the feature vectors over growing neighbourhoods, appended
+        to them: floats in ``(0, 1)`` are radii of heat diffusion on the
+        surface in geodesic diameters (:func:`heat_features`: the same piece
+        of surface on any triangulation); ints are steps of neighbour
+        averaging along the edges (:func:`neighbourhood_features`, the
+        earlier default ``(4, 16)``, about 2 and 4 edges); ``()`` or ``None``
+        for the vertex's own features only. Leave-one-mesh-out on the
+        Labeled PSB (``benchmarks/results/bench_segmentation.md``), walks
+        ``(4, 16)`` -> heat ``(0.016, 0.032)``, with area-weighted profiles:
+        Human 0.896 -> 0.899, Hand 0.921 -> 0.923, Ant 0.980 -> 0.979,
+        Airplane 0.934 -> 0.930; within-mesh Human 0.963 / 0.940 -> 0.964 /
+        0.943; a 10k-vertex prediction 0.9 s slower (two sparse LU
+        factorizations and their solves). Earlier, the walks, on the Labeled PSB leave-one-mesh-out
         benchmark (1000 training vertices per mesh) ``(4, 16)`` raised Ant
         0.966 -> 0.972, Hand 0.730 -> 0.744, Airplane 0.799 -> 0.809 and
         cost Human 0.893 -> 0.889. It needs the signatures of every vertex
@@ -1112,7 +1222,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         (``benchmarks/results/bench_segmentation.md``), None -> "area":
         Human 0.891 -> 0.896 (mesh 2 0.851 -> 0.882), Hand 0.915 -> 0.921,
         Ant 0.980 both, Airplane 0.936 -> 0.934; within-mesh Human 0.964 /
-        0.941 -> 0.963 / 0.940; the same time.
+        0.941 -> 0.963 / 0.940 (with the walks); the same time.
     assign_regions : bool, default True
         After island removal, relabel whole regions so that each part has
         as many connected regions as it has in the training meshes (the
@@ -1247,7 +1357,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     signatures, to reuse them over many fits.
     """
 
-    def __init__(self, vectorizer=None, classifier=None, neighbourhood=(4, 16), smoothing="vote",
+    def __init__(self, vectorizer=None, classifier=None, neighbourhood=(0.016, 0.032), smoothing="vote",
                  smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
                  distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
@@ -1339,15 +1449,37 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return bool(self.distance_profile or self.local_shape or self.global_frame or self.branches)
 
     def _steps(self) -> tuple:
+        """``neighbourhood`` checked: increasing ints (walk steps) or increasing floats in
+        (0, 1) (heat radii), () for none."""
         steps = () if self.neighbourhood is None else self.neighbourhood
         if isinstance(steps, (str, bytes)) or not hasattr(steps, "__iter__"):
-            raise TypeError(f"neighbourhood must be a tuple of averaging steps, got {_describe(steps)}")
+            raise TypeError(f"neighbourhood must be a tuple of averaging steps or heat radii, got {_describe(steps)}")
         steps = tuple(steps)
-        if any(isinstance(k, bool) or not isinstance(k, numbers.Integral) or k < 1 for k in steps) or \
-                list(steps) != sorted(set(steps)):
-            raise ValueError(f"neighbourhood must be increasing ints >= 1 (steps of neighbour averaging), "
-                             f"got {steps!r}")
-        return tuple(int(k) for k in steps)
+        ints = all(isinstance(k, numbers.Integral) and not isinstance(k, bool) for k in steps)
+        floats = all(isinstance(k, numbers.Real) and not isinstance(k, (bool, numbers.Integral)) for k in steps)
+        if steps and ints and all(k >= 1 for k in steps) and list(steps) == sorted(set(steps)):
+            return tuple(int(k) for k in steps)
+        if steps and floats and all(0 < k < 1 for k in steps) and list(steps) == sorted(set(steps)):
+            return tuple(float(k) for k in steps)
+        if steps:
+            raise ValueError(f"neighbourhood must be increasing ints >= 1 (steps of neighbour averaging) or "
+                             f"increasing floats in (0, 1) (heat diffusion radii, fractions of the geodesic "
+                             f"diameter), got {steps!r}")
+        return ()
+
+    def _neighbourhood(self, graph, X):
+        """``X`` with its neighbourhood averages: :func:`heat_features` for radii,
+        :func:`neighbourhood_features` for steps (``X`` alone for none)."""
+        return self._neighbourhood_operator(graph)(X)
+
+    def _neighbourhood_operator(self, graph):
+        """The function ``X -> _neighbourhood(graph, X)``, set up once for ``graph``."""
+        steps = self._steps()
+        if not steps:
+            return lambda X: X
+        if isinstance(steps[0], float):
+            return _heat_operator(graph, steps)
+        return lambda X: neighbourhood_features(graph, X, steps)
 
     def _rng(self) -> np.random.Generator:
         rs = self.random_state
@@ -1611,9 +1743,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def _features(self, ds, graph, profile=None):
         """:meth:`_vectors`, with their neighbourhood averages when ``neighbourhood``."""
-        X = self._vectors(ds, graph, profile)
-        steps = self._steps()
-        return neighbourhood_features(graph, X, steps) if steps else X
+        return self._neighbourhood(graph, self._vectors(ds, graph, profile))
 
     def _frame_columns(self, n_features):
         """Column indices ``(3, k)`` of the coordinates along each frame axis in feature

@@ -14,7 +14,8 @@ fewer vertices and transfers the prediction to every vertex:
 * ``method="sample"``: signatures at ``size`` random basepoints of the full
   mesh only (``size`` sweeps of ``n`` vertices). The segmenter's
   neighbourhood features (averages of the feature vectors over growing
-  neighbourhoods of the edge graph) need the features of every vertex: here
+  neighbourhoods: heat diffusion on the surface, or walks along the edges)
+  need the features of every vertex: here
   each vertex takes the features of its geodesically nearest basepoint (a
   geodesic Voronoi diagram, one multi-source Dijkstra sweep), the averages
   are taken over the full mesh, read at the basepoints, and classified there.
@@ -72,7 +73,6 @@ from ._validation import describe as _describe
 from .datasets import LabeledMesh
 from .mesh import Mesh, as_mesh
 from .persistence import MeshGraph
-from .segmentation import neighbourhood_features
 
 __all__ = [
     "TRANSFERS",
@@ -562,9 +562,10 @@ def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np
     # Every vertex takes its basepoint's features; the neighbourhood averages are
     # taken over the full mesh, a block of columns at a time, and read at the basepoints.
     parts: list[list[np.ndarray]] = [[] for _ in steps]
+    averages = segmenter._neighbourhood_operator(graph)  # walks or heat, set up once
     for lo in range(0, X.shape[1], _FEATURE_BLOCK):
         block = X[owner, lo:lo + _FEATURE_BLOCK]
-        avg = neighbourhood_features(graph, block, steps)[basepoints]
+        avg = averages(block)[basepoints]
         w = block.shape[1]
         for i in range(len(steps)):
             parts[i].append(avg[:, w * (i + 1): w * (i + 2)])

@@ -193,7 +193,7 @@ def whole_job(lm, seg):
     t["signatures" + (" + distance profiles" if seg.distance_profile else "")
       + (" + local shape" if seg.local_shape else "")] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    X = seg._neighbourhood(graph, seg._vectors(ds, graph, profile))
+    X = seg._neighbourhood(graph, seg._vectors(ds, graph, profile), ds)
     t["vectorize" + (" + neighbourhood" if seg.neighbourhood else "")] = time.perf_counter() - t0
     t0 = time.perf_counter()
     P = seg.classifier_.predict_proba(X)

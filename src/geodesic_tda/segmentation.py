@@ -1467,18 +1467,21 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                              f"diameter), got {steps!r}")
         return ()
 
-    def _neighbourhood(self, graph, X):
+    def _neighbourhood(self, graph, X, ds=None):
         """``X`` with its neighbourhood averages: :func:`heat_features` for radii,
         :func:`neighbourhood_features` for steps (``X`` alone for none)."""
-        return self._neighbourhood_operator(graph)(X)
+        return self._neighbourhood_operator(graph, ds)(X)
 
-    def _neighbourhood_operator(self, graph):
-        """The function ``X -> _neighbourhood(graph, X)``, set up once for ``graph``."""
+    def _neighbourhood_operator(self, graph, ds=None):
+        """The function ``X -> _neighbourhood(graph, X)``, set up once for ``graph``; the heat
+        radii's diameter is the scale of the signatures ``ds`` when they were divided by it
+        (as :meth:`_vectors` reuses it), else computed."""
         steps = self._steps()
         if not steps:
             return lambda X: X
         if isinstance(steps[0], float):
-            return _heat_operator(graph, steps)
+            scale = ds.metadata.get("scale") if ds is not None and self.normalize == "diameter" else None
+            return _heat_operator(graph, steps, scale)
         return lambda X: neighbourhood_features(graph, X, steps)
 
     def _rng(self) -> np.random.Generator:
@@ -1743,7 +1746,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def _features(self, ds, graph, profile=None):
         """:meth:`_vectors`, with their neighbourhood averages when ``neighbourhood``."""
-        return self._neighbourhood(graph, self._vectors(ds, graph, profile))
+        return self._neighbourhood(graph, self._vectors(ds, graph, profile), ds)
 
     def _frame_columns(self, n_features):
         """Column indices ``(3, k)`` of the coordinates along each frame axis in feature

@@ -562,7 +562,7 @@ def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np
     # Every vertex takes its basepoint's features; the neighbourhood averages are
     # taken over the full mesh, a block of columns at a time, and read at the basepoints.
     parts: list[list[np.ndarray]] = [[] for _ in steps]
-    averages = segmenter._neighbourhood_operator(graph)  # walks or heat, set up once
+    averages = segmenter._neighbourhood_operator(graph, ds)  # walks or heat, set up once
     for lo in range(0, X.shape[1], _FEATURE_BLOCK):
         block = X[owner, lo:lo + _FEATURE_BLOCK]
         avg = averages(block)[basepoints]

@@ -226,3 +226,38 @@ def vertex_areas(vertices, faces) -> np.ndarray:
         for i in (a, b, c):
             out[i] += area / 3.0
     return out
+
+
+def vertex_folds(vertices, faces, convex: float) -> np.ndarray:
+    """The unsmoothed crease strength, by hand: for each edge with exactly two faces, one minus
+    the dot product of their unit normals (the second's flipped when the two run along the edge
+    in the same direction), times ``convex`` unless the far corner of the second face lies above
+    the first face's plane (with the sign of the enclosed volume); each vertex the mean over its
+    edges, weighted by their lengths."""
+    v = np.asarray(vertices, dtype=np.float64)
+    faces = [tuple(int(i) for i in f) for f in faces]
+    volume = sum(float(v[a] @ np.cross(v[b], v[c])) for a, b, c in faces)
+    sides: dict = {}
+    for f in faces:
+        for k in range(3):
+            a, b, o = f[k], f[(k + 1) % 3], f[(k + 2) % 3]
+            sides.setdefault((min(a, b), max(a, b)), []).append((f, a, o))
+    total, weight = np.zeros(len(v)), np.zeros(len(v))
+    for (i, j), here in sides.items():
+        length = float(np.linalg.norm(v[i] - v[j]))
+        fold = 0.0
+        if len(here) == 2:
+            (f1, a1, _), (f2, a2, o2) = here
+            n1 = np.cross(v[f1[1]] - v[f1[0]], v[f1[2]] - v[f1[0]])
+            n2 = np.cross(v[f2[1]] - v[f2[0]], v[f2[2]] - v[f2[0]])
+            if np.linalg.norm(n1) > 0 and np.linalg.norm(n2) > 0:
+                n1, n2 = n1 / np.linalg.norm(n1), n2 / np.linalg.norm(n2)
+                if a1 == a2:
+                    n2 = -n2
+                fold = 1.0 - min(1.0, max(-1.0, float(n1 @ n2)))
+                above = float((v[o2] - v[a1]) @ n1) * (1.0 if volume >= 0 else -1.0) > 0
+                fold *= 1.0 if above else convex
+        for k in (i, j):
+            total[k] += fold * length
+            weight[k] += length
+    return np.divide(total, weight, out=np.zeros(len(v)), where=weight > 0)

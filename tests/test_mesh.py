@@ -57,6 +57,13 @@ def test_mesh_is_read_only_and_copies_views():
         mesh.faces[0, 0] = 1
     assert mesh.n_vertices == 4 and mesh.n_faces == 4
     assert "4 vertices, 4 faces" in repr(mesh)
+    # the caller's arrays stay theirs: writable, and not followed by the mesh
+    f = np.array(TRI_F, dtype=np.int64)
+    mesh = gt.Mesh(v, f)
+    v[0, 0] = 7.0
+    f[0, 0] = 3
+    assert mesh.vertices[0, 0] == TRI_V[0][0] and mesh.faces[0, 0] == TRI_F[0][0]
+    assert not np.shares_memory(mesh.vertices, v) and not np.shares_memory(mesh.faces, f)
 
 
 def test_mesh_keeps_degenerate_faces(degenerate_mesh):

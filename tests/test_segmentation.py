@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from reference import vertex_areas as reference_vertex_areas
-from reference import weighted_profile
+from reference import vertex_folds, weighted_profile
 from scipy.sparse.csgraph import dijkstra
 from sklearn.base import clone
 from sklearn.ensemble import ExtraTreesClassifier
@@ -30,6 +30,7 @@ from geodesic_tda.segmentation import (
     branch_counts,
     branch_layout_model,
     cotangent_laplacian,
+    crease_strength,
     face_vote,
     heat_features,
     mesh_scale,
@@ -747,6 +748,88 @@ def test_heat_features_see_the_surface_not_the_triangulation():
     w_uneven = at(uneven, neighbourhood_features(uneven, step(uneven), (16,))[:, 1])
     w_even = at(even, neighbourhood_features(even, step(even), (16,))[:, 1])
     assert np.abs(w_uneven - w_even).max() > 0.1
+
+
+def test_crease_strength_against_a_loop_over_the_edges(humans):
+    lm = humans[0]
+    V, F = lm.mesh.vertices, lm.mesh.faces
+    D = mesh_scale(lm)
+    M = np.diag(lm.mesh.vertex_areas())
+    L = cotangent_laplacian(lm).toarray()
+    for convex in (0.2, 1.0, 0.0):
+        c = vertex_folds(V, F, convex)
+        want = np.linalg.solve(M + (0.01 * D) ** 2 / 2 * L, M @ c)
+        np.testing.assert_allclose(crease_strength(lm, radius=0.01, convex=convex), np.maximum(want, 0),
+                                   rtol=1e-8, atol=1e-12)
+    # the humanoid has concave creases (armpits, crotch, neck), and its convex folds weigh less
+    assert vertex_folds(V, F, 0.0).max() > 0
+    assert (crease_strength(lm, convex=0.2) <= crease_strength(lm, convex=1.0) + 1e-15).all()
+    # the winding does not matter: all faces reversed, or some of them (then with convex=1, the
+    # sign of the enclosed volume being changed)
+    np.testing.assert_allclose(crease_strength((V, F[:, ::-1])), crease_strength(lm), rtol=1e-9, atol=1e-15)
+    flip = np.random.default_rng(0).random(len(F)) < 0.2
+    mixed = np.where(flip[:, None], F[:, ::-1], F)
+    np.testing.assert_allclose(crease_strength((V, mixed), convex=1.0), crease_strength(lm, convex=1.0),
+                               rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(crease_strength(lm, scale=2 * D, radius=0.005), crease_strength(lm, radius=0.01),
+                               rtol=1e-9, atol=1e-15)
+
+
+def test_crease_strength_of_a_convex_and_a_dented_sphere():
+    import trimesh
+
+    sphere = trimesh.creation.icosphere(3)
+    V, F = np.array(sphere.vertices, dtype=np.float64), np.array(sphere.faces, dtype=np.int64)
+    np.testing.assert_array_equal(crease_strength((V, F), convex=0.0), 0.0)  # no concave edge
+    assert crease_strength((V, F), convex=1.0).min() > 0
+    dent = int(np.argmax(V[:, 2]))
+    V[dent] *= 0.7  # pushed in: the edges of its ring fold concavely
+    c = crease_strength((V, F), convex=0.0)
+    ring = np.unique(F[(F == dent).any(axis=1)])
+    far = V[:, 2] < 0
+    assert c[ring].min() > 100 * c[far].max()
+    assert c[ring].min() > 100 * crease_strength((V, F[:, ::-1]), convex=0.0)[far].max()
+
+
+def test_crease_strength_errors(humans):
+    lm = humans[0]
+    with pytest.raises(ValueError, match=r"convex must be a number in \[0, 1\], got float 1.5"):
+        crease_strength(lm, convex=1.5)
+    with pytest.raises(ValueError, match=r"radius must be increasing numbers in \(0, 1\)"):
+        crease_strength(lm, radius=2.0)
+    with pytest.raises(ValueError, match="scale must be a finite number > 0"):
+        crease_strength(lm, scale=-1.0)
+    P = np.full((lm.n_vertices, 2), 0.5)
+    with pytest.raises(ValueError, match="crease must be a finite number >= 0, got float -1.0"):
+        smooth_probabilities(lm, P, crease=-1.0)
+    with pytest.raises(ValueError, match="crease must be a finite number >= 0"):
+        fast(smoothing_crease=np.inf).fit(humans[:1]).predict(lm)
+
+
+def test_smoothing_moves_a_boundary_onto_a_crease():
+    # a strip folded up by 90 degrees at x = 2; the probabilities change a little off the fold:
+    # with crease weights the smoothed boundary settles on the fold, without them it stays
+    V, F = strip(np.linspace(0, 4, 41))
+    x = V[:, 0].copy()
+    V[:, 2], V[:, 0] = np.maximum(x - 2, 0), np.minimum(x, 2)
+    for cut in (1.85, 2.25):
+        P = np.where((x < cut)[:, None], [0.7, 0.3], [0.3, 0.7])
+        start = lambda Q: x[Q.argmax(axis=1) == 1].min()  # noqa: E731
+        assert np.isclose(start(smooth_probabilities((V, F), P)), cut + 0.05)
+        assert start(smooth_probabilities((V, F), P, crease=3.0)) in (2.0, 2.1)
+    # the weights by the definition: exp(-crease * c / mean c) on each edge, c its ends' mean
+    g = MeshGraph(gt.Mesh(V, F))
+    c = crease_strength(g)
+    ce = 0.5 * (c[g.edges[:, 0]] + c[g.edges[:, 1]])
+    w = np.exp(-3.0 * ce / ce[ce > 0].mean()) / g.edge_lengths
+    W = np.zeros((len(V), len(V)))
+    W[g.edges[:, 0], g.edges[:, 1]] = W[g.edges[:, 1], g.edges[:, 0]] = w
+    W /= W.sum(axis=1, keepdims=True)
+    Q = P.copy()
+    for _ in range(20):
+        Q = 0.1 * P + 0.9 * W @ Q
+    np.testing.assert_allclose(smooth_probabilities(g, P, crease=3.0), Q / Q.sum(axis=1, keepdims=True),
+                               rtol=1e-10)
 
 
 def test_segmenter_heat_neighbourhood_columns(humans):

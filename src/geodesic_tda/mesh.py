@@ -16,6 +16,14 @@ from ._validation import as_faces, as_vertices, gz_hint
 __all__ = ["Mesh", "load_mesh", "as_mesh"]
 
 
+def _own(array: np.ndarray, given: Any) -> np.ndarray:
+    """``array``, copied if it is (a view of) the caller's ``given``, which the mesh then
+    would freeze (its arrays are read-only) and follow."""
+    if isinstance(given, np.ndarray) and np.shares_memory(array, given):
+        return array.copy()
+    return array
+
+
 class Mesh:
     """A triangle mesh: float64 ``(n, 3)`` vertices and int64 ``(m, 3)`` faces.
 
@@ -34,9 +42,9 @@ class Mesh:
     __slots__ = ("vertices", "faces", "name")
 
     def __init__(self, vertices: Any, faces: Any, name: str | None = None):
-        v = as_vertices(vertices)
+        v = _own(as_vertices(vertices), vertices)
         self.vertices = v
-        self.faces = as_faces(faces, v.shape[0])
+        self.faces = _own(as_faces(faces, v.shape[0]), faces)
         self.name = name
         self.vertices.flags.writeable = False
         self.faces.flags.writeable = False

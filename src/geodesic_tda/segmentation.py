@@ -75,6 +75,7 @@ __all__ = [
     "PersistentPoints",
     "default_vectorizer",
     "smooth_probabilities",
+    "crease_strength",
     "remove_islands",
     "face_vote",
     "assign_branches",
@@ -317,13 +318,15 @@ def default_vectorizer() -> FeatureUnion:
 # ---------------------------------------------------------------------------------------------
 # smoothing over the mesh
 # ---------------------------------------------------------------------------------------------
-def _walk_matrix(graph: MeshGraph) -> sp.csr_matrix:
-    """Row-stochastic neighbour averaging, edge weights 1 / length."""
+def _walk_matrix(graph: MeshGraph, factor: np.ndarray | None = None) -> sp.csr_matrix:
+    """Row-stochastic neighbour averaging, edge weights 1 / length (times ``factor`` per edge)."""
     e, w = graph.edges, graph.edge_lengths
     n = graph.n_vertices
     positive = w[w > 0]
     floor = positive.min() if positive.size else 1.0
     inv = 1.0 / np.maximum(w, floor)
+    if factor is not None:
+        inv = inv * factor
     W = sp.csr_matrix((np.concatenate([inv, inv]), (np.concatenate([e[:, 0], e[:, 1]]),
                                                     np.concatenate([e[:, 1], e[:, 0]]))), shape=(n, n))
     deg = np.asarray(W.sum(axis=1)).ravel()
@@ -339,8 +342,103 @@ def _as_proba(proba: Any, n_vertices: int, min_classes: int = 0) -> np.ndarray:
     return P
 
 
+def crease_strength(mesh: Any, *, radius: float = 0.005, convex: float = 0.2,
+                    scale: float | None = None) -> np.ndarray:
+    """How sharply the surface folds around each vertex, concave folds first.
+
+    Each interior edge between two faces with unit normals ``n1``, ``n2``
+    counts ``1 - n1 . n2`` (0 on a flat edge, 2 on a folded-back one), times
+    ``convex`` where the fold is convex (the far corner of one face lies
+    below the other face's plane, outward normals by the sign of the enclosed
+    volume); each vertex takes the length-weighted mean over its edges, and
+    the values are averaged by heat diffusion over ``radius`` (in units of
+    ``scale``, default the geodesic diameter; :func:`heat_features`), so a
+    crease is a band a few edges wide on any triangulation. Parts of a shape
+    tend to meet along concave creases (the minima rule: Hoffman and
+    Richards 1984; Katz and Tal's angular distance 2003 also discounts convex
+    edges). A pair of faces wound inconsistently is read as if they were
+    consistent; a boundary or non-manifold edge, and a degenerate face,
+    count 0.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    radius : float, default 0.005
+        In ``(0, 1)``; the heat radius (:func:`heat_features`).
+    convex : float, default 0.2
+        Weight of convex folds against concave ones, in ``[0, 1]``.
+    scale : float, optional
+        Default :func:`mesh_scale` (the geodesic diameter).
+
+    Returns
+    -------
+    ndarray, shape (n_vertices,)
+        ``>= 0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.segmentation import crease_strength
+    >>> v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [2, 0, 1], [2, 1, 1]]
+    >>> f = [[0, 1, 2], [1, 3, 2], [1, 4, 3], [4, 5, 3]]   # a flat square, then a fold up
+    >>> c = crease_strength((v, f), radius=0.01)
+    >>> bool(c[[1, 3]].min() > 10 * c[[0, 2, 4, 5]].max())   # on the fold, not beside it
+    True
+    """
+    graph = _as_graph(mesh)
+    if isinstance(convex, bool) or not isinstance(convex, numbers.Real) or not 0 <= convex <= 1:
+        raise ValueError(f"convex must be a number in [0, 1], got {_describe(convex)}")
+    radii = _heat_radii((radius,), "radius") if isinstance(radius, numbers.Real) else _heat_radii(radius, "radius")
+    if scale is not None and not (isinstance(scale, numbers.Real) and np.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
+    n, m = graph.n_vertices, graph.mesh
+    E = graph.edges
+    V, F = m.vertices, m.faces
+    N = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    norm = np.linalg.norm(N, axis=1)
+    N = N / np.where(norm > 0, norm, 1.0)[:, None]
+    # every side of every face, with the edge it lies on
+    A, B, far = F.ravel(), F[:, [1, 2, 0]].ravel(), F[:, [2, 0, 1]].ravel()
+    face = np.repeat(np.arange(len(F)), 3)
+    ekey = np.minimum(E[:, 0], E[:, 1]) * n + np.maximum(E[:, 0], E[:, 1])
+    order = np.argsort(ekey)
+    side = order[np.searchsorted(ekey[order], np.minimum(A, B) * n + np.maximum(A, B))]
+    s = np.argsort(side, kind="stable")
+    count = np.bincount(side, minlength=len(E))
+    first = s[np.r_[True, side[s][1:] != side[s][:-1]]]
+    first = first[count[side[first]] == 2]  # manifold interior edges: two sides in a row
+    second = s[np.searchsorted(side[s], side[first]) + 1]
+    f1, f2 = face[first], face[second]
+    n2 = np.where((A[first] == A[second])[:, None], -N[f2], N[f2])  # same direction: wound apart
+    fold = 1.0 - np.clip((N[f1] * n2).sum(axis=1), -1.0, 1.0)
+    height = ((V[far[second]] - V[A[first]]) * N[f1]).sum(axis=1)
+    volume = np.einsum("ij,ij->", V[F[:, 0]], np.cross(V[F[:, 1]], V[F[:, 2]]))
+    concave = height * (1.0 if volume >= 0 else -1.0) > 0
+    fold = np.where(concave, 1.0, float(convex)) * fold
+    fold[(norm[f1] == 0) | (norm[f2] == 0)] = 0.0
+    d = np.zeros(len(E))
+    d[side[first]] = fold
+    length = graph.edge_lengths
+    total = np.bincount(E.ravel(), np.repeat(d * length, 2), n)
+    weight = np.bincount(E.ravel(), np.repeat(length, 2), n)
+    c = total / np.where(weight > 0, weight, 1.0)
+    return np.maximum(_heat_operator(graph, radii, scale)(c[:, None])[:, 1], 0.0)
+
+
+def _crease_factor(graph: MeshGraph, crease: float) -> np.ndarray | None:
+    """Per edge ``exp(-crease * c / mean c)``, ``c`` the mean :func:`crease_strength` of its ends."""
+    if crease == 0:
+        return None
+    c = crease_strength(graph)
+    ce = 0.5 * (c[graph.edges[:, 0]] + c[graph.edges[:, 1]])
+    positive = ce[ce > 0]
+    if not positive.size:
+        return None
+    return np.exp(-float(crease) * ce / positive.mean())
+
+
 def smooth_probabilities(mesh: Any, proba: Any, *, method: str = "vote", n_iter: int = 20,
-                         strength: float = 0.9) -> np.ndarray:
+                         strength: float = 0.9, crease: float = 0.0) -> np.ndarray:
     """Smooth per-vertex class probabilities over the edge graph of ``mesh``.
 
     ``"vote"``: iterated neighbourhood voting, ``Q <- (1 - s) P + s W Q``
@@ -355,6 +453,12 @@ def smooth_probabilities(mesh: Any, proba: Any, *, method: str = "vote", n_iter:
     unit of (normalized) edge weight between differently labelled
     neighbours: ``Q <- softmax(log P + strength * n_neighbours * W Q)``.
 
+    With ``crease > 0`` each edge's weight in ``W`` is multiplied by
+    ``exp(-crease * c / mean c)``, ``c`` the mean :func:`crease_strength` of
+    its ends (the mean over the edges with ``c > 0``): less is averaged
+    across concave creases, where parts tend to meet, so a predicted
+    boundary moves to the crease near it.
+
     Parameters
     ----------
     mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
@@ -363,6 +467,8 @@ def smooth_probabilities(mesh: Any, proba: Any, *, method: str = "vote", n_iter:
     n_iter : int, default 20
     strength : float, default 0.9
         In ``[0, 1)`` for ``"vote"``; ``>= 0`` for ``"crf"``.
+    crease : float, default 0.0
+        ``>= 0``; 0 weighs the edges by length only.
 
     Returns
     -------
@@ -391,9 +497,11 @@ def smooth_probabilities(mesh: Any, proba: Any, *, method: str = "vote", n_iter:
         raise ValueError(f"strength must be in [0, 1) for method='vote', got {strength}")
     if method == "crf" and strength < 0:
         raise ValueError(f"strength must be >= 0 for method='crf', got {strength}")
+    if isinstance(crease, bool) or not isinstance(crease, numbers.Real) or not (np.isfinite(crease) and crease >= 0):
+        raise ValueError(f"crease must be a finite number >= 0, got {_describe(crease)}")
     if method == "none" or n_iter == 0 or strength == 0:
         return P / np.maximum(P.sum(axis=1, keepdims=True), 1e-300)
-    W = _walk_matrix(graph)
+    W = _walk_matrix(graph, _crease_factor(graph, crease))
     if method == "vote":
         Q = P.copy()
         for _ in range(int(n_iter)):
@@ -1223,6 +1331,16 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         Human 0.891 -> 0.896 (mesh 2 0.851 -> 0.882), Hand 0.915 -> 0.921,
         Ant 0.980 both, Airplane 0.936 -> 0.934; within-mesh Human 0.964 /
         0.941 -> 0.963 / 0.940 (with the walks); the same time.
+    smoothing_crease : float, default 3.0
+        ``>= 0``: the smoothing averages less across concave creases
+        (:func:`smooth_probabilities`' ``crease``, :func:`crease_strength`),
+        so a predicted part boundary settles on the crease near it, where
+        parts tend to meet; 0 for the edge lengths only (the earlier
+        behaviour). Screened on the Labeled PSB
+        (``benchmarks/results/bench_segmentation.md``), 0 -> 3: leave-one-mesh-out
+        Human 0.8995 -> 0.905, Hand 0.924 -> 0.926, Ant 0.979 -> 0.984,
+        Airplane 0.932 -> 0.933; within-mesh Human 0.964 / worst mesh 0.943 ->
+        0.965 / 0.955.
     assign_regions : bool, default True
         After island removal, relabel whole regions so that each part has
         as many connected regions as it has in the training meshes (the
@@ -1362,7 +1480,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
                  distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
-                 branch_layout=0.2, profile_weights="area"):
+                 branch_layout=0.2, profile_weights="area", smoothing_crease=3.0):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -1386,6 +1504,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.assign_branches = assign_branches
         self.branch_layout = branch_layout
         self.profile_weights = profile_weights
+        self.smoothing_crease = smoothing_crease
 
     # -- parameters ------------------------------------------------------------------------
     def _options(self) -> dict:
@@ -1921,7 +2040,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             P = 0.5 * P
             P[np.arange(len(P)), lab] += 0.5
         Q = smooth_probabilities(graph, P, method=method, n_iter=self.smoothing_iter,
-                                 strength=self.smoothing_strength)
+                                 strength=self.smoothing_strength, crease=self.smoothing_crease)
         relabel = []
         if self.min_island:
             relabel.append(lambda lab: remove_islands(graph, lab, self.min_island))

@@ -408,14 +408,16 @@ def test_evaluate_loo_matches_library(capsys, psb_root, tmp_path, profile, regio
                          "--ids", "0-1", "--train-size", 200, "--seed", 1, "--confusion", "--json", out_json,
                          "--distance-profile", profile, *([] if regions else ["--no-assign-regions"]),
                          *([] if shape else ["--no-local-shape", "--no-global-frame", "--no-assign-branches",
-                                             "--no-face-vote", "--branch-layout", "0.5", "--no-area-profile"]))
+                                             "--no-face-vote", "--branch-layout", "0.5", "--no-area-profile",
+                                             "--crease", "0"]))
     assert code == 0, err
     expected = leave_one_mesh_out(load_labeled_psb(psb_root, "Toy", ids=[0, 1]),
                                   VertexSegmenter(train_size=200, random_state=1, distance_profile=profile,
                                                   assign_regions=regions, local_shape=shape,
                                                   global_frame=shape, assign_branches=shape,
                                                   face_vote=shape, branch_layout=0.2 if shape else 0.5,
-                                                  profile_weights="area" if shape else None))
+                                                  profile_weights="area" if shape else None,
+                                                  smoothing_crease=3.0 if shape else 0.0))
     mean = float(re.search(r"^\s+mean\s+([0-9.]+)", out, flags=re.M).group(1))
     assert abs(mean - expected.mean) < 5e-4
     assert "confusion (rows: true part" in out

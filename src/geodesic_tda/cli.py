@@ -421,6 +421,9 @@ def _add_segmenter_options(p, train_size_help: str) -> None:
                    help="weight of where the branches sit around the trunk (the thumb next to the index "
                         "finger) in that assignment (VertexSegmenter branch_layout; default: the "
                         "segmenter's, 0.2; 0: off)")
+    p.add_argument("--crease", type=_nonnegative_float, metavar="C",
+                   help="how much less the smoothing averages across concave creases, where parts tend "
+                        "to meet (VertexSegmenter smoothing_crease; default: the segmenter's, 3; 0: off)")
     p.add_argument("--no-face-vote", dest="face_vote", action="store_false",
                    help="label vertices by their own probabilities, not through their faces' "
                         "(VertexSegmenter face_vote=False)")
@@ -440,6 +443,8 @@ def _segmenter(args):
         options["distance_profile"] = args.distance_profile
     if args.branch_layout is not None:
         options["branch_layout"] = args.branch_layout
+    if args.crease is not None:
+        options["smoothing_crease"] = args.crease
     return VertexSegmenter(**options)
 
 

@@ -1311,8 +1311,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         mesh's scale), before the neighbourhood averages; 0 for none. It
         needs a mesh (not only signatures); :meth:`fit` and :meth:`predict`
         read the profiles off the Dijkstra runs of the signatures
-        (:meth:`MeshGraph.diagrams_and_profiles`), so predicting a
-        10k-vertex mesh takes 4.01 s with them, 3.98 s without; the
+        (:meth:`MeshGraph.diagrams_and_profiles`), so they cost almost
+        nothing (a 10k-vertex prediction took 4.01 s with them, 3.98 s
+        without, when they were added); the
         ``*_signatures`` methods compute them in one more run per vertex.
         Leave-one-mesh-out on the Labeled PSB
         (``benchmarks/results/bench_segmentation.md``), 0 -> 20: Hand 0.765
@@ -1336,11 +1337,12 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         (:func:`smooth_probabilities`' ``crease``, :func:`crease_strength`),
         so a predicted part boundary settles on the crease near it, where
         parts tend to meet; 0 for the edge lengths only (the earlier
-        behaviour). Screened on the Labeled PSB
-        (``benchmarks/results/bench_segmentation.md``), 0 -> 3: leave-one-mesh-out
-        Human 0.8995 -> 0.905, Hand 0.924 -> 0.926, Ant 0.979 -> 0.984,
-        Airplane 0.932 -> 0.933; within-mesh Human 0.964 / worst mesh 0.943 ->
-        0.965 / 0.955.
+        behaviour). On the Labeled PSB
+        (``benchmarks/results/bench_segmentation.md``, full runs), 0 -> 3:
+        leave-one-mesh-out Human 0.8995 -> 0.905, Hand 0.923 -> 0.926, Ant
+        0.979 -> 0.984, Airplane 0.930 -> 0.932; within-mesh Human 0.964 /
+        worst mesh 0.943 -> 0.966 / 0.955; a 10k-vertex prediction 0.1 s
+        slower.
     assign_regions : bool, default True
         After island removal, relabel whole regions so that each part has
         as many connected regions as it has in the training meshes (the

@@ -791,19 +791,37 @@ def test_crease_strength_of_a_convex_and_a_dented_sphere():
     assert c[ring].min() > 100 * crease_strength((V, F[:, ::-1]), convex=0.0)[far].max()
 
 
+def test_crease_strength_of_degenerate_faces(degenerate_mesh):
+    # faces with a repeated corner, a duplicated face: every side that is no edge is skipped,
+    # an edge with three faces counts no fold; the loop over the edges agrees
+    V, F = degenerate_mesh.vertices, degenerate_mesh.faces
+    D = mesh_scale(degenerate_mesh)
+    M = np.diag(degenerate_mesh.vertex_areas())
+    L = cotangent_laplacian(degenerate_mesh).toarray()
+    for convex in (0.2, 1.0):
+        want = np.linalg.solve(M + (0.01 * D) ** 2 / 2 * L, M @ vertex_folds(V, F, convex))
+        np.testing.assert_allclose(crease_strength(degenerate_mesh, radius=0.01, convex=convex),
+                                   np.maximum(want, 0), rtol=1e-8, atol=1e-12)
+    # the last vertex repeated (its side's key would be past every edge's)
+    last = gt.Mesh(V, np.vstack([F, [[3, 3, 1]]]))
+    assert np.isfinite(crease_strength(last)).all()
+
+
 def test_crease_strength_errors(humans):
     lm = humans[0]
     with pytest.raises(ValueError, match=r"convex must be a number in \[0, 1\], got float 1.5"):
         crease_strength(lm, convex=1.5)
-    with pytest.raises(ValueError, match=r"radius must be increasing numbers in \(0, 1\)"):
-        crease_strength(lm, radius=2.0)
+    for radius in (2.0, 0.0, "0.1", True):
+        with pytest.raises(ValueError, match=r"radius must be a number in \(0, 1\) \(a fraction of the scale\)"):
+            crease_strength(lm, radius=radius)
     with pytest.raises(ValueError, match="scale must be a finite number > 0"):
         crease_strength(lm, scale=-1.0)
     P = np.full((lm.n_vertices, 2), 0.5)
     with pytest.raises(ValueError, match="crease must be a finite number >= 0, got float -1.0"):
         smooth_probabilities(lm, P, crease=-1.0)
-    with pytest.raises(ValueError, match="crease must be a finite number >= 0"):
-        fast(smoothing_crease=np.inf).fit(humans[:1]).predict(lm)
+    for bad in (np.inf, -0.5, "3", None):
+        with pytest.raises(ValueError, match="smoothing_crease must be a finite number >= 0"):
+            fast(smoothing_crease=bad).fit(humans[:1])
 
 
 def test_smoothing_moves_a_boundary_onto_a_crease():

@@ -388,7 +388,8 @@ def crease_strength(mesh: Any, *, radius: float = 0.005, convex: float = 0.2,
     graph = _as_graph(mesh)
     if isinstance(convex, bool) or not isinstance(convex, numbers.Real) or not 0 <= convex <= 1:
         raise ValueError(f"convex must be a number in [0, 1], got {_describe(convex)}")
-    radii = _heat_radii((radius,), "radius") if isinstance(radius, numbers.Real) else _heat_radii(radius, "radius")
+    if isinstance(radius, bool) or not isinstance(radius, numbers.Real) or not 0 < radius < 1:
+        raise ValueError(f"radius must be a number in (0, 1) (a fraction of the scale), got {_describe(radius)}")
     if scale is not None and not (isinstance(scale, numbers.Real) and np.isfinite(scale) and scale > 0):
         raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
     n, m = graph.n_vertices, graph.mesh
@@ -400,6 +401,8 @@ def crease_strength(mesh: Any, *, radius: float = 0.005, convex: float = 0.2,
     # every side of every face, with the edge it lies on
     A, B, far = F.ravel(), F[:, [1, 2, 0]].ravel(), F[:, [2, 0, 1]].ravel()
     face = np.repeat(np.arange(len(F)), 3)
+    real = A != B  # a face with a repeated corner has a side that is no edge
+    A, B, far, face = A[real], B[real], far[real], face[real]
     ekey = np.minimum(E[:, 0], E[:, 1]) * n + np.maximum(E[:, 0], E[:, 1])
     order = np.argsort(ekey)
     side = order[np.searchsorted(ekey[order], np.minimum(A, B) * n + np.maximum(A, B))]
@@ -422,7 +425,7 @@ def crease_strength(mesh: Any, *, radius: float = 0.005, convex: float = 0.2,
     total = np.bincount(E.ravel(), np.repeat(d * length, 2), n)
     weight = np.bincount(E.ravel(), np.repeat(length, 2), n)
     c = total / np.where(weight > 0, weight, 1.0)
-    return np.maximum(_heat_operator(graph, radii, scale)(c[:, None])[:, 1], 0.0)
+    return np.maximum(_heat_operator(graph, (float(radius),), scale)(c[:, None])[:, 1], 0.0)
 
 
 def _crease_factor(graph: MeshGraph, crease: float) -> np.ndarray | None:
@@ -1549,6 +1552,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         dp = self.distance_profile
         if isinstance(dp, bool) or not isinstance(dp, numbers.Integral) or dp < 0:
             raise ValueError(f"distance_profile must be an int >= 0 (quantile levels; 0: off), got {dp!r}")
+        c = self.smoothing_crease
+        if isinstance(c, bool) or not isinstance(c, numbers.Real) or not (np.isfinite(c) and c >= 0):
+            raise ValueError(f"smoothing_crease must be a finite number >= 0 (0: off), got {_describe(c)}")
         if self.profile_weights not in ("area", None):
             raise ValueError(f"profile_weights must be 'area' or None, got {_describe(self.profile_weights)}")
         self._steps()

@@ -90,7 +90,9 @@ def classifiers(n_jobs: int) -> dict:
 SMOOTHINGS = {  # (smooth_probabilities options, min_island)
     "none": (dict(method="none"), 0.0),
     "vote 20 x 0.9": (dict(method="vote", n_iter=20, strength=0.9), 0.0),
-    "vote 20 x 0.9 + islands 0.01 (default)": (dict(method="vote", n_iter=20, strength=0.9), 0.01),
+    "vote 20 x 0.9 + islands 0.01": (dict(method="vote", n_iter=20, strength=0.9), 0.01),
+    "vote 20 x 0.9, crease 3 + islands 0.01 (default)": (dict(method="vote", n_iter=20, strength=0.9,
+                                                              crease=3.0), 0.01),
     "vote 100 x 0.98": (dict(method="vote", n_iter=100, strength=0.98), 0.0),
     "crf 10 x 1.0": (dict(method="crf", n_iter=10, strength=1.0), 0.0),
 }

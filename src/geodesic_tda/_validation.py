@@ -161,6 +161,15 @@ def as_basepoints(basepoints: Any, n_vertices: int, name: str = "basepoints") ->
     return arr
 
 
+def as_scale(scale: Any) -> float | None:
+    """A length to measure radii in: ``None`` (the caller's default) or a finite number > 0."""
+    if scale is None:
+        return None
+    if isinstance(scale, bool) or not isinstance(scale, numbers.Real) or not (np.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
+    return float(scale)
+
+
 def as_n_threads(n_threads: Any, name: str = "n_threads") -> int:
     """Return a thread count: ``None`` or ``-1`` means every core, else an int >= 1."""
     import os

@@ -57,7 +57,7 @@ from sklearn.ensemble import ExtraTreesClassifier
 from sklearn.pipeline import FeatureUnion, make_pipeline
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter
 
-from ._validation import as_choice, as_n_threads
+from ._validation import as_choice, as_n_threads, as_scale
 from ._validation import describe as _describe
 from .branches import BRANCH_NAMES, branch_features, branch_layout, branch_of
 from .datasets import LabeledMesh
@@ -390,8 +390,7 @@ def crease_strength(mesh: Any, *, radius: float = 0.005, convex: float = 0.2,
         raise ValueError(f"convex must be a number in [0, 1], got {_describe(convex)}")
     if isinstance(radius, bool) or not isinstance(radius, numbers.Real) or not 0 < radius < 1:
         raise ValueError(f"radius must be a number in (0, 1) (a fraction of the scale), got {_describe(radius)}")
-    if scale is not None and not (isinstance(scale, numbers.Real) and np.isfinite(scale) and scale > 0):
-        raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
+    scale = as_scale(scale)
     n, m = graph.n_vertices, graph.mesh
     E = graph.edges
     V, F = m.vertices, m.faces
@@ -1166,8 +1165,7 @@ def heat_features(mesh: Any, X: Any, radii: Any = (0.016, 0.032), *, scale: floa
         raise ValueError(f"X must have one row per vertex, shape ({graph.n_vertices}, n_features), "
                          f"got shape {X.shape}")
     radii = _heat_radii(radii, "radii")
-    if scale is not None and not (isinstance(scale, numbers.Real) and np.isfinite(scale) and scale > 0):
-        raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
+    scale = as_scale(scale)
     return _heat_operator(graph, radii, scale)(X) if radii else X
 
 

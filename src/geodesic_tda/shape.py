@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._validation import as_basepoints, as_n_threads, as_positive_int, describe
+from ._validation import as_basepoints, as_n_threads, as_positive_int, as_scale, describe
 from .mesh import as_mesh
 
 __all__ = ["frame_features", "local_shape_features", "local_shape_names", "surface_samples",
@@ -127,13 +127,12 @@ def frame_features(mesh: Any, vertices: Any = None, *, n_samples: int = 20000,
 
 
 def _as_scale(m, scale):
+    scale = as_scale(scale)
     if scale is None:
         from .segmentation import mesh_scale
 
         scale = mesh_scale(m, "diameter")
-    if isinstance(scale, bool) or not isinstance(scale, numbers.Real) or not (np.isfinite(scale) and scale > 0):
-        raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
-    return float(scale)
+    return scale
 
 
 def local_shape_names(radii: Any = DEFAULT_RADII) -> list[str]:

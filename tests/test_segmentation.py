@@ -927,15 +927,29 @@ def test_grid_search(humans):
 
 
 def test_segmenter_island_removal(humans):
+    # with island removal the only relabelling step, predict_proba is the smoothed
+    # probabilities with the rows of remove_islands' moved vertices swapped: an invariant
+    # of the post-processing, so both runs use one fitted classifier (no refit)
     lm = humans[2]
-    seg = fast(min_island=0.05).fit(humans[:2])
+    seg = fast(min_island=0.05, assign_regions=False, assign_branches=False, face_vote=False).fit(humans[:2])
     P = seg.predict_proba(lm)
     lab = P.argmax(axis=1)
     assert np.array_equal(seg.predict(lm), seg.classes_[lab])
     assert np.array_equal(remove_islands(lm, lab, 0.05), lab)  # nothing small is left
-    P0 = clone(seg).set_params(min_island=0.0).fit(humans[:2]).predict_proba(lm)
+    P0 = seg.set_params(min_island=0.0).predict_proba(lm)
     assert np.array_equal(remove_islands(lm, P0.argmax(axis=1), 0.05), lab)
-    assert np.allclose(np.sort(P, axis=1), np.sort(P0, axis=1))  # moved rows only swap two entries
+    assert np.array_equal(np.sort(P, axis=1), np.sort(P0, axis=1))  # moved rows only swap two entries
+
+
+def test_segmenter_relabelling_swaps_rows(humans):
+    # with every relabelling step on (the defaults), each step swaps two entries of a
+    # row, so the rows hold the smoothed probabilities, and predict is their argmax
+    lm = humans[2]
+    seg = fast().fit(humans[:2])
+    P = seg.predict_proba(lm)
+    assert np.array_equal(seg.predict(lm), seg.classes_[P.argmax(axis=1)])
+    plain = seg.set_params(min_island=0.0, assign_regions=False, face_vote=False).predict_proba(lm)
+    assert np.allclose(np.sort(P, axis=1), np.sort(plain, axis=1), rtol=0, atol=1e-12)
 
 
 def test_segmenter_errors(humans):

@@ -4,7 +4,7 @@ An entry's key is the sha256 of the mesh content (vertex and face bytes), the
 parameters that change the result and the library version, so a rerun finds
 the meshes it already did and a change of mesh, parameter or version misses.
 Entries are written atomically (a temporary file renamed over the entry,
-:func:`~geodesic_tda.diagrams.atomic_write`): an interrupted run never
+:func:`~geodesic_tda._io.atomic_write`): an interrupted run never
 leaves a partial entry. An entry that cannot be read, is not of this
 library's format, or carries another key inside it is ignored (and later
 overwritten), never trusted.
@@ -24,7 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from .diagrams import DiagramSet, atomic_write
+from ._io import atomic_write
+from .diagrams import DiagramSet
 
 __all__ = ["DiagramCache", "mesh_hash", "cache_key", "library_version"]
 

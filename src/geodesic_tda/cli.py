@@ -567,8 +567,8 @@ def _truth_and_prediction(mesh, truth, predicted, part_names, title):
 def _cmd_evaluate(args, out) -> int:
     import json
 
+    from ._io import atomic_write
     from .datasets import load_labeled_psb
-    from .diagrams import atomic_write
     from .evaluate import across_meshes, format_table, leave_one_mesh_out, within_mesh
 
     root = Path(args.root)

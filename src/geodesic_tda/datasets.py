@@ -31,9 +31,9 @@ from typing import Any
 
 import numpy as np
 
+from ._io import atomic_write
 from ._validation import as_choice, as_positive_int
 from ._validation import describe as _describe
-from .diagrams import atomic_write
 from .mesh import Mesh, as_mesh, load_mesh
 
 __all__ = [

@@ -31,6 +31,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ._io import atomic_write
 from ._validation import (
     as_basepoints,
     as_choice,
@@ -39,7 +40,7 @@ from ._validation import (
     as_positive_int,
 )
 from .cache import DiagramCache, array_hash, cache_key, library_version, mesh_hash
-from .diagrams import DiagramSet, atomic_write
+from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
 from .persistence import MeshGraph, SeveralComponentsWarning
 

@@ -41,7 +41,7 @@ from ._validation import (
 from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
 
-__all__ = ["MeshGraph", "geodesic_diagrams", "SeveralComponentsWarning"]
+__all__ = ["MeshGraph", "as_graph", "geodesic_diagrams", "SeveralComponentsWarning"]
 
 _ESSENTIAL = ("inf", "drop", "finite")
 
@@ -329,6 +329,25 @@ class MeshGraph:
     def _chunks(self, bp: np.ndarray, chunk_size: int, options: dict) -> Iterator[DiagramSet]:
         for lo in range(0, bp.size, chunk_size):
             yield self.diagrams(bp[lo : lo + chunk_size], **options)
+
+
+def as_graph(mesh: Any, name: str = "mesh") -> MeshGraph:
+    """``mesh`` as a :class:`MeshGraph`: a graph is returned as it is, anything
+    :func:`~geodesic_tda.as_mesh` takes (a :class:`Mesh`, a labelled mesh, a
+    ``trimesh.Trimesh``, ``(vertices, faces)``) is built into one.
+
+    ``name`` is the argument's name in the error raised for anything else.
+
+    Examples
+    --------
+    >>> import geodesic_tda as gt
+    >>> g = gt.persistence.as_graph(([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]]))
+    >>> gt.persistence.as_graph(g) is g, g.n_edges
+    (True, 3)
+    """
+    if isinstance(mesh, MeshGraph):
+        return mesh
+    return MeshGraph(as_mesh(mesh, name=name))
 
 
 def _rebuild_graph(vertices: np.ndarray, faces: np.ndarray, reorder: bool) -> MeshGraph:

@@ -27,8 +27,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import geodesic_tda as gt  # noqa: E402
 from _meshes import psb_root  # noqa: E402
+
+import geodesic_tda as gt  # noqa: E402
 
 PSB_CASES = {"Human": (range(1, 10), 10), "Hand": (range(181, 190), 190), "Airplane": (range(61, 70), 70)}
 

@@ -13,8 +13,8 @@ from matplotlib.colors import rgb_to_hsv, to_rgb
 from matplotlib.figure import Figure
 
 import geodesic_tda as gt
-from geodesic_tda import plotting
 from geodesic_tda.datasets import HUMAN_PARTS, make_humanoid
+from geodesic_tda.plotting import figures as plotting_figures
 from geodesic_tda.plotting import label_colors, plot_diagram, plot_diagrams, plot_mesh, save_figure
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -96,9 +96,9 @@ def test_values_png_with_basepoint_and_colorbar(humanoid, tmp_path):
 def _face_rgb(mesh, ax=None, **kwargs):
     """The shaded colours of each face, in face order, checked against what was drawn."""
     m = gt.as_mesh(mesh)
-    view = plotting._as_view(kwargs.pop("view", None))
+    view = plotting_figures._as_view(kwargs.pop("view", None))
     names = kwargs.pop("part_names", getattr(mesh, "part_names", None))
-    rgb = plotting._prepare(m, kwargs.get("values"), kwargs.get("labels"), names, "viridis", view)[2]
+    rgb = plotting_figures._prepare(m, kwargs.get("values"), kwargs.get("labels"), names, "viridis", view)[2]
     if ax is not None:  # matplotlib draws the same colours, sorted by depth
         drawn = ax.collections[0].get_facecolor()[:, :3]
         key = lambda a: a[np.lexsort(a.T[::-1])]  # noqa: E731
@@ -112,7 +112,7 @@ def test_plain_mesh_is_shaded(sphere):
     brightness = rgb.sum(axis=1)
     # Lambert: one base colour scaled by ambient + diffuse * |n . l|, in [ambient, 1]
     ratio = brightness / brightness.max()
-    assert ratio.min() >= plotting._AMBIENT - 1e-9
+    assert ratio.min() >= plotting_figures._AMBIENT - 1e-9
     assert ratio.max() - ratio.min() > 0.3
     base = rgb / rgb.sum(axis=1, keepdims=True)
     assert np.allclose(base, base[0], atol=1e-3)  # same hue everywhere, only the shade changes
@@ -142,10 +142,10 @@ def test_vertex_labels_to_faces_majority():
     v[:, 0] = np.arange(5)
     v[:, 1] = [0, 1, 0, 1, 2]
     m = gt.Mesh(v, [[0, 1, 2], [1, 2, 3], [2, 3, 4]])
-    fl = plotting._face_labels([0, 1, 1, 2, 0], m)
+    fl = plotting_figures._face_labels([0, 1, 1, 2, 0], m)
     # faces (0,1,1) -> 1, (1,1,2) -> 1, (1,2,0) all differ -> first vertex's label
     assert fl.tolist() == [1, 1, 1]
-    fl = plotting._face_labels([0, 0, 1, 1, 2], m)
+    fl = plotting_figures._face_labels([0, 0, 1, 1, 2], m)
     assert fl.tolist() == [0, 1, 1]
 
 
@@ -190,14 +190,14 @@ def test_label_colors_distinct():
 def test_auto_frame_standing_and_lying():
     rng = np.random.default_rng(0)
     pts = rng.normal(size=(500, 3)) * [0.5, 0.1, 2.0]  # tall (z), thin in y: a standing figure
-    frame = plotting._auto_frame(pts)
+    frame = plotting_figures._auto_frame(pts)
     assert np.allclose(frame @ frame.T, np.eye(3), atol=1e-9)
     assert np.isclose(np.linalg.det(frame), 1.0)
     right, depth, up = frame
     assert np.allclose(up, [0, 0, 1], atol=1e-3)  # z up (orthogonal to the viewing direction)
     assert abs(depth[1]) > 0.99  # looking along the thin axis
     pts = rng.normal(size=(500, 3)) * [2.0, 1.0, 0.1]  # lying flat: seen from above
-    right, depth, up = plotting._auto_frame(pts)
+    right, depth, up = plotting_figures._auto_frame(pts)
     assert abs(depth[2]) > 0.99 and abs(right[0]) > 0.99
     assert np.isclose(np.linalg.det(np.stack([right, depth, up])), 1.0)
 

@@ -15,6 +15,7 @@ import numpy as np
 
 __all__ = [
     "describe",
+    "as_rng",
     "as_vertices",
     "as_faces",
     "as_basepoints",
@@ -43,6 +44,23 @@ def describe(x: Any) -> str:
 
 
 _describe = describe
+
+
+def as_rng(random_state: Any, name: str = "random_state") -> np.random.Generator:
+    """A numpy ``Generator`` from a seed: ``None`` (fresh entropy), an int >= 0, a
+    ``SeedSequence``, a ``Generator`` (returned as it is, so draws advance it) or a legacy
+    ``RandomState`` (which seeds a new Generator from one draw, ``randint(2**31)``)."""
+    if isinstance(random_state, np.random.Generator):
+        return random_state
+    if isinstance(random_state, np.random.RandomState):
+        return np.random.default_rng(random_state.randint(2**31))
+    if isinstance(random_state, np.random.SeedSequence) or random_state is None:
+        return np.random.default_rng(random_state)
+    if isinstance(random_state, numbers.Integral) and not isinstance(random_state, (bool, np.bool_)):
+        if random_state < 0:
+            raise ValueError(f"{name} must be an int >= 0, a numpy Generator or None, got {random_state}")
+        return np.random.default_rng(int(random_state))
+    raise TypeError(f"{name} must be None, an int >= 0 or a numpy Generator, got {describe(random_state)}")
 
 
 def as_vertices(vertices: Any, name: str = "vertices") -> np.ndarray:

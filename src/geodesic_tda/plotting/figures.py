@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from ._io import atomic_write
-from ._validation import as_diagram
-from ._validation import describe as _describe
-from .diagrams import DiagramSet
-from .mesh import as_mesh
+from .._io import atomic_write
+from .._validation import as_diagram
+from .._validation import describe as _describe
+from ..diagrams import DiagramSet
+from ..mesh import as_mesh
 
 __all__ = ["plot_mesh", "plot_diagram", "plot_diagrams", "save_figure", "label_colors"]
 

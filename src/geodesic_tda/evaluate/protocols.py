@@ -42,12 +42,12 @@ from typing import Any
 import numpy as np
 from sklearn.base import clone
 
-from ._validation import describe as _describe
-from .datasets import LabeledMesh, vertex_to_face_labels
-from .diagrams import DiagramSet
-from .mesh import as_mesh
-from .persistence import MeshGraph
-from .segmentation import VertexSegmenter, _normalized, mesh_scale
+from .._validation import describe as _describe
+from ..datasets import LabeledMesh, vertex_to_face_labels
+from ..diagrams import DiagramSet
+from ..mesh import as_mesh
+from ..persistence import MeshGraph
+from ..segmentation import VertexSegmenter, _normalized, mesh_scale
 
 __all__ = [
     "vertex_accuracy",

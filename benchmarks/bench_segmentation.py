@@ -191,22 +191,18 @@ def whole_job(lm, seg):
     t = {}
     t0 = time.perf_counter()
     graph = MeshGraph(lm.mesh)
-    ds, profile = seg._signatures(graph)  # with the distance profiles and the local shape when on
+    prepared = seg.prepare(graph)  # with the distance profiles and the local shape when on
     t["signatures" + (" + distance profiles" if seg.distance_profile else "")
       + (" + local shape" if seg.local_shape else "")] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    X = seg._neighbourhood(graph, seg._vectors(ds, graph, profile), ds)
+    X = seg.features(prepared)
     t["vectorize" + (" + neighbourhood" if seg.neighbourhood else "")] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    P = seg.classifier_.predict_proba(X)
+    P = seg.classify(X)
     t["classify"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    labels = seg._postprocess(graph, P).argmax(axis=1)
-    acts = seg._branches_act()  # below the purity bar the branch step does nothing
-    steps = (["branches"] if acts else []) + ["smooth"] + (["islands"] if seg.min_island else []) \
-        + (["regions"] if seg.assign_regions else []) + (["detached branch parts"] if acts else []) \
-        + (["face vote"] if seg.face_vote else [])
-    t[", ".join(steps)] = time.perf_counter() - t0
+    labels = seg.postprocess(graph, P).argmax(axis=1)
+    t[", ".join(seg.acting_steps())] = time.perf_counter() - t0
     t["total"] = sum(t.values())
     t0 = time.perf_counter()
     pred = seg.predict(lm)

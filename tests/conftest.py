@@ -132,3 +132,24 @@ def psb_mesh_path(category: str, mesh_id: int) -> Path:
 def psb_mesh(request) -> gt.Mesh:
     """A couple of Labeled PSB meshes (skipped with a message when the data is absent)."""
     return gt.load_mesh(psb_mesh_path(*request.param))
+
+
+@pytest.fixture(scope="session")
+def humans():
+    """Three procedural humanoids of about 1500 vertices (seed 5), shared by the tests of
+    the segmenter and its stages; do not modify them."""
+    from geodesic_tda.datasets import make_humanoid_dataset
+
+    return make_humanoid_dataset(3, n_vertices=1500, seed=5)
+
+
+def fast_segmenter(**kw):
+    """A VertexSegmenter that fits in a second: 60 trees, 400 training vertices per mesh,
+    seeded, one thread (other parameters as given or the defaults)."""
+    from sklearn.ensemble import ExtraTreesClassifier
+
+    kw.setdefault("classifier", ExtraTreesClassifier(60, random_state=0))
+    kw.setdefault("train_size", 400)
+    kw.setdefault("random_state", 0)
+    kw.setdefault("n_jobs", 1)
+    return gt.segmentation.VertexSegmenter(**kw)

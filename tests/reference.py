@@ -261,3 +261,13 @@ def vertex_folds(vertices, faces, convex: float) -> np.ndarray:
             total[k] += fold * length
             weight[k] += length
     return np.divide(total, weight, out=np.zeros(len(v)), where=weight > 0)
+
+
+def assignment_cost(size, cost, labels_of_regions, counts, penalty):
+    """Cost of giving region r the label labels_of_regions[r]: the sum of its costs, plus the
+    penalty on the smallest regions of each label beyond its count (the cheapest overflow)."""
+    total = cost[np.arange(len(size)), labels_of_regions].sum()
+    for c, cap in enumerate(counts):
+        sizes = np.sort(size[labels_of_regions == c])
+        total += penalty * sizes[: max(0, sizes.size - cap)].sum()
+    return total

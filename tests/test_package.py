@@ -26,11 +26,18 @@ def test_version_matches_pyproject():
 
 
 def _modules():
+    """Every public module of the package, subpackages' modules included."""
     names = ["geodesic_tda"]
-    for info in pkgutil.iter_modules(geodesic_tda.__path__):
-        if not info.name.startswith("_"):
-            names.append(f"geodesic_tda.{info.name}")
+    for info in pkgutil.walk_packages(geodesic_tda.__path__, "geodesic_tda."):
+        if not any(part.startswith("_") for part in info.name.split(".")):
+            names.append(info.name)
     return names
+
+
+def test_the_doctests_cover_every_module():
+    names = set(_modules())
+    assert {"geodesic_tda.segmentation.estimator", "geodesic_tda.geometry.laplacian",
+            "geodesic_tda.evaluate.protocols", "geodesic_tda.normalization"} <= names
 
 
 @pytest.mark.parametrize("name", _modules())

@@ -227,7 +227,7 @@ def test_sampled_features_with_every_vertex_equal_the_whole_mesh_ones(humanoid):
                           random_state=0, n_jobs=1, distance_profile=5).fit(train)
     graph = gt.MeshGraph(humanoid.mesh)
     every = np.arange(graph.n_vertices)
-    want = seg._probabilities(seg._features(signatures(graph), graph))
+    want = seg.classify(seg.features(seg.prepare_signatures(signatures(graph), graph)))
     assert np.allclose(_sample_proba(seg, graph, every, every, 1), want, rtol=0, atol=1e-12)
 
 

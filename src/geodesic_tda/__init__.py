@@ -5,10 +5,11 @@ diagram of the sublevel-set filtration of ``-d_x``, the negated geodesic
 (edge-graph) distance from ``x`` (Carriere, Oudot, Ovsjanikov, SGP 2015).
 
 The engine (:class:`MeshGraph`, :class:`DiagramSet`, :class:`Mesh`) is imported
-with the package; the layers above it (``vectorize``, ``datasets``,
-``segmentation``, ``transfer``, ``evaluate``, ``stats``, ``stability``,
-``parallel``, ``cache``, ``plotting``), which pull in scikit-learn and matplotlib, load on first use:
-``gt.VertexSegmenter`` or ``gt.stats.mmd_test`` just work.
+with the package; the layers above it (``geometry``, ``normalization``, ``vectorize``,
+``datasets``, ``segmentation``, ``transfer``, ``evaluate``, ``stats``, ``stability``,
+``parallel``, ``cache``, ``plotting``), which pull in scikit-learn and matplotlib, load on
+first use: ``gt.VertexSegmenter`` or ``gt.stats.mmd_test`` just work. ``ARCHITECTURE.md``
+has the layers and how a mesh becomes labels.
 """
 
 from importlib import import_module as _import_module
@@ -24,12 +25,12 @@ except _metadata.PackageNotFoundError:  # running from a source tree without ins
     __version__ = "0+unknown"
 
 _SUBMODULES = (
+    "geometry",
+    "normalization",
     "vectorize",
     "datasets",
     "plotting",
     "segmentation",
-    "shape",
-    "branches",
     "transfer",
     "evaluate",
     "stats",
@@ -40,7 +41,7 @@ _SUBMODULES = (
 # name -> the submodule that defines it
 _LAZY_NAMES = {
     "VertexSegmenter": "segmentation",
-    "signatures": "segmentation",
+    "signatures": "normalization",
     "predict_large": "transfer",
     "decimate": "transfer",
     "transfer_labels": "transfer",
@@ -54,9 +55,11 @@ _LAZY_NAMES = {
     "make_humanoid": "datasets",
     "mmd_test": "stats",
     "diagram_distance": "stability",
-    "local_shape_features": "shape",
-    "branch_features": "branches",
+    "local_shape_features": "geometry",
+    "branch_features": "geometry",
 }
+# earlier top-level modules -> where they live now (gt.shape, gt.branches keep working)
+_MOVED = {"shape": "geometry.shape", "branches": "geometry.branches"}
 
 __all__ = [
     "DiagramSet",
@@ -75,6 +78,8 @@ __all__ = [
 def __getattr__(name: str):
     if name in _SUBMODULES:
         module = _import_module(f".{name}", __name__)
+    elif name in _MOVED:
+        module = _import_module(f".{_MOVED[name]}", __name__)
     elif name in _LAZY_NAMES:
         module = getattr(_import_module(f".{_LAZY_NAMES[name]}", __name__), name)
     else:

@@ -16,6 +16,8 @@ import numpy as np
 __all__ = [
     "describe",
     "as_rng",
+    "as_proba",
+    "as_class_labels",
     "as_vertices",
     "as_faces",
     "as_basepoints",
@@ -267,3 +269,22 @@ def as_diagram(d: Any, name: str = "diagram") -> np.ndarray:
     if (a[:, 1] == -np.inf).any():
         raise ValueError(f"{name} has a death at -inf: only deaths may be +inf (essential classes)")
     return a
+
+
+def as_proba(proba: Any, n_vertices: int, min_classes: int = 0) -> np.ndarray:
+    """``proba`` as float64, one row per vertex (and at least ``min_classes`` columns)."""
+    P = np.asarray(proba, dtype=np.float64)
+    if P.ndim != 2 or P.shape[0] != n_vertices or P.shape[1] < min_classes:
+        raise ValueError(f"proba must have shape (n_vertices, n_classes) = ({n_vertices}, c), got {P.shape}")
+    return P
+
+
+def as_class_labels(labels: Any, n_vertices: int, n_classes: int) -> np.ndarray:
+    """``labels`` as int64, one per vertex, in ``[-1, n_classes)``."""
+    lab = np.asarray(labels, dtype=np.int64)
+    if lab.shape != (n_vertices,):
+        raise ValueError(f"labels must have one label per vertex, shape ({n_vertices},), got shape {lab.shape}")
+    if lab.size and (lab.min() < -1 or lab.max() >= n_classes):
+        raise ValueError(f"labels must lie in [-1, {n_classes}), got values in [{lab.min()}, {lab.max()}]")
+    return lab
+

@@ -458,7 +458,7 @@ def _cmd_segment(args, out) -> int:
         write_face_labels,
     )
     from .mesh import load_mesh
-    from .transfer import _size, predict_large
+    from .transfer import predict_large, vertex_count
 
     if args.transfer is not None and args.sample is None and args.decimate is None:
         raise UsageError("--transfer needs --sample N or --decimate N")
@@ -509,7 +509,7 @@ def _cmd_segment(args, out) -> int:
     if method is None:
         how = ""
     else:
-        count = _size(size, target.n_vertices)
+        count = vertex_count(size, target.n_vertices)
         how = (f" (signing {count} sampled basepoints" if method == "sample" else
                f" (signing a decimated copy of {count} vertices") + ", labels transferred)"
     print(f"predicted {target.n_vertices} vertices of {target_path.name}{how} in {_seconds(s.seconds)}",

@@ -72,7 +72,7 @@ from ._validation import as_basepoints, as_choice, as_n_threads, as_positive_int
 from ._validation import describe as _describe
 from .datasets import LabeledMesh
 from .mesh import Mesh, as_mesh
-from .persistence import MeshGraph
+from .persistence import MeshGraph, as_graph
 
 __all__ = [
     "TRANSFERS",
@@ -83,6 +83,7 @@ __all__ = [
     "transfer_labels",
     "geodesic_voronoi",
     "predict_large",
+    "vertex_count",
 ]
 
 TRANSFERS = ("nearest", "geodesic")
@@ -92,19 +93,9 @@ DECIMATION_BACKENDS = ("auto", "fast-simplification", "numpy")
 _FEATURE_BLOCK = 64  # feature columns averaged at a time on the full mesh (bounds memory)
 
 
-def _mesh_of(mesh: Any, name: str) -> Mesh:
-    try:
-        return as_mesh(mesh, name=name)
-    except TypeError as exc:
-        raise TypeError(f"{name}: {exc}") from None
-
-
-def _graph_of(mesh: Any, name: str) -> MeshGraph:
-    return mesh if isinstance(mesh, MeshGraph) else MeshGraph(_mesh_of(mesh, name))
-
-
-def _size(size: Any, n: int, name: str = "size") -> int:
-    """A vertex count from an int >= 1 or a fraction in (0, 1] of ``n``."""
+def vertex_count(size: Any, n: int, name: str = "size") -> int:
+    """A vertex count from an int >= 1 (at most ``n``) or a fraction in (0, 1] of ``n``;
+    ``name`` is the argument's name in the error."""
     if isinstance(size, bool) or not isinstance(size, numbers.Real):
         raise TypeError(f"{name} must be an int >= 1 (vertices) or a fraction in (0, 1], got {_describe(size)}")
     if isinstance(size, numbers.Integral):
@@ -181,9 +172,9 @@ def decimate(mesh: Any, size: Any, *, backend: str = "auto", aggressiveness: flo
     >>> d.vertex_map.shape == (h.n_vertices,), int(d.vertex_map.max()) < d.n_vertices
     (True, True)
     """
-    m = _mesh_of(mesh, "mesh")
+    m = as_mesh(mesh, name="mesh")
     n = m.n_vertices
-    target = _size(size, n)
+    target = vertex_count(size, n)
     if isinstance(aggressiveness, bool) or not isinstance(aggressiveness, numbers.Real) or \
             not 0 <= aggressiveness <= 10:
         raise ValueError(f"aggressiveness must be a number in [0, 10], got {aggressiveness!r}")
@@ -379,9 +370,9 @@ def _source_points(source: Any) -> np.ndarray:
     if isinstance(source, (LabeledMesh, MeshGraph, Mesh)) or (
         hasattr(source, "vertices") and hasattr(source, "faces")
     ):
-        return _mesh_of(source, "source").vertices
+        return as_mesh(source, name="source").vertices
     if isinstance(source, (tuple, list)) and len(source) == 2 and np.ndim(source[0]) == 2:
-        return _mesh_of(source, "source").vertices
+        return as_mesh(source, name="source").vertices
     return as_vertices(source, "source")
 
 
@@ -443,7 +434,7 @@ def geodesic_voronoi(mesh: Any, seeds: Any) -> tuple[np.ndarray, np.ndarray]:
     >>> geodesic_voronoi(strip, [0, 5])[0].tolist()
     [0, 0, 0, 1, 1, 1]
     """
-    graph = _graph_of(mesh, "mesh")
+    graph = as_graph(mesh, "mesh")
     seeds = as_basepoints(seeds, graph.n_vertices, "seeds")
     unique, first = np.unique(seeds, return_index=True)
     dist, _, src = csgraph.dijkstra(graph.to_scipy(), directed=False, indices=unique,
@@ -505,10 +496,10 @@ def transfer_labels(source: Any, values: Any, target: Any, *, method: str = "nea
         raise ValueError("values: no source point has a known label (all are -1)")
     points, weights = points[known], weights[known]
     if method == "nearest":
-        tm = _mesh_of(target, "target")
+        tm = as_mesh(target, name="target")
         out = _nearest(points, weights, tm.vertices, k)
     else:
-        graph = _graph_of(target, "target")
+        graph = as_graph(target, "target")
         tv = graph.mesh.vertices
         _, snapped = cKDTree(tv).query(points)
         unique, inverse = np.unique(snapped, return_inverse=True)
@@ -544,8 +535,7 @@ def _nearest(points: np.ndarray, weights: np.ndarray, query: np.ndarray, k: int)
 # ---------------------------------------------------------------------------------------------
 def _mesh_proba(segmenter, graph: MeshGraph, n_threads: int) -> np.ndarray:
     """Unsmoothed class probabilities of every vertex (all-vertex signatures)."""
-    ds, profile = segmenter._signatures(graph, None, n_threads)
-    return segmenter._probabilities(segmenter._features(ds, graph, profile))
+    return segmenter.classify(segmenter.features(segmenter.prepare(graph, n_threads=n_threads)))
 
 
 def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np.ndarray,
@@ -554,22 +544,22 @@ def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np
 
     ``owner``: the index into ``basepoints`` of each vertex's nearest basepoint.
     """
-    ds, profile = segmenter._signatures(graph, basepoints, n_threads)
-    X = segmenter._vectors(ds, graph, profile)
-    steps = segmenter._steps()
-    if not steps:
-        return segmenter._probabilities(X)
+    prepared = segmenter.prepare(graph, basepoints, n_threads=n_threads)
+    X = segmenter.vectors(prepared)
+    n_scales = segmenter.feature_layout_.n_scales
+    if not n_scales:
+        return segmenter.classify(X)
     # Every vertex takes its basepoint's features; the neighbourhood averages are
     # taken over the full mesh, a block of columns at a time, and read at the basepoints.
-    parts: list[list[np.ndarray]] = [[] for _ in steps]
-    averages = segmenter._neighbourhood_operator(graph, ds)  # walks or heat, set up once
+    parts: list[list[np.ndarray]] = [[] for _ in range(n_scales)]
+    averages = segmenter.averaging(prepared)  # walks or heat over the full mesh, set up once
     for lo in range(0, X.shape[1], _FEATURE_BLOCK):
         block = X[owner, lo:lo + _FEATURE_BLOCK]
         avg = averages(block)[basepoints]
         w = block.shape[1]
-        for i in range(len(steps)):
+        for i in range(n_scales):
             parts[i].append(avg[:, w * (i + 1): w * (i + 2)])
-    return segmenter._probabilities(np.hstack([X] + [np.hstack(p) for p in parts]))
+    return segmenter.classify(np.hstack([X] + [np.hstack(p) for p in parts]))
 
 
 def _owners(graph: MeshGraph, basepoints: np.ndarray) -> np.ndarray:
@@ -638,9 +628,9 @@ def predict_large(segmenter: Any, mesh: Any, *, method: str = "decimate", size: 
         if not isinstance(flag, (bool, np.bool_)):
             raise TypeError(f"{name} must be True or False, got {_describe(flag)}")
     n_threads = as_n_threads(segmenter.n_jobs, "segmenter.n_jobs")
-    graph = _graph_of(mesh, "mesh")
+    graph = as_graph(mesh, "mesh")
     n = graph.n_vertices
-    m = _size(size, n)
+    m = vertex_count(size, n)
     if m >= n:
         P = _mesh_proba(segmenter, graph, n_threads)
     elif method == "decimate":
@@ -660,7 +650,7 @@ def predict_large(segmenter: Any, mesh: Any, *, method: str = "decimate", size: 
         else:
             P = transfer_labels(graph.mesh.vertices[basepoints], P_s, graph, method="nearest")
     if smooth:
-        P = segmenter._postprocess(graph, P)
+        P = segmenter.postprocess(graph, P)
     if return_proba:
         return P
     return np.asarray(segmenter.classes_)[np.argmax(P, axis=1)]

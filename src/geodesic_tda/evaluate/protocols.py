@@ -45,9 +45,11 @@ from sklearn.base import clone
 from .._validation import describe as _describe
 from ..datasets import LabeledMesh, vertex_to_face_labels
 from ..diagrams import DiagramSet
+from ..geometry.scale import mesh_scale
 from ..mesh import as_mesh
+from ..normalization import normalized
 from ..persistence import MeshGraph
-from ..segmentation import VertexSegmenter, _normalized, mesh_scale
+from ..segmentation import VertexSegmenter
 
 __all__ = [
     "vertex_accuracy",
@@ -259,10 +261,11 @@ def _as_segmenter(segmenter: Any) -> VertexSegmenter:
 
 
 class _Cache:
-    """All-vertex signatures and graphs of meshes, computed once each.
+    """Every mesh prepared once (:meth:`VertexSegmenter.prepare`: its graph, all-vertex
+    signatures and per-vertex columns) for segmenters of one set of parameters.
 
-    ``diagrams`` optionally maps ``id(mesh)`` to precomputed raw (not
-    normalized) all-vertex diagrams, which are then only normalized."""
+    ``diagrams`` optionally maps ``id(mesh)`` to precomputed raw (not normalized)
+    all-vertex diagrams, which are then only normalized."""
 
     def __init__(self, segmenter: VertexSegmenter, diagrams: dict | None = None):
         self.seg = segmenter
@@ -270,29 +273,26 @@ class _Cache:
         self.store: dict = {}
 
     def get(self, lm: LabeledMesh):
-        """(graph, normalized signatures, seconds, per-vertex columns or None) of ``lm``."""
+        """(prepared mesh, seconds it took) of ``lm``."""
         key = id(lm)
         if key not in self.store:
             t = time.perf_counter()
             graph = MeshGraph(lm.mesh)
             raw = self.raw.get(key)
             if raw is None:
-                ds, profile = self.seg._signatures(graph)
+                prepared = self.seg.prepare(graph)
             else:
-                scale = mesh_scale(graph, self.seg.normalize)
-                ds = _normalized(raw, scale, self.seg.normalize)
-                profile = self.seg._columns(graph, None, scale)
-            self.store[key] = (graph, ds, time.perf_counter() - t, profile)
+                ds = normalized(raw, mesh_scale(graph, self.seg.normalize), self.seg.normalize)
+                prepared = self.seg.prepare_signatures(ds, graph)
+            self.store[key] = (prepared, time.perf_counter() - t)
         return self.store[key]
 
     def fit(self, seg: VertexSegmenter, meshes: list, labels: list) -> None:
-        """``seg`` (of this cache's parameters) fit on the cached signatures and profiles."""
-        got = [self.get(lm) for lm in meshes]
-        seg.fit_signatures([c[1] for c in got], labels, [c[0] for c in got], _profiles=[c[3] for c in got])
+        """``seg`` (of this cache's parameters) fit on the prepared meshes."""
+        seg.fit_prepared([self.get(lm)[0] for lm in meshes], labels)
 
     def predict(self, seg: VertexSegmenter, lm: LabeledMesh) -> np.ndarray:
-        graph, ds, _, profile = self.get(lm)
-        return seg.classes_[seg._proba(ds, profile, graph).argmax(axis=1)]
+        return seg.classes_[seg.predict_proba_prepared(self.get(lm)[0]).argmax(axis=1)]
 
 
 def _raw_diagrams(meshes: list, diagrams: Any) -> dict | None:
@@ -381,7 +381,7 @@ def within_mesh(meshes: Any, segmenter: VertexSegmenter | None = None, *, train_
     cache = _Cache(seg, _raw_diagrams(meshes, diagrams))
     scores = []
     for i, lm in enumerate(meshes):
-        t_sig = cache.get(lm)[2]
+        t_sig = cache.get(lm)[1]
         n = lm.n_vertices
         train = np.sort(rng.choice(n, max(1, int(round(train_fraction * n))), replace=False))
         y = np.full(n, -1, dtype=np.int64)
@@ -424,7 +424,7 @@ def across_meshes(train: Any, test: Any, segmenter: VertexSegmenter | None = Non
     t_fit = time.perf_counter() - t
     scores = []
     for i, lm in enumerate(test):
-        t_sig = cache.get(lm)[2]
+        t_sig = cache.get(lm)[1]
         t = time.perf_counter()
         pred = cache.predict(seg, lm)
         t_pred = time.perf_counter() - t

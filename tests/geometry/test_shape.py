@@ -9,13 +9,13 @@ from hypothesis import strategies as st
 
 import geodesic_tda as gt
 from geodesic_tda import _core
-from geodesic_tda.segmentation import VertexSegmenter, mesh_scale
-from geodesic_tda.shape import (
+from geodesic_tda.geometry import (
     local_shape_features,
     local_shape_names,
     surface_samples,
     vertex_normals,
 )
+from geodesic_tda.segmentation import VertexSegmenter, mesh_scale
 
 
 def brute_force(q, n, p, pn, radii, cos_cone, facing, min_dist, n_nearest):
@@ -140,7 +140,7 @@ def test_segmenter_columns_are_the_shape_features(body):
     seg = VertexSegmenter(neighbourhood=(), smoothing="none", train_size=200, random_state=0,
                           n_jobs=1, distance_profile=3).fit([body])
     graph = gt.MeshGraph(body.mesh)
-    ds, columns = seg._signatures(graph)
+    columns = seg.prepare(graph).columns
     expected = local_shape_features(body, scale=mesh_scale(graph, "diameter"), n_threads=1)
     np.testing.assert_array_equal(columns[:, 4:26], expected)
     off = VertexSegmenter(neighbourhood=(), smoothing="none", train_size=200, random_state=0,
@@ -180,7 +180,7 @@ def test_errors(body):
 
 
 def test_frame_features(body):
-    from geodesic_tda.shape import frame_features
+    from geodesic_tda.geometry import frame_features
 
     X = frame_features(body)
     assert X.shape == (body.n_vertices, 4)
@@ -209,5 +209,5 @@ def test_frame_features(body):
         frame_features(body, n_samples=0)
     seg = VertexSegmenter(neighbourhood=(), smoothing="none", train_size=200, random_state=0, n_jobs=1,
                           distance_profile=0, local_shape=False, global_frame=True).fit([body])
-    _, columns = seg._signatures(gt.MeshGraph(body.mesh))
+    columns = seg.prepare(gt.MeshGraph(body.mesh)).columns
     np.testing.assert_array_equal(columns, frame_features(body, scale=mesh_scale(body, "diameter")))

@@ -12,8 +12,8 @@ import pytest
 from scipy.sparse.csgraph import dijkstra
 
 import geodesic_tda as gt
-from geodesic_tda.branches import branch_features, branch_labels, branch_names, shape_centre
 from geodesic_tda.datasets import make_humanoid
+from geodesic_tda.geometry import branch_features, branch_labels, branch_names, shape_centre
 from geodesic_tda.persistence import MeshGraph
 from geodesic_tda.segmentation import mesh_scale
 
@@ -106,7 +106,7 @@ def test_branch_features_columns(body):
     np.testing.assert_allclose(B[:, 6], f / D)
     np.testing.assert_allclose(B[np.unique(tip), 5], 1.0)  # a tip is at the end of its branch
     assert np.all(B[:, 5] <= 1.0 + 1e-12)
-    frame = gt.shape.frame_features(g, tip, scale=D)[:, :3]
+    frame = gt.geometry.frame_features(g, tip, scale=D)[:, :3]
     np.testing.assert_allclose(B[:, :3], frame)
     # rows of a subset are the rows of the whole
     idx = np.array([5, 0, 333, 1200])
@@ -160,7 +160,7 @@ def test_branch_features_on_several_components():
 
 
 def test_branch_layout_against_scipy(body):
-    from geodesic_tda.branches import branch_layout, branch_of, shape_centre
+    from geodesic_tda.geometry import branch_layout, branch_of, shape_centre
 
     lm, g = body
     branch, dist = branch_layout(g)

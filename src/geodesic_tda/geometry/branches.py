@@ -32,7 +32,10 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_basepoints, as_positive_int
+from .._validation import as_basepoints, as_positive_int
+from ..persistence import as_graph
+from .scale import diameter_or
+from .shape import frame_features
 
 __all__ = ["branch_labels", "branch_features", "branch_layout", "branch_names", "branch_of", "shape_centre"]
 
@@ -44,19 +47,13 @@ def branch_names() -> list[str]:
     return list(BRANCH_NAMES)
 
 
-def _graph(mesh: Any):
-    from .segmentation import _as_graph  # imported late: segmentation imports this module
-
-    return _as_graph(mesh)
-
-
 def shape_centre(mesh: Any, n_landmarks: int = 64) -> int:
     """The vertex of least mean geodesic distance to ``n_landmarks`` vertices spread
     over the shape by farthest-point sampling: an estimate of the most central vertex,
     from ``n_landmarks + 1`` Dijkstra runs. On a mesh of several components, the
     largest one's (the sampling starts from the vertex farthest from its smallest
     vertex)."""
-    graph = _graph(mesh)
+    graph = as_graph(mesh)
     k = as_positive_int(n_landmarks, "n_landmarks")
     n = graph.n_vertices
     if n == 0:
@@ -107,7 +104,7 @@ def branch_labels(mesh: Any, f: Any, persistence: float) -> tuple[np.ndarray, np
     Examples
     --------
     >>> import numpy as np
-    >>> from geodesic_tda.branches import branch_labels
+    >>> from geodesic_tda.geometry import branch_labels
     >>> path = ([[i, 0, 0] for i in range(5)] + [[i, 1, 0] for i in range(5)],
     ...         [[i, i + 1, i + 5] for i in range(4)] + [[i + 1, i + 6, i + 5] for i in range(4)])
     >>> f = np.array([3, 1, 0, 1, 2, 3, 1, 0, 1, 2.5])   # two peaks at the ends, 0 between
@@ -117,7 +114,7 @@ def branch_labels(mesh: Any, f: Any, persistence: float) -> tuple[np.ndarray, np
     >>> branch_labels(path, f, persistence=3.0)[0].tolist()   # the lower peak is merged
     [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
     """
-    graph = _graph(mesh)
+    graph = as_graph(mesh)
     n = graph.n_vertices
     f = np.asarray(f, dtype=np.float64)
     if f.shape != (n,) or not np.all(np.isfinite(f)):
@@ -174,9 +171,7 @@ def _clusters(graph, persistence, scale, centre):
     """(f, tip, meet, scale): the distance from ``centre`` (default :func:`shape_centre`;
     vertices it cannot reach count as 0) and its :func:`branch_labels` at ``persistence``
     times ``scale`` (default the geodesic diameter)."""
-    from .shape import _as_scale
-
-    scale = _as_scale(graph, scale)
+    scale = diameter_or(graph, scale)
     tau = _as_persistence(persistence)
     if centre is None:
         centre = shape_centre(graph)
@@ -220,9 +215,7 @@ def branch_features(mesh: Any, vertices: Any = None, *, persistence: float = 0.0
         tip, negative on the trunk below it) and the vertex's own distance
         from the centre; lengths over ``scale``.
     """
-    from .shape import frame_features
-
-    graph = _graph(mesh)
+    graph = as_graph(mesh)
     idx = as_basepoints(vertices, graph.n_vertices, "vertices")
     f, tip, meet, scale = _clusters(graph, persistence, scale, centre)
     tip, meet, fv = tip[idx], meet[idx], f[idx]
@@ -242,7 +235,7 @@ def branch_of(mesh: Any, *, persistence: float = 0.05, scale: float | None = Non
     The clustering of :func:`branch_features` (same ``persistence``, ``scale`` and
     ``centre``); branches are numbered by their tip vertex.
     """
-    return _branches(_graph(mesh), persistence, scale, centre)[0]
+    return _branches(as_graph(mesh), persistence, scale, centre)[0]
 
 
 def _branches(graph, persistence, scale, centre):
@@ -280,14 +273,14 @@ def branch_layout(mesh: Any, *, persistence: float = 0.05, scale: float | None =
     --------
     >>> import numpy as np
     >>> import geodesic_tda as gt
-    >>> from geodesic_tda.branches import branch_layout
+    >>> from geodesic_tda.geometry import branch_layout
     >>> branch, dist = branch_layout(gt.datasets.make_humanoid(2000, seed=0))
     >>> int(branch.max()) + 1, dist.shape   # head, arms, legs
     (5, (5, 5))
     >>> float(np.median(dist[dist > 0]))
     1.0
     """
-    graph = _graph(mesh)
+    graph = as_graph(mesh)
     branch, f = _branches(graph, persistence, scale, centre)
     k = int(branch.max()) + 1
     if k < 2:

@@ -35,9 +35,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from ._validation import as_basepoints, as_n_threads, as_positive_int, as_scale, describe
-from .mesh import as_mesh
+from .. import _core
+from .._validation import as_basepoints, as_n_threads, as_positive_int, describe
+from ..mesh import as_mesh
+from .scale import diameter_or
 
 __all__ = ["frame_features", "local_shape_features", "local_shape_names", "surface_samples",
            "vertex_normals"]
@@ -115,7 +116,7 @@ def frame_features(mesh: Any, vertices: Any = None, *, n_samples: int = 20000,
     """
     m = as_mesh(mesh)
     idx = as_basepoints(vertices, m.n_vertices, "vertices")
-    scale = _as_scale(m, scale)
+    scale = diameter_or(m, scale)
     P, _ = surface_samples(m, n_samples, seed)
     centre = P.mean(axis=0)
     _, axes = np.linalg.eigh(np.cov((P - centre).T))
@@ -124,15 +125,6 @@ def frame_features(mesh: Any, vertices: Any = None, *, n_samples: int = 20000,
     axes = axes * np.where(skew < 0, -1.0, 1.0)
     X = (m.vertices[idx] - centre) @ axes / scale
     return np.column_stack([X, np.linalg.norm(X, axis=1)])
-
-
-def _as_scale(m, scale):
-    scale = as_scale(scale)
-    if scale is None:
-        from .segmentation import mesh_scale
-
-        scale = mesh_scale(m, "diameter")
-    return scale
 
 
 def local_shape_names(radii: Any = DEFAULT_RADII) -> list[str]:
@@ -173,7 +165,7 @@ def local_shape_features(mesh: Any, vertices: Any = None, *, radii: Any = DEFAUL
         the opposite side.
     scale : float, optional
         The unit of length; default the mesh's geodesic diameter
-        (:func:`~geodesic_tda.segmentation.mesh_scale`).
+        (:func:`~geodesic_tda.geometry.mesh_scale`).
     seed : int, default 0
         Seeds the surface samples.
     n_threads : int, optional
@@ -193,7 +185,7 @@ def local_shape_features(mesh: Any, vertices: Any = None, *, radii: Any = DEFAUL
     --------
     >>> import numpy as np
     >>> from geodesic_tda.datasets import make_humanoid
-    >>> from geodesic_tda.shape import local_shape_features
+    >>> from geodesic_tda.geometry import local_shape_features
     >>> body = make_humanoid(n_vertices=2000, seed=0)
     >>> X = local_shape_features(body)
     >>> X.shape == (body.n_vertices, 22)
@@ -207,7 +199,7 @@ def local_shape_features(mesh: Any, vertices: Any = None, *, radii: Any = DEFAUL
     if isinstance(cone_angle, bool) or not isinstance(cone_angle, numbers.Real) or not 0 < cone_angle < 90:
         raise ValueError(f"cone_angle must be a number of degrees in (0, 90), got {cone_angle!r}")
     threads = as_n_threads(n_threads, "n_threads")
-    scale = _as_scale(m, scale)
+    scale = diameter_or(m, scale)
     points, point_normals = surface_samples(m, n_samples, seed)
     normals = vertex_normals(m)[idx]
     R = r * scale

@@ -1,0 +1,68 @@
+"""Mesh-level computations that several layers use: the mesh's scale, operators on the
+surface, creases, local shape and the principal frame, and the shape's branches.
+
+The modules, each importing only those above it in this list:
+
+* :mod:`.scale`: :func:`mesh_scale` (geodesic diameter or ``sqrt(area)``);
+* :mod:`.laplacian`: :func:`walk_matrix`, :func:`neighbourhood_features`,
+  :func:`cotangent_laplacian`, :func:`heat_operator`, :func:`heat_features`;
+* :mod:`.crease`: :func:`crease_strength`, :func:`crease_factor`;
+* :mod:`.shape`: :func:`local_shape_features`, :func:`frame_features`, surface samples and
+  normals;
+* :mod:`.branches`: the shape as a trunk with branches seen from its centre
+  (:func:`branch_labels`, :func:`branch_of`, :func:`branch_layout`, :func:`branch_features`).
+"""
+
+from .branches import (
+    BRANCH_NAMES,
+    branch_features,
+    branch_labels,
+    branch_layout,
+    branch_names,
+    branch_of,
+    shape_centre,
+)
+from .crease import crease_factor, crease_strength
+from .laplacian import (
+    as_heat_radii,
+    cotangent_laplacian,
+    heat_features,
+    heat_operator,
+    neighbourhood_features,
+    walk_matrix,
+)
+from .scale import NORMALIZATIONS, diameter_or, geodesic_diameter, mesh_scale
+from .shape import (
+    frame_features,
+    local_shape_features,
+    local_shape_names,
+    surface_samples,
+    vertex_normals,
+)
+
+__all__ = [
+    "NORMALIZATIONS",
+    "geodesic_diameter",
+    "mesh_scale",
+    "diameter_or",
+    "walk_matrix",
+    "neighbourhood_features",
+    "cotangent_laplacian",
+    "heat_features",
+    "heat_operator",
+    "as_heat_radii",
+    "crease_strength",
+    "crease_factor",
+    "frame_features",
+    "local_shape_features",
+    "local_shape_names",
+    "surface_samples",
+    "vertex_normals",
+    "BRANCH_NAMES",
+    "branch_features",
+    "branch_labels",
+    "branch_layout",
+    "branch_names",
+    "branch_of",
+    "shape_centre",
+]

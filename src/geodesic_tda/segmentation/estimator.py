@@ -1,0 +1,718 @@
+"""The segmenter: a scikit-learn classifier of the part label of every vertex of a mesh."""
+
+from __future__ import annotations
+
+import numbers
+from typing import Any
+
+import numpy as np
+from sklearn.base import BaseEstimator, ClassifierMixin, clone
+from sklearn.ensemble import ExtraTreesClassifier
+from sklearn.utils.validation import check_is_fitted, has_fit_parameter
+
+from .._validation import as_choice, as_n_threads, as_proba, as_rng, describe
+from ..datasets import LabeledMesh
+from ..diagrams import DiagramSet
+from ..geometry import laplacian
+from ..geometry.scale import NORMALIZATIONS, mesh_scale
+from ..mesh import Mesh
+from ..normalization import normalized
+from ..persistence import MeshGraph, as_graph
+from . import alignment, assignment, features, relabel, smoothing
+from .features import FeatureLayout, PreparedMesh
+
+__all__ = ["VertexSegmenter"]
+
+_BOOLEAN_PARAMS = ("assign_regions", "local_shape", "global_frame", "face_vote", "align_frame", "branches",
+                   "assign_branches")
+
+
+class VertexSegmenter(ClassifierMixin, BaseEstimator):
+    """Predict the part label of every vertex of a mesh from its topological signature.
+
+    ``fit`` samples labelled vertices of the training meshes and trains the classifier on
+    their feature rows; ``predict_proba`` computes the feature row of every vertex of a
+    mesh, classifies it and post-processes the probabilities over the mesh. Settings
+    were chosen on the Labeled PSB benchmark: ``benchmarks/results/bench_segmentation.md``
+    has the measurements behind each default, ``CHANGELOG.md`` their history.
+
+    Pipeline
+    --------
+    Each stage is a public method, with the module that does the work:
+
+    1. :meth:`prepare`: the normalized signatures (:mod:`~geodesic_tda.normalization`)
+       and the per-vertex columns (:mod:`.features`) of a mesh, as a
+       :class:`~geodesic_tda.segmentation.features.PreparedMesh`;
+    2. :meth:`features`: the vectorized signatures beside those columns
+       (:meth:`vectors`), with their neighbourhood averages (:meth:`averaging`,
+       :mod:`~geodesic_tda.geometry.laplacian`); their layout is ``feature_layout_``;
+    3. :meth:`classify`: the classifier's probabilities (with ``align_frame``,
+       :mod:`.alignment`);
+    4. :meth:`postprocess`: one label per branch (:mod:`.assignment`), smoothing
+       (:mod:`.smoothing`), then the region steps of :mod:`.relabel`.
+
+    Parameters
+    ----------
+    vectorizer : transformer, optional
+        Diagrams to a 2-D array; default :func:`~geodesic_tda.segmentation.features.default_vectorizer`.
+        Cloned at fit.
+    classifier : classifier, optional
+        Any scikit-learn classifier; default ``ExtraTreesClassifier(n_estimators=300)``.
+        Cloned at fit.
+    neighbourhood : tuple of float or tuple of int, default (0.016, 0.032)
+        Feature averages appended to each row: floats in ``(0, 1)`` are heat diffusion
+        radii in geodesic diameters (:func:`~geodesic_tda.geometry.heat_features`: the
+        same piece of surface on any triangulation), ints are steps of neighbour averaging
+        along edges (:func:`~geodesic_tda.geometry.neighbourhood_features`); ``()`` or None
+        for none. Needs the signatures of every vertex of the training meshes.
+    smoothing : {"vote", "crf", "none"} or None, default "vote"
+        :func:`~geodesic_tda.segmentation.smooth_probabilities`' method; None is "none".
+    smoothing_iter : int, default 20
+    smoothing_strength : float, default 0.9
+    smoothing_crease : float, default 3.0
+        ``>= 0``; the smoothing averages less across concave creases, where parts tend to
+        meet (the ``crease`` of :func:`~geodesic_tda.segmentation.smooth_probabilities`).
+    normalize : {"diameter", "area", "none"}, default "diameter"
+        The scale the signatures are divided by (:func:`~geodesic_tda.geometry.mesh_scale`).
+    train_size : float or int, default 2000
+        A fraction in ``(0, 1]`` of each mesh's labelled vertices, or a number of vertices
+        per mesh (all if fewer). Vertices labelled ``-1`` are never used.
+    balance : {None, "sample", "weight"}, default None
+        ``"sample"`` draws ``train_size / n_parts`` vertices from each part of a mesh;
+        ``"weight"`` passes balanced ``sample_weight`` to the classifier.
+    diagram_options : dict, optional
+        ``essential``, ``min_persistence``, ``max_pairs`` of :meth:`MeshGraph.diagrams`.
+    random_state : int, Generator or None
+        Seeds the vertex sampling and the default classifier.
+    n_jobs : int, optional
+        Threads for the engine and the default classifier.
+    min_island : float, default 0.01
+        Islands of a label smaller than this fraction of the vertices take the label
+        around them (:func:`~geodesic_tda.segmentation.remove_islands`); 0 for none.
+    distance_profile : int, default 20
+        ``N > 0`` appends the quantiles at levels ``1/N .. 1`` and the mean of the geodesic
+        distances from the vertex (:meth:`MeshGraph.distance_profile`, over the scale); 0
+        for none. Read off the signatures' own Dijkstra runs.
+    profile_weights : {"area", None}, default "area"
+        How vertices count in the profile: by their share of the surface (the same on any
+        triangulation), or once each.
+    local_shape : bool, default True
+        Append the local extrinsic shape (thickness and local PCA at 4 radii, 22 columns;
+        :func:`~geodesic_tda.geometry.local_shape_features`).
+    global_frame : bool, default True
+        Append the coordinates in the principal frame (4 columns, mirror-invariant;
+        :func:`~geodesic_tda.geometry.frame_features`).
+    branches : bool, default False
+        Append the branch each vertex is on (7 columns;
+        :func:`~geodesic_tda.geometry.branch_features`).
+    assign_regions : bool, default True
+        Relabel whole regions so that each part has as many regions as in the training
+        meshes (:func:`~geodesic_tda.segmentation.assign_regions`, ``region_counts_``).
+    assign_branches : bool, default True
+        Give each branch of the shape one label by a min-cost assignment
+        (:func:`~geodesic_tda.segmentation.assign_branches`), where the training meshes'
+        branches are single parts (``branch_purity_ >= BRANCH_PURITY``); afterwards a
+        region of a branch's label that touches no branch of that label takes the label
+        around it (:func:`~geodesic_tda.segmentation.attach_branch_parts`).
+    branch_layout : float, default 0.2
+        Weight of where the branches sit around the trunk in that assignment
+        (``branch_layout_``); 0 for none.
+    align_frame : bool, default False
+        Orient the frame's axes by the parts (:mod:`.alignment`); needs ``global_frame``.
+    face_vote : bool, default True
+        Last, each vertex takes the area-weighted majority label of its faces
+        (:func:`~geodesic_tda.segmentation.face_vote`), the rule of per-face ground truth.
+
+    Attributes
+    ----------
+    classes_ : ndarray
+    vectorizer_, classifier_ : the fitted clones
+    n_features_ : int
+    feature_layout_ : FeatureLayout
+        The named column groups of a feature row.
+    train_vertices_ : list of ndarray
+        The vertices sampled from each training mesh.
+    region_counts_ : ndarray
+        With ``assign_regions``: regions per class.
+    branch_counts_, branch_purity_, branch_layout_ : ndarray, float, ndarray
+        With ``assign_branches``: branches per class, how pure the training meshes'
+        branches are, and :func:`~geodesic_tda.segmentation.branch_layout_model`.
+    frame_classes_, frame_reference_, frame_signs_ : ndarray
+        With ``align_frame``: the classes, their aligned centroids, each mesh's signs.
+
+    Notes
+    -----
+    Relabelling steps exchange two probabilities of a row, so ``predict`` is always the
+    argmax of ``predict_proba``. ``fit`` and ``predict`` take lists of meshes, so
+    ``GridSearchCV`` splits meshes; :meth:`score` is the mean per-mesh vertex accuracy.
+
+    Examples
+    --------
+    >>> from geodesic_tda.datasets import make_humanoid_dataset
+    >>> from geodesic_tda.segmentation import VertexSegmenter
+    >>> from sklearn.ensemble import ExtraTreesClassifier
+    >>> train = make_humanoid_dataset(2, n_vertices=1000, seed=1)
+    >>> test = make_humanoid_dataset(3, n_vertices=1000, seed=1)[2]
+    >>> seg = VertexSegmenter(classifier=ExtraTreesClassifier(50, random_state=0),
+    ...                       train_size=300, random_state=0).fit(train)
+    >>> prepared = seg.prepare(test)                  # the stages, one by one
+    >>> X = seg.features(prepared)
+    >>> P = seg.postprocess(prepared.graph, seg.classify(X))
+    >>> bool((seg.classes_[P.argmax(axis=1)] == seg.predict(test)).all())
+    True
+    >>> bool((seg.predict(test) == test.vertex_labels).mean() > 0.6)
+    True
+    """
+
+    def __init__(self, vectorizer=None, classifier=None, neighbourhood=(0.016, 0.032), smoothing="vote",
+                 smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
+                 balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
+                 distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
+                 face_vote=True, align_frame=False, branches=False, assign_branches=True,
+                 branch_layout=0.2, profile_weights="area", smoothing_crease=3.0):
+        self.vectorizer = vectorizer
+        self.classifier = classifier
+        self.neighbourhood = neighbourhood
+        self.smoothing = smoothing
+        self.smoothing_iter = smoothing_iter
+        self.smoothing_strength = smoothing_strength
+        self.normalize = normalize
+        self.train_size = train_size
+        self.balance = balance
+        self.diagram_options = diagram_options
+        self.random_state = random_state
+        self.n_jobs = n_jobs
+        self.min_island = min_island
+        self.distance_profile = distance_profile
+        self.assign_regions = assign_regions
+        self.local_shape = local_shape
+        self.global_frame = global_frame
+        self.face_vote = face_vote
+        self.align_frame = align_frame
+        self.branches = branches
+        self.assign_branches = assign_branches
+        self.branch_layout = branch_layout
+        self.profile_weights = profile_weights
+        self.smoothing_crease = smoothing_crease
+
+    # -- fitting ---------------------------------------------------------------------------
+    def fit(self, meshes, labels=None):
+        """Train on a sample of the labelled vertices of ``meshes``.
+
+        Parameters
+        ----------
+        meshes : list of Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+        labels : list of array_like of int, optional
+            One label per vertex of each mesh, ``-1`` for vertices not to train on;
+            default the ``vertex_labels`` of LabeledMesh inputs.
+
+        Returns
+        -------
+        self
+        """
+        _check_params(self)
+        meshes, labels = _meshes_and_labels(meshes, labels)
+        graphs = [as_graph(m) for m in meshes]
+        labels = [_as_label_array(y, g.n_vertices, f"labels[{i}]") for i, (g, y) in enumerate(zip(graphs, labels))]
+        if _steps(self.neighbourhood):  # neighbourhood averages need every vertex's row
+            return self.fit_prepared([self.prepare(g) for g in graphs], labels)
+        rng = as_rng(self.random_state)
+        chosen = [_sample(self, y, rng, i) for i, y in enumerate(labels)]  # only these are signed
+        samples = [(self.prepare(g, idx), y[idx], None) for g, y, idx in zip(graphs, labels, chosen)]
+        return self._fit_samples(samples, rng, chosen, labels)
+
+    def fit_prepared(self, prepared, labels):
+        """Train on meshes already through :meth:`prepare`, sampled as :meth:`fit` samples.
+
+        Parameters
+        ----------
+        prepared : list of PreparedMesh
+            With ``neighbourhood``, each holding every vertex of its mesh in vertex order.
+        labels : list of array_like of int
+            One label per row of each (``-1``: not to train on).
+
+        Returns
+        -------
+        self
+        """
+        _check_params(self)
+        if isinstance(prepared, PreparedMesh):
+            raise TypeError("prepared must be a list of PreparedMesh, one per mesh; wrap it in a list")
+        return self._fit_rows(list(prepared), list(labels), "prepared[{}]")
+
+    def fit_signatures(self, signatures, labels, meshes=None):
+        """Train on precomputed signatures (:func:`~geodesic_tda.signatures` with this
+        segmenter's ``normalize``), sampled as :meth:`fit` samples.
+
+        Parameters
+        ----------
+        signatures : list of DiagramSet
+        labels : list of array_like of int
+            One label per diagram (``-1``: not to train on).
+        meshes : list of meshes or MeshGraph, optional
+            Needed when a feature or a post-processing step reads the mesh (then, with
+            ``neighbourhood``, every signature set holds every vertex in vertex order).
+
+        Returns
+        -------
+        self
+        """
+        _check_params(self)
+        if isinstance(signatures, DiagramSet):
+            raise TypeError("signatures must be a list of DiagramSet, one per mesh; wrap it in a list")
+        signatures, labels = list(signatures), list(labels)
+        if not signatures or len(signatures) != len(labels):
+            raise ValueError(f"got {len(signatures)} signature sets and {len(labels)} label arrays")
+        why = _needs_mesh(self) or ("assign_regions=True counts part regions on each mesh" if self.assign_regions
+                                    else "assign_branches=True counts the parts of each mesh's branches"
+                                    if self.assign_branches else "")
+        if why:
+            if meshes is None:
+                raise ValueError(
+                    f"{why}: pass the meshes (fit_signatures(signatures, labels, meshes)), or set "
+                    "neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, "
+                    "branches=False, assign_regions=False and assign_branches=False"
+                )
+            meshes = list(meshes)
+            if len(meshes) != len(signatures):
+                raise ValueError(f"got {len(signatures)} signature sets and {len(meshes)} meshes")
+        for i, ds in enumerate(signatures):
+            self._check_signatures(ds, f"signatures[{i}]")
+        # the per-vertex columns are computed later, of the sampled rows only where that suffices
+        prepared = [PreparedMesh(as_graph(meshes[i]) if why else None, ds) for i, ds in enumerate(signatures)]
+        return self._fit_rows(prepared, labels, "signatures[{}]")
+
+    def _fit_rows(self, prepared, labels, name):
+        """Sample the labelled rows of each prepared mesh (``name``: how the errors call the
+        i-th), complete their per-vertex columns where missing, and fit."""
+        if not prepared or len(prepared) != len(labels):
+            raise ValueError(f"got {len(prepared)} prepared meshes and {len(labels)} label arrays")
+        steps = _steps(self.neighbourhood)
+        rng = as_rng(self.random_state)
+        samples, chosen, ys = [], [], []
+        for i, (prep, y) in enumerate(zip(prepared, labels)):
+            if not isinstance(prep, PreparedMesh):
+                raise TypeError(f"{name.format(i)} must be a PreparedMesh (VertexSegmenter.prepare), got {describe(prep)}")
+            self._check_signatures(prep.signatures, name.format(i))
+            y = _as_label_array(y, len(prep.signatures), f"labels[{i}]")
+            idx = _sample(self, y, rng, i)
+            if steps:
+                _check_complete(prep, name.format(i))
+            else:
+                prep = prep.subset(idx)
+            if prep.columns is None and _has_columns(self):
+                prep = self.prepare_signatures(prep.signatures, prep.graph)
+            samples.append((prep, y[idx], idx if steps else None))
+            chosen.append(prep.basepoints[idx] if steps else prep.basepoints)
+            ys.append(y)
+        return self._fit_samples(samples, rng, chosen, ys)
+
+    def _fit_samples(self, samples, rng, chosen, labels):
+        """Fit the vectorizer, the classifier and the post-processing's counts on
+        ``samples``: (prepared mesh, labels of the sample, its row indices, or None when the
+        prepared mesh holds just the sample)."""
+        y = np.concatenate([s[1] for s in samples])
+        sample = DiagramSet.concatenate([p.signatures if idx is None else p.signatures.subset(idx)
+                                         for p, _, idx in samples])
+        self.vectorizer_ = features.default_vectorizer() if self.vectorizer is None else clone(self.vectorizer)
+        self.vectorizer_.fit(sample, y)
+        if _steps(self.neighbourhood):
+            blocks = [self.features(p)[idx] for p, _, idx in samples]
+        elif _has_columns(self):
+            blocks = [self.vectors(p) for p, _, _ in samples]
+        else:
+            blocks = [np.asarray(self.vectorizer_.transform(sample), dtype=np.float64)]
+        groups = (("signature", blocks[0].shape[1] // (1 + len(_steps(self.neighbourhood)))
+                   - sum(w for _, w in samples[0][0].groups)),) + samples[0][0].groups
+        self.feature_layout_ = FeatureLayout(groups, len(_steps(self.neighbourhood)))
+        if self.align_frame:
+            self.frame_classes_, self.frame_reference_, self.frame_signs_ = alignment.align_training_frames(
+                blocks, [s[1] for s in samples], alignment.frame_columns(self.feature_layout_))
+        X = np.vstack(blocks)
+        if self.classifier is None:
+            clf = ExtraTreesClassifier(n_estimators=300, n_jobs=as_n_threads(self.n_jobs, "n_jobs"),
+                                       random_state=int(rng.integers(2**31)))
+        else:
+            clf = clone(self.classifier)
+        fit_params = {}
+        if self.balance == "weight":
+            if not has_fit_parameter(clf, "sample_weight"):
+                raise ValueError(
+                    f"balance='weight' needs a classifier whose fit takes sample_weight; "
+                    f"{type(clf).__name__} does not (use balance='sample')"
+                )
+            from sklearn.utils.class_weight import compute_sample_weight
+
+            fit_params["sample_weight"] = compute_sample_weight("balanced", y)
+        clf.fit(X, y, **fit_params)
+        self.classifier_ = clf
+        self.classes_ = np.asarray(clf.classes_)
+        self.n_features_ = X.shape[1]
+        self.train_vertices_ = chosen
+        graphs = [p.graph for p, _, _ in samples]
+        index = [_class_index(self.classes_, y) for y in labels]
+        if self.assign_regions:
+            self.region_counts_ = relabel.median_region_counts(graphs, index, self.classes_.size)
+        if self.assign_branches:
+            self.branch_counts_, self.branch_purity_, self.branch_layout_ = assignment.branch_model(
+                graphs, index, self.classes_.size)
+        return self
+
+    # -- the stages ------------------------------------------------------------------------
+    def prepare(self, mesh, basepoints=None, *, n_threads=None) -> PreparedMesh:
+        """Stage 1: the normalized signatures of ``basepoints`` (default every vertex) of
+        ``mesh`` and their per-vertex columns, the distance profiles read off the
+        signatures' own Dijkstra runs."""
+        _check_params(self)
+        graph = as_graph(mesh)
+        opts = _options(self)
+        if n_threads is not None:
+            opts["n_threads"] = as_n_threads(n_threads)
+        scale = mesh_scale(graph, self.normalize)
+        if self.distance_profile:
+            ds, profile = graph.diagrams_and_profiles(
+                basepoints, self.distance_profile,
+                weights=features.profile_weight_values(graph, self.profile_weights), **opts)
+            profile = profile / scale
+        else:
+            ds, profile = graph.diagrams(basepoints, **opts), None
+        ds = normalized(ds, scale, self.normalize)
+        return PreparedMesh(graph, ds, *self._columns(graph, ds.basepoints, scale, profile, opts["n_threads"]))
+
+    def prepare_signatures(self, signatures, mesh=None) -> PreparedMesh:
+        """Stage 1 from precomputed normalized signatures: their per-vertex columns (the
+        distance profiles in a Dijkstra run of their own) on ``mesh``, which is needed when
+        a feature reads the mesh."""
+        self._check_signatures(signatures, "signatures")
+        why = _needs_mesh(self)
+        if mesh is None:
+            if why:
+                raise ValueError(f"{why}: pass the mesh, predict_proba_signatures(signatures, mesh)")
+            return PreparedMesh(None, signatures)
+        graph = as_graph(mesh)
+        if not _has_columns(self):
+            return PreparedMesh(graph, signatures)
+        scale = signatures.metadata.get("scale")
+        scale = mesh_scale(graph, self.normalize) if scale is None else scale
+        n_threads = _options(self)["n_threads"]
+        profile = None
+        if self.distance_profile:
+            profile = graph.distance_profile(signatures.basepoints, self.distance_profile, n_threads=n_threads,
+                                             weights=features.profile_weight_values(graph, self.profile_weights))
+            profile = profile / scale
+        return PreparedMesh(graph, signatures, *self._columns(graph, signatures.basepoints, scale, profile, n_threads))
+
+    def _columns(self, graph, basepoints, scale, profile, n_threads):
+        return features.vertex_columns(graph, basepoints, scale, profile=profile, local_shape=self.local_shape,
+                                       global_frame=self.global_frame, branches=self.branches,
+                                       normalize=self.normalize, n_threads=n_threads)
+
+    def vectors(self, prepared) -> np.ndarray:
+        """Stage 2a: the vectorized signatures beside their per-vertex columns, a row per basepoint."""
+        check_is_fitted(self, "vectorizer_")
+        X = np.asarray(self.vectorizer_.transform(prepared.signatures), dtype=np.float64)
+        if not _has_columns(self):
+            return X
+        if prepared.columns is None:
+            raise ValueError(f"{_needs_mesh(self)}: prepare the mesh with its graph (prepare_signatures(signatures, mesh))")
+        return np.hstack([X, prepared.columns])
+
+    def averaging(self, prepared):
+        """Stage 2b: the function ``X -> [X, averages of X over each neighbourhood]`` on the
+        prepared mesh's graph (the identity without ``neighbourhood``), set up once; heat
+        radii are in the signatures' scale when they were divided by the diameter."""
+        steps = _steps(self.neighbourhood)
+        if not steps:
+            return lambda X: X
+        graph = prepared.graph
+        if graph is None:
+            raise ValueError(f"neighbourhood={steps!r} averages features over each mesh: prepare it with its graph")
+        if isinstance(steps[0], float):
+            scale = prepared.signatures.metadata.get("scale") if self.normalize == "diameter" else None
+            return laplacian.heat_operator(graph, steps, scale)
+        return lambda X: laplacian.neighbourhood_features(graph, X, steps)
+
+    def features(self, prepared) -> np.ndarray:
+        """Stage 2: the feature rows (:meth:`vectors` with their :meth:`averaging`), laid out
+        as ``feature_layout_``; with ``neighbourhood`` the prepared mesh must hold every vertex."""
+        if _steps(self.neighbourhood):
+            _check_complete(prepared, "signatures")
+        return self.averaging(prepared)(self.vectors(prepared))
+
+    def classify(self, X) -> np.ndarray:
+        """Stage 3: the classifier's probabilities of feature rows ``X``, columns in the order
+        of ``classes_`` (with ``align_frame``, after orienting the frame axes of ``X``)."""
+        check_is_fitted(self, "classifier_")
+        X = np.asarray(X, dtype=np.float64)
+        if X.ndim != 2 or X.shape[1] != self.n_features_:
+            raise ValueError(f"X must have {self.n_features_} features per row (the classifier's), got shape {X.shape}")
+        P = np.asarray(self.classifier_.predict_proba(X), dtype=np.float64)
+        if self.align_frame and len(X):
+            ref = self.frame_reference_[np.searchsorted(self.frame_classes_, self.classes_)]
+            P = alignment.aligned_probabilities(self.classifier_.predict_proba, X, P,
+                                                alignment.frame_columns(self.feature_layout_), ref)
+        return P
+
+    def postprocess(self, mesh, proba) -> np.ndarray:
+        """Stage 4: the classifier's probabilities of every vertex of ``mesh`` post-processed:
+        where :meth:`acting_steps` says so, one label per branch mixed in, smoothed, then
+        small islands, whole regions, detached branch parts and the face vote relabelled,
+        each relabelling by swapping two probabilities of a row."""
+        check_is_fitted(self, "classifier_")
+        graph = as_graph(mesh)
+        P = as_proba(proba, graph.n_vertices, self.classes_.size)
+        steps = self.acting_steps()
+        if "branches" in steps:  # each branch's assigned label becomes its argmax before smoothing
+            lab, branch, own = assignment.branch_assignment(
+                graph, P, self.branch_counts_, self.branch_layout_, self.branch_layout,
+                assignment.BRANCH_PENALTY, assignment.BRANCH_PERSISTENCE)
+            P = 0.5 * P
+            P[np.arange(len(P)), lab] += 0.5
+        Q = smoothing.smooth_probabilities(graph, P, method=_smoothing(self), n_iter=self.smoothing_iter,
+                                           strength=self.smoothing_strength, crease=self.smoothing_crease)
+        relabels = {
+            "islands": lambda lab: relabel.remove_islands(graph, lab, self.min_island),
+            "regions": lambda lab: relabel.assign_regions(graph, Q, self.region_counts_),
+            "detached branch parts": lambda lab: relabel.attach_branch_parts(graph, lab, branch, own),
+            "face vote": lambda lab: relabel.face_vote(graph, Q),
+        }
+        for name in steps:
+            if name not in relabels:
+                continue
+            old = Q.argmax(axis=1)
+            new = relabels[name](old)
+            rows = np.flatnonzero(new != old)
+            a, b = Q[rows, old[rows]], Q[rows, new[rows]]
+            Q[rows, old[rows]], Q[rows, new[rows]] = b, a
+        return Q
+
+    def acting_steps(self) -> list:
+        """The post-processing steps that act, in order, from ``"branches"``, ``"smooth"``,
+        ``"islands"``, ``"regions"``, ``"detached branch parts"``, ``"face vote"`` (the branch
+        steps only where the training meshes' branches are pure enough)."""
+        check_is_fitted(self, "classifier_")
+        branches = bool(self.assign_branches and self.branch_purity_ >= assignment.BRANCH_PURITY)
+        return ((["branches"] if branches else []) + ["smooth"] + (["islands"] if self.min_island else [])
+                + (["regions"] if self.assign_regions else []) + (["detached branch parts"] if branches else [])
+                + (["face vote"] if self.face_vote else []))
+
+    # -- prediction ------------------------------------------------------------------------
+    def predict_proba(self, mesh):
+        """Post-processed class probabilities of every vertex, ``(n_vertices, n_classes)``;
+        a list of meshes gives a list of arrays."""
+        check_is_fitted(self, "classifier_")
+        if isinstance(mesh, list):
+            return [self.predict_proba(m) for m in mesh]
+        return self.predict_proba_prepared(self.prepare(mesh))
+
+    def predict_proba_prepared(self, prepared):
+        """Class probabilities of a prepared mesh: :meth:`features`, :meth:`classify`, then,
+        when any post-processing is on, :meth:`postprocess` (which needs every vertex)."""
+        P = self.classify(self.features(prepared))
+        if prepared.graph is None or not self._postprocessing():
+            return P
+        if not prepared.complete:
+            raise ValueError("smoothing and island removal need the signatures of every vertex, in vertex "
+                             "order (or smoothing='none', min_island=0)")
+        return self.postprocess(prepared.graph, P)
+
+    def predict_proba_signatures(self, signatures, mesh=None):
+        """Class probabilities from precomputed signatures of one mesh; post-processed when
+        ``mesh`` is given (then ``signatures`` holds every vertex, in vertex order)."""
+        check_is_fitted(self, "classifier_")
+        return self.predict_proba_prepared(self.prepare_signatures(signatures, mesh))
+
+    def predict(self, mesh):
+        """Part label of every vertex (a list of arrays for a list of meshes)."""
+        P = self.predict_proba(mesh)
+        if isinstance(P, list):
+            return [self.classes_[p.argmax(axis=1)] for p in P]
+        return self.classes_[P.argmax(axis=1)]
+
+    def predict_signatures(self, signatures, mesh=None):
+        """Labels from precomputed signatures (see :meth:`predict_proba_signatures`)."""
+        return self.classes_[self.predict_proba_signatures(signatures, mesh).argmax(axis=1)]
+
+    def score(self, meshes, labels=None, sample_weight=None):
+        """Mean over ``meshes`` of the per-vertex accuracy (vertices labelled ``-1`` ignored)."""
+        meshes, labels = _meshes_and_labels(meshes, labels)
+        scores = []
+        for i, (m, y) in enumerate(zip(meshes, labels)):
+            pred = self.predict(m)
+            y = _as_label_array(y, pred.size, f"labels[{i}]")
+            keep = y >= 0
+            scores.append(float((pred[keep] == y[keep]).mean()) if keep.any() else np.nan)
+        return float(np.nanmean(scores))
+
+    def _postprocessing(self) -> bool:
+        return bool(_smoothing(self) != "none" or self.min_island or self.assign_regions or self.face_vote
+                    or self.assign_branches)
+
+    def _check_signatures(self, ds, name):
+        if not isinstance(ds, DiagramSet):
+            raise TypeError(f"{name} must be a DiagramSet from signatures(), got {describe(ds)}")
+        got = ds.metadata.get("normalize")
+        if got is not None and got != self.normalize:
+            raise ValueError(f"{name} was normalized with {got!r} but the segmenter has normalize={self.normalize!r}")
+
+
+# -- parameters and inputs -------------------------------------------------------------------
+def _smoothing(seg) -> str:
+    return "none" if seg.smoothing is None else seg.smoothing
+
+
+def _options(seg) -> dict:
+    """The engine's options: ``diagram_options`` and the threads."""
+    opts = dict(seg.diagram_options or {})
+    bad = set(opts) - {"essential", "min_persistence", "max_pairs"}
+    if bad:
+        raise ValueError(f"diagram_options may hold 'essential', 'min_persistence', 'max_pairs', got {sorted(bad)}")
+    opts["n_threads"] = as_n_threads(seg.n_jobs, "n_jobs")
+    return opts
+
+
+def _check_params(seg) -> None:
+    as_choice(seg.normalize, NORMALIZATIONS, "normalize")
+    as_choice(_smoothing(seg), smoothing.SMOOTHINGS, "smoothing")
+    if seg.balance not in (None, "sample", "weight"):
+        raise ValueError(f"balance must be None, 'sample' or 'weight', got {seg.balance!r}")
+    m = seg.min_island
+    if isinstance(m, bool) or not isinstance(m, numbers.Real) or not 0 <= m < 1:
+        raise ValueError(f"min_island must be a fraction of the vertex count in [0, 1), got {m!r}")
+    t = seg.train_size
+    if isinstance(t, bool) or not isinstance(t, numbers.Real):
+        raise TypeError(f"train_size must be a fraction in (0, 1] or an int >= 1, got {describe(t)}")
+    if isinstance(t, numbers.Integral):
+        if t < 1:
+            raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
+    elif not 0 < t <= 1:
+        raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
+    for name in _BOOLEAN_PARAMS:
+        if not isinstance(getattr(seg, name), (bool, np.bool_)):
+            raise TypeError(f"{name} must be True or False, got {describe(getattr(seg, name))}")
+    w = seg.branch_layout
+    if isinstance(w, bool) or not isinstance(w, numbers.Real) or not (np.isfinite(w) and w >= 0):
+        raise ValueError(f"branch_layout must be a finite number >= 0 (0 for none), got {describe(w)}")
+    if seg.align_frame and not seg.global_frame:
+        raise ValueError("align_frame=True orients the frame coordinates of global_frame=True; "
+                         "set global_frame=True or align_frame=False")
+    dp = seg.distance_profile
+    if isinstance(dp, bool) or not isinstance(dp, numbers.Integral) or dp < 0:
+        raise ValueError(f"distance_profile must be an int >= 0 (quantile levels; 0: off), got {dp!r}")
+    c = seg.smoothing_crease
+    if isinstance(c, bool) or not isinstance(c, numbers.Real) or not (np.isfinite(c) and c >= 0):
+        raise ValueError(f"smoothing_crease must be a finite number >= 0 (0: off), got {describe(c)}")
+    if seg.profile_weights not in ("area", None):
+        raise ValueError(f"profile_weights must be 'area' or None, got {describe(seg.profile_weights)}")
+    _steps(seg.neighbourhood)
+    _options(seg)
+
+
+def _steps(neighbourhood) -> tuple:
+    """``neighbourhood`` checked: increasing ints (walk steps) or increasing floats in (0, 1)
+    (heat radii), () for none."""
+    steps = () if neighbourhood is None else neighbourhood
+    if isinstance(steps, (str, bytes)) or not hasattr(steps, "__iter__"):
+        raise TypeError(f"neighbourhood must be a tuple of averaging steps or heat radii, got {describe(steps)}")
+    steps = tuple(steps)
+    ints = all(isinstance(k, numbers.Integral) and not isinstance(k, bool) for k in steps)
+    floats = all(isinstance(k, numbers.Real) and not isinstance(k, (bool, numbers.Integral)) for k in steps)
+    if steps and ints and all(k >= 1 for k in steps) and list(steps) == sorted(set(steps)):
+        return tuple(int(k) for k in steps)
+    if steps and floats and all(0 < k < 1 for k in steps) and list(steps) == sorted(set(steps)):
+        return tuple(float(k) for k in steps)
+    if steps:
+        raise ValueError(f"neighbourhood must be increasing ints >= 1 (steps of neighbour averaging) or "
+                         f"increasing floats in (0, 1) (heat diffusion radii, fractions of the geodesic "
+                         f"diameter), got {steps!r}")
+    return ()
+
+
+def _has_columns(seg) -> bool:
+    """Whether per-vertex columns follow the vectorized signatures."""
+    return bool(seg.distance_profile or seg.local_shape or seg.global_frame or seg.branches)
+
+
+def _needs_mesh(seg) -> str:
+    """Why the features need the mesh beside the signatures ('' if they do not)."""
+    steps = _steps(seg.neighbourhood)
+    if steps:
+        return f"neighbourhood={steps!r} averages features over each mesh"
+    if seg.distance_profile:
+        return f"distance_profile={seg.distance_profile!r} reads distances on each mesh"
+    for name in ("local_shape", "global_frame", "branches"):
+        if getattr(seg, name):
+            return f"{name}=True reads the shape of each mesh"
+    return ""
+
+
+def _meshes_and_labels(meshes, labels):
+    if isinstance(meshes, (Mesh, LabeledMesh, MeshGraph)) or (
+        isinstance(meshes, tuple) and len(meshes) == 2 and not isinstance(meshes[0], (Mesh, LabeledMesh))
+        and np.ndim(meshes[0]) == 2
+    ):
+        raise TypeError("meshes must be a list of meshes; wrap a single mesh in a list: [mesh]")
+    if isinstance(meshes, (str, bytes)) or not hasattr(meshes, "__len__"):
+        raise TypeError(f"meshes must be a list of meshes, got {describe(meshes)}")
+    meshes = list(meshes)
+    if not meshes:
+        raise ValueError("meshes is empty: give at least one training mesh")
+    if labels is None:
+        if not all(isinstance(m, LabeledMesh) for m in meshes):
+            raise ValueError("labels are required unless every mesh is a LabeledMesh")
+        labels = [m.vertex_labels for m in meshes]
+    labels = list(labels)
+    if len(labels) != len(meshes):
+        raise ValueError(f"got {len(meshes)} meshes but {len(labels)} label arrays")
+    return meshes, labels
+
+
+def _as_label_array(labels: Any, n: int, name: str) -> np.ndarray:
+    arr = np.asarray(labels)
+    if arr.dtype == np.bool_ or not (np.issubdtype(arr.dtype, np.integer) or arr.size == 0):
+        if np.issubdtype(arr.dtype, np.floating) and np.array_equal(arr, np.round(arr)):
+            arr = arr.astype(np.int64)
+        else:
+            raise TypeError(f"{name} must be integer part labels (-1 = unlabelled), got {describe(arr)}")
+    if arr.ndim != 1 or arr.shape[0] != n:
+        raise ValueError(f"{name} must have one label per vertex, shape ({n},), got shape {arr.shape}")
+    arr = arr.astype(np.int64)
+    if arr.size and arr.min() < -1:
+        raise ValueError(f"{name} must be >= 0, or -1 for an unlabelled vertex, got {int(arr.min())}")
+    return arr
+
+
+def _sample(seg, labels: np.ndarray, rng: np.random.Generator, i: int) -> np.ndarray:
+    """The training vertices of one mesh (``labels[i]``), by ``train_size`` and ``balance``."""
+    labelled = np.flatnonzero(labels >= 0)
+    if labelled.size == 0:
+        raise ValueError(f"labels[{i}] has no labelled vertex (all are -1)")
+    t = seg.train_size
+    size = int(min(t, labelled.size)) if isinstance(t, numbers.Integral) else int(round(t * labelled.size))
+    size = max(1, size)
+    if seg.balance == "sample":
+        parts = np.unique(labels[labelled])
+        per = max(1, size // parts.size)
+        chosen = []
+        for c in parts:
+            members = labelled[labels[labelled] == c]
+            chosen.append(rng.choice(members, min(per, members.size), replace=False))
+        return np.sort(np.concatenate(chosen))
+    return np.sort(rng.choice(labelled, size, replace=False))
+
+
+def _check_complete(prepared, name):
+    g = prepared.graph
+    if not prepared.complete:
+        raise ValueError(
+            f"{name} must hold the signature of every vertex of its mesh "
+            f"({'no mesh given' if g is None else g.n_vertices}), in vertex order, to average features over "
+            f"neighbourhoods; got {len(prepared.signatures)} diagrams"
+        )
+
+
+def _class_index(classes, y):
+    """Each label of ``y`` as its index in ``classes`` (-1 for unlabelled or unknown)."""
+    y = np.asarray(y)
+    k = np.minimum(np.searchsorted(classes, y), classes.size - 1)
+    return np.where((y >= 0) & (classes[k] == y), k, -1)

@@ -1,0 +1,285 @@
+"""What the segmenter's classifier sees: each vertex's feature row, and its named layout.
+
+A feature row is the vectorized signature (the ``vectorizer``, default
+:func:`default_vectorizer`) beside the vertex's own columns, in this order, each group
+when it is on:
+
+* ``"profile"``: the distance profile, quantiles and mean of the geodesic distance from the
+  vertex over the surface (:meth:`~geodesic_tda.MeshGraph.distance_profile`, divided by the
+  mesh's scale);
+* ``"local_shape"``: thickness and local PCA (:func:`~geodesic_tda.geometry.local_shape_features`);
+* ``"frame"``: coordinates in the principal frame (:func:`~geodesic_tda.geometry.frame_features`);
+* ``"branches"``: the branch the vertex is on (:func:`~geodesic_tda.geometry.branch_features`);
+
+then the same block averaged over growing neighbourhoods of the vertex, once per scale.
+:class:`FeatureLayout` names the column groups, so code that needs a group (the frame
+alignment) finds it by name. :class:`PreparedMesh` carries a mesh's graph, its normalized
+signatures and their per-vertex columns between the segmenter's stages.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from sklearn.base import BaseEstimator, TransformerMixin
+from sklearn.pipeline import FeatureUnion, make_pipeline
+
+from .._validation import describe
+from ..diagrams import DiagramSet
+from ..geometry.branches import BRANCH_NAMES, branch_features
+from ..geometry.scale import mesh_scale
+from ..geometry.shape import frame_features, local_shape_features, local_shape_names
+from ..persistence import MeshGraph
+from ..vectorize import DiagramSelector, Landscape
+
+__all__ = [
+    "PersistentPoints",
+    "default_vectorizer",
+    "FeatureLayout",
+    "PreparedMesh",
+    "COLUMN_GROUPS",
+    "profile_weight_values",
+    "vertex_columns",
+]
+
+#: The per-vertex column groups, in the order they follow the vectorized signature.
+COLUMN_GROUPS = ("profile", "local_shape", "frame", "branches")
+
+
+def _diagram_rank(index: np.ndarray, key: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Order of points by (diagram, key decreasing) and each point's rank in its diagram."""
+    order = np.lexsort((-key, index))
+    idx = index[order]
+    starts = np.searchsorted(idx, np.arange(k))
+    return order, np.arange(idx.size) - starts[idx]
+
+
+class PersistentPoints(BaseEstimator, TransformerMixin):
+    """The most persistent points of each diagram, as a fixed-length vector.
+
+    For each diagram: the births of its essential points (``death = inf``;
+    ``n_essential`` of them, by increasing birth, zero padded), then the
+    ``n_points`` finite points of largest persistence, by decreasing
+    persistence, each as ``(birth, death)``, padded with ``(0, 0)``. For the
+    geodesic signature ``f = -d_x`` the first value is minus the geodesic
+    eccentricity of the basepoint and each finite point is minus the distance
+    to an extremity of the shape and minus the distance to where its branch
+    joins the rest, a direct reading of the diagram that tree ensembles use
+    well. ``(0, 0)`` is a point on the diagonal at the basepoint's value, the
+    natural "no point". With ``relative=True`` the same values divided by the
+    first essential birth are appended (scale-free per diagram).
+
+    Parameters
+    ----------
+    n_points : int, default 10
+    n_essential : int, default 1
+        Essential births to keep (0 for none).
+    relative : bool, default False
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.vectorize import DiagramSelector
+    >>> from geodesic_tda.segmentation import PersistentPoints
+    >>> d = np.array([[-4.0, np.inf], [-3.0, -2.5], [-3.5, -1.0]])
+    >>> PersistentPoints(n_points=3).fit_transform([d])
+    array([[-4. , -3.5, -1. , -3. , -2.5,  0. ,  0. ]])
+    """
+
+    def __init__(self, n_points=10, n_essential=1, relative=False):
+        self.n_points = n_points
+        self.n_essential = n_essential
+        self.relative = relative
+
+    def _check(self):
+        for name, low in (("n_points", 1), ("n_essential", 0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < low:
+                raise ValueError(f"PersistentPoints: {name} must be an int >= {low}, got {v!r}")
+        if not isinstance(self.relative, (bool, np.bool_)):
+            raise TypeError(f"PersistentPoints: relative must be True or False, got {self.relative!r}")
+
+    def fit(self, X, y=None):
+        """Check the parameters; nothing is learned."""
+        self._check()
+        _flat(X)
+        return self
+
+    def transform(self, X):
+        """``(n_diagrams, n_essential + 2 * n_points)`` array (twice that with ``relative``)."""
+        self._check()
+        pairs, offsets = _flat(X)
+        k = offsets.size - 1
+        E, K = int(self.n_essential), int(self.n_points)
+        index = np.repeat(np.arange(k), np.diff(offsets))
+        ess = ~np.isfinite(pairs[:, 1])
+        out_e = np.zeros((k, E))
+        if E and ess.any():
+            order, rank = _diagram_rank(index[ess], -pairs[ess, 0], k)
+            keep = rank < E
+            out_e[index[ess][order][keep], rank[keep]] = pairs[ess, 0][order][keep]
+        fin = ~ess
+        out_p = np.zeros((k, K, 2))
+        if fin.any():
+            p = pairs[fin]
+            order, rank = _diagram_rank(index[fin], p[:, 1] - p[:, 0], k)
+            keep = rank < K
+            out_p[index[fin][order][keep], rank[keep]] = p[order][keep]
+        out = np.hstack([out_e, out_p.reshape(k, 2 * K)])
+        if self.relative:
+            ref = np.where(out_e[:, :1] != 0, np.abs(out_e[:, :1]), 1.0) if E else np.ones((k, 1))
+            out = np.hstack([out, out / ref])
+        return out
+
+
+def _flat(X) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(X, DiagramSet):
+        return X.pairs, X.offsets
+    if isinstance(X, (str, bytes)) or not hasattr(X, "__len__"):
+        raise TypeError(f"expected a DiagramSet or a list of (m, 2) arrays, got {describe(X)}")
+    return (lambda ds: (ds.pairs, ds.offsets))(DiagramSet.from_list(list(X)))
+
+
+def default_vectorizer() -> FeatureUnion:
+    """The vectorizer :class:`VertexSegmenter` uses by default.
+
+    The union of :class:`PersistentPoints` (``n_points=10``: the eccentricity
+    and the ten most persistent points) and the first 5 persistence
+    landscapes at resolution 50 of the finite points
+    (``DiagramSelector(use=True)`` then :class:`~geodesic_tda.vectorize.Landscape`),
+    the best combination of the benchmark's grid.
+    """
+    return FeatureUnion([
+        ("points", PersistentPoints(n_points=10)),
+        ("landscape", make_pipeline(DiagramSelector(use=True), Landscape(num_landscapes=5, resolution=50))),
+    ])
+
+
+
+@dataclass(frozen=True)
+class FeatureLayout:
+    """The column groups of a feature row: ``groups`` is ``((name, width), ...)`` of the
+    vertex's own block (``"signature"`` first, then the :data:`COLUMN_GROUPS` that are on),
+    repeated ``1 + n_scales`` times: the block itself, then its average over each
+    neighbourhood scale.
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation.features import FeatureLayout
+    >>> lay = FeatureLayout((("signature", 3), ("frame", 4)), n_scales=1)
+    >>> lay.width, lay.n_features, lay.columns("frame", scale=1).tolist()
+    (7, 14, [10, 11, 12, 13])
+    """
+
+    groups: tuple
+    n_scales: int = 0
+
+    @property
+    def width(self) -> int:
+        """Columns of one block."""
+        return int(sum(w for _, w in self.groups))
+
+    @property
+    def n_features(self) -> int:
+        """Columns of the whole row."""
+        return self.width * (1 + self.n_scales)
+
+    def names(self) -> tuple:
+        """The group names of one block, in order."""
+        return tuple(name for name, _ in self.groups)
+
+    def columns(self, name: str, scale: int = 0) -> np.ndarray:
+        """Column indices of group ``name`` in block ``scale`` (0: the vertex's own values)."""
+        start = 0
+        for group, w in self.groups:
+            if group == name:
+                return np.arange(w) + start + scale * self.width
+            start += w
+        raise KeyError(f"no column group {name!r} in this layout (groups: {', '.join(self.names())})")
+
+
+@dataclass(frozen=True)
+class PreparedMesh:
+    """A mesh ready for a segmenter's feature stage.
+
+    Attributes
+    ----------
+    graph : MeshGraph or None
+        The mesh's graph; None only where no stage needs the mesh.
+    signatures : DiagramSet
+        Normalized signatures of ``signatures.basepoints`` (metadata ``normalize``, ``scale``).
+    columns : ndarray of shape (len(signatures), c), or None
+        The per-vertex columns of those basepoints (the groups of :data:`COLUMN_GROUPS`
+        that are on), None when none is.
+    groups : tuple of (str, int)
+        The names and widths of the column groups, in order.
+    """
+
+    graph: MeshGraph | None
+    signatures: DiagramSet
+    columns: np.ndarray | None = None
+    groups: tuple = ()
+
+    @property
+    def basepoints(self) -> np.ndarray:
+        """The vertices whose rows these are."""
+        return self.signatures.basepoints
+
+    @property
+    def complete(self) -> bool:
+        """Whether the rows are every vertex of the graph, in vertex order."""
+        g = self.graph
+        return g is not None and len(self.signatures) == g.n_vertices and bool(
+            np.array_equal(self.signatures.basepoints, np.arange(g.n_vertices)))
+
+    def subset(self, index: Any) -> PreparedMesh:
+        """The rows ``index`` (positions into the basepoints)."""
+        index = np.asarray(index)
+        return PreparedMesh(self.graph, self.signatures.subset(index),
+                            None if self.columns is None else self.columns[index], self.groups)
+
+
+def profile_weight_values(graph: MeshGraph, profile_weights: str | None) -> np.ndarray | None:
+    """The distance profile's per-vertex weights: None for ``profile_weights=None``; for
+    ``"area"``, each vertex's share of the surface (:meth:`Mesh.vertex_areas`), where a
+    component without area (stray vertices in no face) counts its vertices once each."""
+    if profile_weights is None:
+        return None
+    w = graph.mesh.vertex_areas()
+    comp = graph.components
+    flat = np.bincount(comp, weights=w)[comp] <= 0
+    w[flat] = 1.0
+    return w
+
+
+def vertex_columns(graph: MeshGraph, basepoints: Any, scale: float, *, profile: np.ndarray | None,
+                   local_shape: bool, global_frame: bool, branches: bool, normalize: str,
+                   n_threads: int) -> tuple[np.ndarray | None, tuple]:
+    """The per-vertex columns of ``basepoints`` (None: every vertex) and their groups.
+
+    ``profile`` (the distance profiles already divided by ``scale``, or None), then
+    :func:`~geodesic_tda.geometry.local_shape_features` with ``local_shape``,
+    :func:`~geodesic_tda.geometry.frame_features` with ``global_frame`` and
+    :func:`~geodesic_tda.geometry.branch_features` with ``branches``, side by side, their
+    lengths over the geodesic diameter (``scale`` itself when ``normalize`` is
+    ``"diameter"``). Returns ``(columns or None, ((name, width), ...))``.
+    """
+    parts, groups = [], []
+    if profile is not None:
+        parts.append(profile)
+        groups.append(("profile", profile.shape[1]))
+    if local_shape or global_frame or branches:
+        diameter = scale if normalize == "diameter" else mesh_scale(graph, "diameter")
+        if local_shape:
+            parts.append(local_shape_features(graph, basepoints, scale=diameter, n_threads=n_threads))
+            groups.append(("local_shape", len(local_shape_names())))
+        if global_frame:
+            parts.append(frame_features(graph, basepoints, scale=diameter))
+            groups.append(("frame", 4))
+        if branches:
+            parts.append(branch_features(graph, basepoints, scale=diameter))
+            groups.append(("branches", len(BRANCH_NAMES)))
+    return (np.hstack(parts) if parts else None), tuple(groups)

@@ -1,0 +1,320 @@
+"""Relabelling whole regions of a predicted labelling.
+
+A region is a connected component (over the edge graph) of vertices sharing a label.
+
+* :func:`remove_islands`: small regions take the label around them;
+* :func:`region_counts` and :func:`assign_regions`: each part keeps the number of regions it
+  has in the training meshes (a min-cost assignment, :mod:`.assignment`);
+* :func:`attach_branch_parts`: a region of a branch's label that touches no branch of that
+  label takes the label around it;
+* :func:`face_vote`: vertex labels the way per-face ground truth gives them.
+"""
+
+from __future__ import annotations
+
+import numbers
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from .._validation import as_class_labels, as_proba, describe
+from ..datasets import face_to_vertex_labels
+from ..persistence import as_graph
+from .assignment import assign_groups, check_counts
+
+__all__ = [
+    "face_vote",
+    "label_components",
+    "region_votes",
+    "remove_islands",
+    "region_counts",
+    "median_region_counts",
+    "assign_regions",
+    "attach_branch_parts",
+]
+
+
+def face_vote(mesh: Any, proba: Any) -> np.ndarray:
+    """Vertex labels the way per-face ground truth gives them: through the faces.
+
+    Each face takes the argmax of the mean of its three corners'
+    probabilities, then each vertex the label of the area-weighted majority
+    of its incident faces (:func:`~geodesic_tda.datasets.face_to_vertex_labels`,
+    the rule that turns a per-face labelling such as the Labeled PSB's into
+    per-vertex labels). Only vertices on a predicted boundary can change: a
+    vertex on the border of two parts takes the part that covers most of the
+    area around it, as its true label does, where the argmax of its own
+    probabilities is a near coin toss. A vertex that no face touches keeps
+    its argmax.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    proba : array_like, shape (n_vertices, n_classes)
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+        Indices into the columns of ``proba``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.segmentation import face_vote
+    >>> v = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0], [1, 1, 0], [4, 1, 0]]
+    >>> f = [[0, 1, 3], [1, 4, 3], [1, 2, 4], [2, 5, 4]]    # the last face is large
+    >>> P = np.array([[.9, .1], [.4, .6], [.1, .9], [.9, .1], [.6, .4], [.1, .9]])
+    >>> P.argmax(axis=1).tolist(), face_vote((v, f), P).tolist()
+    ([0, 1, 1, 0, 0, 1], [0, 0, 1, 0, 1, 1])
+    """
+    m = as_graph(mesh).mesh
+    P = as_proba(proba, m.n_vertices, min_classes=1)
+    own = P.argmax(axis=1).astype(np.int64)
+    if m.n_faces == 0:
+        return own
+    faces = P[m.faces].mean(axis=1).argmax(axis=1)
+    out = face_to_vertex_labels(m, faces, P.shape[1])
+    return np.where(out >= 0, out, own)
+
+
+def label_components(edges: np.ndarray, labels: np.ndarray) -> tuple[int, np.ndarray]:
+    """Connected components of the subgraph of the edges whose ends share a label."""
+    n = labels.size
+    same = edges[labels[edges[:, 0]] == labels[edges[:, 1]]]
+    A = sp.csr_matrix((np.ones(len(same)), (same[:, 0], same[:, 1])), shape=(n, n))
+    return connected_components(A, directed=False)
+
+
+def region_votes(edges, lab, comp, n_comp, movable, into, n_labels):
+    """For each region (``comp``: each vertex's, of ``n_comp``) that is ``movable``, the label
+    most of its edges into regions marked ``into`` lead to (ties: the smaller label); -1 for
+    a region that does not move or has no such edge."""
+    a = np.concatenate([edges[:, 0], edges[:, 1]])
+    b = np.concatenate([edges[:, 1], edges[:, 0]])
+    cross = (comp[a] != comp[b]) & movable[comp[a]] & into[comp[b]]
+    votes = sp.csr_matrix((np.ones(int(cross.sum())), (comp[a[cross]], lab[b[cross]])),
+                          shape=(n_comp, n_labels)).toarray()
+    return np.where(votes.sum(axis=1) > 0, votes.argmax(axis=1), -1)
+
+
+def remove_islands(mesh: Any, labels: Any, min_size: float = 0.01, max_rounds: int = 10) -> np.ndarray:
+    """Relabel the small islands of a vertex labelling with the label around them.
+
+    An island is a connected component (over the edge graph of ``mesh``) of
+    vertices sharing one label. Every island of fewer than ``min_size *
+    n_vertices`` vertices next to a large island takes the label most of
+    its edges to large islands lead to (all small islands at once); this is
+    repeated, so clusters of small islands are absorbed from outside, until
+    no small island touches a large one, or ``max_rounds`` times. A small
+    island that is a whole connected component of the mesh, or lies among
+    small islands only, is kept.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    labels : array_like of int, shape (n_vertices,)
+    min_size : float, default 0.01
+        Fraction of the vertex count, in ``[0, 1)``; 0 changes nothing.
+    max_rounds : int, default 10
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import remove_islands
+    >>> strip = ([[i, j, 0] for i in range(5) for j in range(2)],
+    ...          [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)]
+    ...          + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)])
+    >>> remove_islands(strip, [0, 0, 0, 0, 1, 0, 0, 0, 0, 0], min_size=0.2).tolist()
+    [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    """
+    graph = as_graph(mesh)
+    n = graph.n_vertices
+    lab = np.asarray(labels)
+    if lab.dtype == np.bool_ or not np.issubdtype(lab.dtype, np.integer):
+        raise TypeError(f"labels must be integer vertex labels, got {describe(lab)}")
+    if lab.shape != (n,):
+        raise ValueError(f"labels must have one label per vertex, shape ({n},), got shape {lab.shape}")
+    if isinstance(min_size, bool) or not isinstance(min_size, numbers.Real) or not 0 <= min_size < 1:
+        raise ValueError(f"min_size must be a fraction of the vertex count in [0, 1), got {min_size!r}")
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 0:
+        raise ValueError(f"max_rounds must be an int >= 0, got {max_rounds!r}")
+    lab = lab.astype(np.int64)
+    edges = graph.edges
+    if min_size == 0 or n == 0 or edges.size == 0:
+        return lab
+    values, lab = np.unique(lab, return_inverse=True)  # labels 0..c-1 while voting
+    lab = lab.reshape(n)
+    for _ in range(int(max_rounds)):
+        n_comp, comp = label_components(edges, lab)
+        small = np.bincount(comp, minlength=n_comp) < min_size * n
+        new = region_votes(edges, lab, comp, n_comp, small, ~small, values.size)
+        if not (new >= 0).any():
+            break
+        move = new[comp] >= 0
+        lab[move] = new[comp[move]]
+    return values[lab]
+
+
+def region_counts(mesh: Any, labels: Any, n_classes: int, min_size: float = 0.01) -> np.ndarray:
+    """How many regions each label forms: connected components (over the edge
+    graph of ``mesh``) of vertices sharing a label, of at least ``min_size *
+    n_vertices`` vertices. Labels are ``0 .. n_classes - 1``; ``-1`` (unlabelled)
+    is not counted.
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import region_counts
+    >>> strip = ([[i, j, 0] for i in range(5) for j in range(2)],
+    ...          [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)]
+    ...          + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)])
+    >>> region_counts(strip, [0, 0, 1, 1, 0, 0, 1, 1, 0, 0], 2).tolist()
+    [3, 2]
+    """
+    graph = as_graph(mesh)
+    lab = as_class_labels(labels, graph.n_vertices, n_classes)
+    n_comp, comp = label_components(graph.edges, lab)
+    size = np.bincount(comp, minlength=n_comp)
+    label_of = np.empty(n_comp, dtype=np.int64)
+    label_of[comp] = lab
+    keep = (size >= min_size * lab.size) & (label_of >= 0)
+    return np.bincount(label_of[keep], minlength=n_classes)
+
+
+def median_region_counts(meshes: list, labels: list, n_classes: int) -> np.ndarray:
+    """The median over ``meshes`` of each class's :func:`region_counts` (class indices
+    ``labels``, ``-1`` unlabelled), rounded half up: the counts :func:`assign_regions` keeps."""
+    counts = [region_counts(m, y, n_classes) for m, y in zip(meshes, labels)]
+    return np.floor(np.median(counts, axis=0) + 0.5).astype(np.int64)
+
+
+def assign_regions(mesh: Any, proba: Any, counts: Any, *, penalty: float = 2.0) -> np.ndarray:
+    """Relabel the regions of the argmax labelling so that each part keeps the
+    number of regions it should have.
+
+    The regions (connected components of vertices sharing the argmax label
+    of ``proba``) get one label each by a minimum-cost assignment (Hungarian
+    method): giving label ``c`` to region ``r`` costs ``-sum log proba[v, c]``
+    over its vertices; label ``c`` takes ``counts[c]`` regions at that cost,
+    any further ones at ``penalty`` more per vertex. So two fingers predicted
+    as the same finger, where the training hands had that finger once, are
+    split between it and the likeliest part left over.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    proba : array_like, shape (n_vertices, n_classes)
+    counts : array_like of int, shape (n_classes,)
+        Regions per label (:func:`region_counts` on training meshes).
+    penalty : float, default 2.0
+        Nats per vertex for a region beyond its label's count.
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+        A label (column of ``proba``) per vertex.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.segmentation import assign_regions
+    >>> strip = ([[i, j, 0] for i in range(5) for j in range(2)],
+    ...          [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)]
+    ...          + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)])
+    >>> P = np.array([[0.9, 0.1]] * 4 + [[0.2, 0.8]] * 2 + [[0.6, 0.4]] * 4)
+    >>> assign_regions(strip, P, [1, 1]).tolist()  # two label-0 ends, 0 allowed once
+    [0, 0, 0, 0, 1, 1, 1, 1, 1, 1]
+    """
+    graph = as_graph(mesh)
+    P = as_proba(proba, graph.n_vertices)
+    cap = check_counts(P, counts, penalty)
+    lab = P.argmax(axis=1)
+    if lab.size == 0:
+        return lab.astype(np.int64)
+    n_comp, comp = label_components(graph.edges, lab)
+    return assign_groups(P, comp, n_comp, cap, penalty)[comp]
+
+
+def _int_array(x, size, low, message):
+    """``x`` as an integer array of shape ``(size,)`` with values ``>= low``, or a ValueError
+    ``message`` saying what it got."""
+    a = np.asarray(x)
+    if a.dtype == np.bool_ or not np.issubdtype(a.dtype, np.integer) or a.shape != (size,) or \
+            (a.size and a.min() < low):
+        raise ValueError(f"{message}, got {describe(a)}")
+    return a
+
+
+def attach_branch_parts(mesh: Any, labels: Any, branch: Any, branch_labels: Any, *, max_rounds: int = 3) -> np.ndarray:
+    """Relabel the regions of a branch's part that lie apart from every branch of that part.
+
+    Where each branch of the shape has one part (:func:`assign_branches`), a
+    region of vertices sharing a branch's label (a connected component of the
+    labelling) that holds no vertex of a branch with that label is detached
+    from the part: a patch of the middle finger's label at the base of the
+    ring finger. Every such region takes the label most of its boundary edges
+    lead to (all at once), ``max_rounds`` times or until none is left; a
+    region with no boundary (a whole component of the mesh) is kept.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    labels : array_like of int, shape (n_vertices,)
+        Labels ``>= 0``.
+    branch : array_like of int, shape (n_vertices,)
+        Each vertex's branch ``0 .. k-1``, ``-1`` for none
+        (:func:`~geodesic_tda.branches.branch_of`).
+    branch_labels : array_like of int, shape (k,)
+        The label of each branch.
+    max_rounds : int, default 3
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import attach_branch_parts
+    >>> strip = ([[i, j, 0] for i in range(5) for j in range(2)],
+    ...          [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)]
+    ...          + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)])
+    >>> branch = [0, 0, -1, -1, -1, -1, -1, -1, 1, 1]    # two branches at the ends
+    >>> labels = [1, 1, 0, 0, 2, 2, 0, 0, 2, 2]          # a patch of branch 1's label in the middle
+    >>> attach_branch_parts(strip, labels, branch, [1, 2]).tolist()
+    [1, 1, 0, 0, 0, 0, 0, 0, 2, 2]
+    """
+    graph = as_graph(mesh)
+    n = graph.n_vertices
+    lab = _int_array(labels, n, 0, f"labels must be {n} integer labels >= 0 (one per vertex)")
+    br = _int_array(branch, n, -1, f"branch must be {n} integer branch indices >= -1 (one per vertex)")
+    k = int(br.max()) + 1 if br.size else 0
+    own = _int_array(branch_labels, k, 0, f"branch_labels must be {k} integer labels >= 0 (one per branch)")
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 0:
+        raise ValueError(f"max_rounds must be an int >= 0, got {max_rounds!r}")
+    lab = lab.astype(np.int64)
+    if k == 0:
+        return lab
+    edges = graph.edges
+    n_labels = int(max(lab.max(), own.max())) + 1
+    branch_part = np.zeros(n_labels, dtype=bool)
+    branch_part[own] = True
+    inside = br >= 0
+    for _ in range(int(max_rounds)):
+        n_comp, comp = label_components(edges, lab)
+        comp_label = np.zeros(n_comp, dtype=np.int64)
+        comp_label[comp] = lab
+        # a region is attached when one of its vertices lies on a branch of its own label
+        attached = np.zeros(n_comp, dtype=bool)
+        mine = inside & (own[np.maximum(br, 0)] == lab)
+        attached[comp[mine]] = True
+        stray = branch_part[comp_label] & ~attached
+        new = region_votes(edges, lab, comp, n_comp, stray, np.ones(n_comp, dtype=bool), n_labels)
+        if not (new >= 0).any():
+            break
+        lab = np.where(new[comp] >= 0, new[comp], lab)
+    return lab
+

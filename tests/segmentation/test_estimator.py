@@ -1,0 +1,274 @@
+"""VertexSegmenter: fitting, predicting, its parameters, errors and scikit-learn manners."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import fast_segmenter as fast
+from sklearn.base import clone
+from sklearn.model_selection import GridSearchCV, KFold
+from sklearn.neighbors import KNeighborsClassifier
+from sklearn.pipeline import make_pipeline
+
+import geodesic_tda as gt
+from geodesic_tda.persistence import MeshGraph
+from geodesic_tda.segmentation import (
+    VertexSegmenter,
+    assign_branches,
+    assign_regions,
+    branch_counts,
+    branch_layout_model,
+    face_vote,
+    region_counts,
+    remove_islands,
+    signatures,
+)
+from geodesic_tda.vectorize import DiagramSelector, Silhouette
+
+
+def test_segmenter_assign_regions(humans):
+    seg = fast(assign_regions=True).fit(humans[:2])
+    expected = np.floor(np.median([region_counts(lm, lm.vertex_labels, lm.n_parts) for lm in humans[:2]],
+                                  axis=0) + 0.5)
+    np.testing.assert_array_equal(seg.region_counts_, expected)
+    P = seg.predict_proba(humans[2])
+    pred = seg.predict(humans[2])
+    np.testing.assert_array_equal(pred, seg.classes_[P.argmax(axis=1)])
+    np.testing.assert_allclose(P.sum(axis=1), 1.0)
+    # the relabelling, applied to the probabilities without it, gives the same labels
+    plain = fast().fit(humans[:2])
+    Q = plain.predict_proba(humans[2])
+    np.testing.assert_array_equal(seg.classes_[assign_regions(humans[2], Q, seg.region_counts_)], pred)
+    b = fast(assign_regions=True).fit_signatures([signatures(m) for m in humans[:2]],
+                                                 [m.vertex_labels for m in humans[:2]], humans[:2])
+    np.testing.assert_array_equal(b.region_counts_, seg.region_counts_)
+    with pytest.raises(TypeError, match="assign_regions must be True or False"):
+        fast(assign_regions="yes").fit(humans[:2])
+    with pytest.raises(ValueError, match="assign_regions=True counts part regions on each mesh"):
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False,
+             assign_regions=True).fit_signatures([signatures(humans[0])], [humans[0].vertex_labels])
+
+
+def test_segmenter_face_vote(humans):
+    seg = fast(face_vote=True).fit(humans[:2])
+    P = seg.predict_proba(humans[2])
+    pred = seg.predict(humans[2])
+    np.testing.assert_array_equal(pred, seg.classes_[P.argmax(axis=1)])
+    # the rule, applied to the probabilities without it, gives the same labels
+    Q = fast(face_vote=False).fit(humans[:2]).predict_proba(humans[2])
+    np.testing.assert_array_equal(pred, seg.classes_[face_vote(humans[2], Q)])
+    assert np.allclose(np.sort(P, axis=1), np.sort(Q, axis=1))  # moved rows only swap two entries
+    with pytest.raises(TypeError, match="face_vote must be True or False"):
+        fast(face_vote=1).fit(humans[:2])
+
+
+def test_segmenter_assign_branches(humans):
+    seg = fast(assign_branches=True).fit(humans[:2])
+    expected = [branch_counts(lm, lm.vertex_labels, lm.n_parts) for lm in humans[:2]]
+    np.testing.assert_array_equal(seg.branch_counts_, np.floor(np.median([c for c, _ in expected], axis=0) + 0.5))
+    assert seg.branch_purity_ == pytest.approx(np.mean([p for _, p in expected]))
+    # bodies' branches hold several parts: below the purity bar, nothing changes
+    assert seg.branch_purity_ < gt.segmentation.BRANCH_PURITY
+    plain = fast().fit(humans[:2])
+    np.testing.assert_array_equal(seg.predict_proba(humans[2]), plain.predict_proba(humans[2]))
+    # labels where every branch is one part (head, arms, legs; trunk the torso): it acts
+    lm = humans[2]
+    g = MeshGraph(lm.mesh)
+
+    def whole_branches(m):
+        b = gt.geometry.branch_of(m)
+        return np.where(b >= 0, 1 + b % 2, 0)  # trunk 0, branches alternately 1 and 2
+
+    ys = [whole_branches(m) for m in humans[:2]]
+    seg = fast(assign_branches=True, smoothing="none", min_island=0.0, face_vote=False, assign_regions=False).fit(humans[:2], ys)
+    assert seg.branch_purity_ == 1.0
+    P = seg.predict_proba(g)
+    pred = seg.predict(g)
+    np.testing.assert_array_equal(pred, seg.classes_[P.argmax(axis=1)])
+    np.testing.assert_allclose(P.sum(axis=1), 1.0)
+    branch = gt.geometry.branch_of(g)
+    for b in range(branch.max() + 1):  # one label per branch (no smoothing to blur its base)
+        assert np.unique(pred[branch == b]).size == 1
+    P0 = fast(smoothing="none", min_island=0.0, face_vote=False, assign_branches=False,
+              assign_regions=False).fit(humans[:2], ys).predict_proba(g)
+    from geodesic_tda.segmentation import attach_branch_parts
+
+    def expected(model, **kw):  # the assignment, then the regions detached from their branches
+        lab = assign_branches(g, P0, model.branch_counts_, **kw)
+        own = np.array([lab[branch == b][0] for b in range(branch.max() + 1)])
+        return model.classes_[attach_branch_parts(g, lab, branch, own)]
+
+    np.testing.assert_array_equal(pred, expected(seg, layout=seg.branch_layout_, layout_weight=0.2))
+    np.testing.assert_array_equal(seg.branch_layout_, branch_layout_model(humans[:2], ys, 3))
+    off = fast(assign_branches=True, smoothing="none", min_island=0.0, face_vote=False, assign_regions=False,
+               branch_layout=0).fit(humans[:2], ys)
+    np.testing.assert_array_equal(off.predict(g), expected(off))
+    for bad in (-0.5, np.inf, "0.2", True):
+        with pytest.raises(ValueError, match="branch_layout must be a finite number >= 0"):
+            fast(branch_layout=bad).fit(humans[:2])
+    with pytest.raises(TypeError, match="assign_branches must be True or False"):
+        fast(assign_branches=1).fit(humans[:2])
+    with pytest.raises(ValueError, match="assign_branches=True counts the parts of each mesh's branches"):
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, assign_regions=False,
+             assign_branches=True).fit_signatures([signatures(humans[0])], [humans[0].vertex_labels])
+
+
+def test_fit_predict_held_out_humanoid(humans):
+    train, test = humans[:2], humans[2]
+    seg = fast().fit(train)
+    assert [t.size for t in seg.train_vertices_] == [400, 400]  # only these got signatures
+    P = seg.predict_proba(test)
+    assert P.shape == (test.n_vertices, seg.classes_.size)
+    assert np.allclose(P.sum(axis=1), 1.0)
+    pred = seg.predict(test)
+    assert pred.shape == (test.n_vertices,)
+    acc = (pred == test.vertex_labels).mean()
+    assert acc > 0.7, acc  # chance (largest part) is about 0.3
+    assert seg.score([test]) == pytest.approx(acc)
+    assert isinstance(seg.predict([test, test]), list)
+
+
+@pytest.mark.parametrize("neighbourhood", [(), (2, 5)])
+def test_fit_equals_fit_signatures(humans, neighbourhood):
+    a = fast(smoothing="none", neighbourhood=neighbourhood).fit(humans[:2])
+    sigs = [signatures(lm) for lm in humans[:2]]
+    b = fast(smoothing="none", neighbourhood=neighbourhood).fit_signatures(
+        sigs, [lm.vertex_labels for lm in humans[:2]], humans[:2])
+    for u, v in zip(a.train_vertices_, b.train_vertices_):
+        assert np.array_equal(u, v)
+    s = signatures(humans[2])
+    assert np.allclose(a.predict_proba(humans[2]), b.predict_proba_signatures(s, humans[2]))
+    # 21 points + 5 x 50 landscape values, then 20 quantiles and the mean of the distances,
+    # then the 22 local shape columns and the 4 of the principal frame
+    assert a.n_features_ == (271 + 21 + 22 + 4) * (1 + len(neighbourhood))
+
+
+def test_unlabelled_vertices_are_never_trained_on(humans):
+    lm = humans[0]
+    y = np.full(lm.n_vertices, -1)
+    keep = np.arange(0, lm.n_vertices, 5)
+    y[keep] = lm.vertex_labels[keep]
+    seg = fast(train_size=1.0).fit([lm], [y])
+    assert np.array_equal(seg.train_vertices_[0], keep)
+
+
+def test_balance_sample(humans):
+    lm = humans[0]
+    seg = fast(balance="sample", train_size=160).fit([lm])
+    counts = np.bincount(lm.vertex_labels[seg.train_vertices_[0]], minlength=lm.n_parts)
+    assert counts.max() <= 160 // lm.n_parts
+    assert (counts == 160 // lm.n_parts).sum() >= lm.n_parts - 1
+    fast(balance="weight").fit([lm])  # extra trees take sample_weight
+
+
+def test_literature_pipeline_and_clone(humans):
+    vec = make_pipeline(DiagramSelector(use=True), Silhouette(resolution=30))
+    seg = VertexSegmenter(vectorizer=vec, classifier=make_pipeline(KNeighborsClassifier(5)),
+                          train_size=300, random_state=0, smoothing=None, normalize="area")
+    c = clone(seg)
+    assert c.get_params()["vectorizer__silhouette__resolution"] == 30
+    c.set_params(vectorizer__silhouette__resolution=20, smoothing_iter=5)
+    assert seg.get_params()["vectorizer__silhouette__resolution"] == 30
+    c.fit(humans[:1])
+    # the features (and the 21 of the distance profile, the 22 of the local shape, the 4 of the
+    # principal frame) and their averages at the 2 default scales
+    assert c.n_features_ == (20 + 21 + 22 + 4) * 3
+    assert c.vectorizer is not c.vectorizer_ and not hasattr(seg, "classifier_")
+
+
+def test_grid_search(humans):
+    seg = VertexSegmenter(classifier=KNeighborsClassifier(5), train_size=200, random_state=0,
+                          smoothing_iter=5, n_jobs=1)
+    gs = GridSearchCV(seg, {"smoothing": ["none", "vote"]}, cv=KFold(3))
+    gs.fit(list(humans), [lm.vertex_labels for lm in humans])
+    assert gs.best_params_["smoothing"] in ("none", "vote")
+    assert np.all(np.isfinite(gs.cv_results_["mean_test_score"]))
+    assert gs.cv_results_["mean_test_score"].max() > 0.5
+
+
+def test_segmenter_island_removal(humans):
+    # with island removal the only relabelling step, predict_proba is the smoothed
+    # probabilities with the rows of remove_islands' moved vertices swapped: an invariant
+    # of the post-processing, so both runs use one fitted classifier (no refit)
+    lm = humans[2]
+    seg = fast(min_island=0.05, assign_regions=False, assign_branches=False, face_vote=False).fit(humans[:2])
+    P = seg.predict_proba(lm)
+    lab = P.argmax(axis=1)
+    assert np.array_equal(seg.predict(lm), seg.classes_[lab])
+    assert np.array_equal(remove_islands(lm, lab, 0.05), lab)  # nothing small is left
+    P0 = seg.set_params(min_island=0.0).predict_proba(lm)
+    assert np.array_equal(remove_islands(lm, P0.argmax(axis=1), 0.05), lab)
+    assert np.array_equal(np.sort(P, axis=1), np.sort(P0, axis=1))  # moved rows only swap two entries
+
+
+def test_segmenter_relabelling_swaps_rows(humans):
+    # with every relabelling step on (the defaults), each step swaps two entries of a
+    # row, so the rows hold the smoothed probabilities, and predict is their argmax
+    lm = humans[2]
+    seg = fast().fit(humans[:2])
+    P = seg.predict_proba(lm)
+    assert np.array_equal(seg.predict(lm), seg.classes_[P.argmax(axis=1)])
+    plain = seg.set_params(min_island=0.0, assign_regions=False, face_vote=False).predict_proba(lm)
+    assert np.allclose(np.sort(P, axis=1), np.sort(plain, axis=1), rtol=0, atol=1e-12)
+
+
+def test_segmenter_errors(humans):
+    lm = humans[0]
+    with pytest.raises(TypeError, match="wrap a single mesh in a list"):
+        fast().fit(lm)
+    with pytest.raises(ValueError, match="got 1 meshes but 2 label arrays"):
+        fast().fit([lm], [lm.vertex_labels, lm.vertex_labels])
+    with pytest.raises(ValueError, match="labels are required"):
+        fast().fit([lm.mesh])
+    with pytest.raises(ValueError, match=r"one label per vertex, shape \(1"):
+        fast().fit([lm.mesh], [lm.vertex_labels[:-1]])
+    with pytest.raises(ValueError, match="no labelled vertex"):
+        fast().fit([lm.mesh], [np.full(lm.n_vertices, -1)])
+    with pytest.raises(ValueError, match="train_size must be"):
+        fast(train_size=0).fit([lm])
+    with pytest.raises(ValueError, match="train_size must be"):
+        fast(train_size=1.5).fit([lm])
+    with pytest.raises(ValueError, match="balance must be"):
+        fast(balance="equal").fit([lm])
+    with pytest.raises(ValueError, match="smoothing must be one of"):
+        fast(smoothing="median").fit([lm])
+    with pytest.raises(ValueError, match=r"min_island must be a fraction of the vertex count in \[0, 1\)"):
+        fast(min_island=1.5).fit([lm])
+    with pytest.raises(ValueError, match="diagram_options may hold"):
+        fast(diagram_options={"n_threads": 2}).fit([lm])
+    with pytest.raises(ValueError, match="needs a classifier whose fit takes sample_weight"):
+        fast(classifier=KNeighborsClassifier(), balance="weight").fit([lm])
+    with pytest.raises(ValueError, match="was normalized with 'area'"):
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, assign_regions=False,
+             assign_branches=False).fit_signatures([signatures(lm, normalize="area")], [lm.vertex_labels])
+    seg = fast(train_size=100, neighbourhood=()).fit([lm])
+    with pytest.raises(ValueError, match="island removal need the signatures of every vertex"):
+        seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)
+    with pytest.raises(ValueError, match="neighbourhood must be increasing ints >= 1"):
+        fast(neighbourhood=(0, 4)).fit([lm])
+    for bad in [(0.05, 4), (0.05, 0.02), (0.5, 1.5)]:  # mixed, decreasing, a radius past the diameter
+        with pytest.raises(ValueError, match=r"or increasing floats in \(0, 1\) \(heat diffusion radii"):
+            fast(neighbourhood=bad).fit([lm])
+    with pytest.raises(TypeError, match="neighbourhood must be a tuple"):
+        fast(neighbourhood=4).fit([lm])
+    sig = signatures(lm)
+    with pytest.raises(ValueError, match="pass the meshes"):
+        fast().fit_signatures([sig], [lm.vertex_labels])
+    with pytest.raises(ValueError, match="1 signature sets and 2 meshes"):
+        fast().fit_signatures([sig], [lm.vertex_labels], [lm, lm])
+    with pytest.raises(ValueError, match="must hold the signature of every vertex"):
+        fast().fit_signatures([signatures(lm, [0, 1, 2])], [lm.vertex_labels[:3]], [lm])
+    seg = fast(train_size=100).fit([lm])
+    with pytest.raises(ValueError, match="averages features over each mesh: pass the mesh"):
+        seg.predict_proba_signatures(sig)
+    with pytest.raises(ValueError, match="distance_profile must be an int >= 0"):
+        fast(distance_profile=-1).fit([lm])
+    with pytest.raises(ValueError, match="distance_profile must be an int >= 0"):
+        fast(distance_profile=2.5).fit([lm])
+    with pytest.raises(ValueError, match="distance_profile=4 reads distances on each mesh: pass the meshes"):
+        fast(neighbourhood=(), distance_profile=4).fit_signatures([sig], [lm.vertex_labels])
+    profiled = fast(train_size=100, neighbourhood=(), distance_profile=4).fit([lm])
+    with pytest.raises(ValueError, match="distance_profile=4 reads distances on each mesh: pass the mesh"):
+        profiled.predict_proba_signatures(sig)
+    with pytest.raises(ValueError, match="must hold the signature of every vertex"):
+        seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)

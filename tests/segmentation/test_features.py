@@ -1,0 +1,119 @@
+"""The segmenter's feature rows: the sorted-points vectorization, distance profiles, the per-vertex columns."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import fast_segmenter as fast
+from reference import vertex_areas as reference_vertex_areas
+from reference import weighted_profile
+from scipy.sparse.csgraph import dijkstra
+
+import geodesic_tda as gt
+from geodesic_tda.persistence import MeshGraph
+from geodesic_tda.segmentation import (
+    PersistentPoints,
+    VertexSegmenter,
+    heat_features,
+    mesh_scale,
+    neighbourhood_features,
+    signatures,
+)
+
+
+def _points_brute(d, K, E):
+    ess = sorted(b for b, t in d if not np.isfinite(t))
+    fin = [(b, t) for b, t in d if np.isfinite(t)]
+    fin = sorted(fin, key=lambda p: -(p[1] - p[0]))  # stable: ties in input order
+    row = [ess[i] if i < len(ess) else 0.0 for i in range(E)]
+    for i in range(K):
+        row += list(fin[i]) if i < len(fin) else [0.0, 0.0]
+    return row
+
+
+def test_persistent_points_vs_brute_force():
+    rng = np.random.default_rng(0)
+    diags = []
+    for m in [0, 1, 3, 12, 30]:
+        b = -rng.uniform(1, 5, m)
+        d = b + rng.uniform(0, 1, m)
+        pts = np.column_stack([b, d])
+        if m:
+            pts = np.vstack([[-6.0, np.inf], pts])
+        diags.append(pts)
+    ds = gt.DiagramSet.from_list(diags)
+    for K, E in [(1, 1), (5, 0), (20, 2)]:
+        got = PersistentPoints(n_points=K, n_essential=E).fit_transform(ds)
+        want = np.array([_points_brute(d, K, E) for d in diags])
+        assert np.allclose(got, want)
+    rel = PersistentPoints(n_points=3, relative=True).fit_transform(ds)
+    assert rel.shape == (5, 14)
+    assert np.allclose(rel[1:, 7:] * 6.0, rel[1:, :7])
+
+
+def test_persistent_points_errors():
+    with pytest.raises(ValueError, match="n_points must be an int >= 1"):
+        PersistentPoints(n_points=0).fit([np.zeros((0, 2))])
+    with pytest.raises(TypeError, match="relative must be True or False"):
+        PersistentPoints(relative="yes").fit([np.zeros((0, 2))])
+    with pytest.raises(TypeError, match="expected a DiagramSet"):
+        PersistentPoints().fit(3)
+
+
+@pytest.mark.parametrize("neighbourhood,weights", [((), "area"), ((2, 5), "area"), ((2, 5), None)])
+def test_distance_profile_features(humans, neighbourhood, weights):
+    # the profile columns are the SciPy distances' quantiles and mean over the diameter, each
+    # vertex counting with its area (the default) or once
+    lm = humans[0]
+    kw = dict(smoothing="none", neighbourhood=neighbourhood, distance_profile=4, profile_weights=weights)
+    seg = fast(**kw).fit(humans[:2])
+    assert seg.n_features_ == (271 + 5 + 22 + 4) * (1 + len(neighbourhood))
+    graph = MeshGraph(lm.mesh)
+    sig = signatures(graph)
+    d = dijkstra(graph.to_scipy(), indices=np.arange(0, graph.n_vertices, 97)) / mesh_scale(lm)
+    levels = [0.25, 0.5, 0.75, 1.0]
+    if weights is None:
+        expected = np.column_stack([np.quantile(d, levels, axis=1).T, d.mean(axis=1)])
+    else:
+        w = reference_vertex_areas(lm.mesh.vertices, lm.mesh.faces)
+        expected = np.array([weighted_profile(row, w, levels) for row in d])
+    got = seg.vectors(seg.prepare_signatures(sig, graph))[::97, 271:276]
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+    b = fast(**kw).fit_signatures([signatures(m) for m in humans[:2]], [m.vertex_labels for m in humans[:2]],
+                                  humans[:2])
+    # fit/predict read the profiles off the diagrams' Dijkstra runs, fit_signatures and
+    # predict_proba_signatures compute them apart: the same numbers
+    np.testing.assert_array_equal(seg.predict_proba(humans[2]),
+                                  b.predict_proba_signatures(signatures(humans[2]), humans[2]))
+    assert (seg.predict(humans[2]) == humans[2].vertex_labels).mean() > 0.7
+
+
+def test_area_profile_counts_stray_vertices_once(humans):
+    # a vertex in no face has no area: it counts once, and the rest of the mesh as before
+    lm = humans[0]
+    seg = fast(smoothing="none", neighbourhood=()).fit(humans[:2])
+    stray = gt.Mesh(np.vstack([lm.mesh.vertices, [[9.0, 9.0, 9.0]]]), lm.mesh.faces)
+    with pytest.warns(UserWarning, match="component"):
+        graph = MeshGraph(stray)
+    X = seg.vectors(seg.prepare(graph))
+    np.testing.assert_allclose(X[:-1], seg.vectors(seg.prepare(lm)), rtol=1e-12)
+    np.testing.assert_array_equal(X[-1, 271:292], 0.0)  # its own distances: all 0
+    with pytest.raises(ValueError, match="profile_weights must be 'area' or None, got str 'volume'"):
+        fast(profile_weights="volume").fit(humans[:1])
+
+
+def test_segmenter_heat_neighbourhood_columns(humans):
+    # radii give heat_features of the vectors; steps the walks; the default is radii
+    assert VertexSegmenter().neighbourhood == (0.016, 0.032)
+    lm = humans[0]
+    seg = fast(smoothing="none", neighbourhood=(0.02, 0.05)).fit(humans[:2])
+    graph = MeshGraph(lm.mesh)
+    sig = signatures(graph)
+    prepared = seg.prepare_signatures(sig, graph)
+    X = seg.vectors(prepared)
+    np.testing.assert_allclose(seg.features(prepared), heat_features(graph, X, (0.02, 0.05)), rtol=1e-12)
+    walk = fast(smoothing="none", neighbourhood=(2, 5)).fit(humans[:2])
+    walked = walk.prepare_signatures(sig, graph)
+    np.testing.assert_allclose(walk.features(walked), neighbourhood_features(graph, walk.vectors(walked), (2, 5)),
+                               rtol=1e-12)
+    assert (seg.predict(humans[2]) == humans[2].vertex_labels).mean() > 0.7

@@ -1,0 +1,263 @@
+"""Relabelling regions: islands, region counts and assignment, the face vote, detached branch parts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from reference import assignment_cost
+from scipy.sparse.csgraph import dijkstra
+
+import geodesic_tda as gt
+from geodesic_tda.persistence import MeshGraph
+from geodesic_tda.segmentation import (
+    assign_regions,
+    face_vote,
+    region_counts,
+    remove_islands,
+    smooth_probabilities,
+)
+
+
+def _nx_islands(mesh, labels):
+    """Label islands by networkx (the independent reference): list of vertex sets."""
+    import networkx as nx
+
+    g = nx.Graph()
+    g.add_nodes_from(range(labels.size))
+    e = MeshGraph(getattr(mesh, "mesh", mesh)).edges
+    g.add_edges_from(map(tuple, e[labels[e[:, 0]] == labels[e[:, 1]]]))
+    return [set(c) for c in nx.connected_components(g)]
+
+
+def test_remove_islands_against_networkx(humans):
+    lm = humans[0]
+    rng = np.random.default_rng(3)
+    noisy = 10 * lm.vertex_labels + 3  # labels need not be 0..c-1
+    flip = rng.random(noisy.size) < 0.2
+    noisy[flip] = 10 * rng.integers(0, lm.n_parts, flip.sum()) + 3
+    threshold = 0.01 * lm.n_vertices
+    out = remove_islands(lm, noisy, 0.01, max_rounds=50)
+    assert out.dtype == np.int64 and set(np.unique(out)) <= set(np.unique(noisy))
+    before = _nx_islands(lm, noisy)
+    big = [c for c in before if len(c) >= threshold]
+    assert big, "the test needs large islands"
+    for c in big:  # large islands only grow
+        idx = np.fromiter(c, dtype=np.int64)
+        assert np.all(out[idx] == noisy[idx])
+    after = _nx_islands(lm, out)
+    assert all(len(c) >= threshold for c in after), sorted(len(c) for c in after)[:5]
+    assert (out == 10 * lm.vertex_labels + 3).mean() > (noisy == 10 * lm.vertex_labels + 3).mean() + 0.1
+    assert np.array_equal(remove_islands(lm, out, 0.01), out)  # nothing left to remove
+    assert np.array_equal(remove_islands(lm, noisy, 0.0), noisy)
+
+
+def test_region_counts_against_networkx(humans):
+    lm = humans[0]
+    rng = np.random.default_rng(5)
+    lab = lm.vertex_labels.copy()
+    flip = rng.random(lab.size) < 0.05
+    lab[flip] = rng.integers(-1, lm.n_parts, flip.sum())
+    expected = np.zeros(lm.n_parts, dtype=np.int64)
+    for c in _nx_islands(lm, lab):
+        v = next(iter(c))
+        if len(c) >= 0.01 * lm.n_vertices and lab[v] >= 0:
+            expected[lab[v]] += 1
+    np.testing.assert_array_equal(region_counts(lm, lab, lm.n_parts), expected)
+    with pytest.raises(ValueError, match=r"labels must lie in \[-1, 2\)"):
+        region_counts(lm, lab, 2)
+
+
+@pytest.mark.parametrize("seed", [1, 3, 6, 8, 11, 17])  # seeds whose optimum is not the argmax
+def test_assign_regions_is_the_cheapest_assignment(seed):
+    # brute force over every labelling of the regions of a small grid
+    import itertools
+
+    rng = np.random.default_rng(seed)
+    n = 7
+    v = [[i, j, 0.0] for i in range(n) for j in range(n)]
+    f = [[i * n + j, (i + 1) * n + j, i * n + j + 1] for i in range(n - 1) for j in range(n - 1)] + \
+        [[i * n + j + 1, (i + 1) * n + j, (i + 1) * n + j + 1] for i in range(n - 1) for j in range(n - 1)]
+    # a 3 x 3 patchwork of blocks, each with its own probabilities: at most 9 regions
+    block = np.array([min(i * 3 // n, 2) * 3 + min(j * 3 // n, 2) for i in range(n) for j in range(n)])
+    P = rng.dirichlet(np.ones(3), 9)[block]
+    counts = rng.integers(0, 2, 3)
+    graph = MeshGraph(np.array(v), np.array(f))
+    got = assign_regions(graph, P, counts, penalty=1.5)
+    lab = P.argmax(axis=1)
+    edges = graph.edges
+    same = edges[lab[edges[:, 0]] == lab[edges[:, 1]]]
+    import networkx as nx
+
+    G = nx.Graph()
+    G.add_nodes_from(range(n * n))
+    G.add_edges_from(same.tolist())
+    regions = [np.fromiter(c, dtype=np.int64) for c in nx.connected_components(G)]
+    assert len(regions) <= 9
+    for idx in regions:
+        assert np.unique(got[idx]).size == 1  # whole regions are relabelled
+    size = np.array([len(idx) for idx in regions], dtype=np.float64)
+    cost = np.array([-np.log(P[idx]).sum(axis=0) for idx in regions])
+    best = min(assignment_cost(size, cost, np.array(a), counts, 1.5)
+               for a in itertools.product(range(3), repeat=len(regions)))
+    ours = assignment_cost(size, cost, np.array([got[idx[0]] for idx in regions]), counts, 1.5)
+    assert ours == pytest.approx(best, rel=1e-12)
+    assert not np.array_equal(got, lab)  # these seeds need a relabelling: the test can fail
+
+
+def test_assign_regions_errors(humans):
+    lm = humans[0]
+    P = np.full((lm.n_vertices, 3), 1 / 3)
+    with pytest.raises(ValueError, match="counts must be 3 ints >= 0"):
+        assign_regions(lm, P, [1, 1])
+    with pytest.raises(ValueError, match="counts must be 3 ints >= 0"):
+        assign_regions(lm, P, [1, -1, 1])
+    with pytest.raises(ValueError, match="penalty must be a number >= 0"):
+        assign_regions(lm, P, [1, 1, 1], penalty=-1)
+    with pytest.raises(ValueError, match=r"proba must have shape \(n_vertices, n_classes\)"):
+        assign_regions(lm, P[:5], [1, 1, 1])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_face_vote_against_a_loop(humans, seed):
+    # the definition, one face and one vertex at a time, on smooth random probabilities
+    lm = humans[seed]
+    rng = np.random.default_rng(seed)
+    g = MeshGraph(lm.mesh)
+    P = smooth_probabilities(g, rng.dirichlet(np.ones(4), lm.n_vertices), n_iter=5, strength=0.8)
+    V, F = lm.vertices, lm.faces
+    face_label = [int(np.argmax(P[f].mean(axis=0))) for f in F]
+    area = [0.5 * np.linalg.norm(np.cross(V[f[1]] - V[f[0]], V[f[2]] - V[f[0]])) for f in F]
+    total = np.zeros((lm.n_vertices, 4))
+    for f, c, a in zip(F, face_label, area):
+        for v in f:
+            total[v, c] += a
+    expected = total.argmax(axis=1)
+    got = face_vote(lm, P)
+    np.testing.assert_array_equal(got, expected)
+    changed = np.flatnonzero(got != P.argmax(axis=1))
+    assert changed.size > 0  # the test can fail: the rule moves vertices here
+    # only vertices on a boundary of the argmax labelling move
+    lab = P.argmax(axis=1)
+    e = g.edges
+    border = np.unique(e[lab[e[:, 0]] != lab[e[:, 1]]])
+    assert np.isin(changed, border).all()
+    # a constant labelling stays
+    Q = np.tile([0.1, 0.7, 0.2], (lm.n_vertices, 1))
+    assert (face_vote(g, Q) == 1).all()
+
+
+def test_face_vote_errors_and_isolated_vertices(humans):
+    with pytest.raises(ValueError, match=r"proba must have shape \(n_vertices, n_classes\)"):
+        face_vote(humans[0], np.ones((3, 2)))
+    # vertex 3 is in no face: it keeps its own argmax
+    v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]]
+    with pytest.warns(gt.persistence.SeveralComponentsWarning):
+        graph = MeshGraph(gt.Mesh(v, [[0, 1, 2]]))
+    P = np.array([[0.9, 0.1], [0.8, 0.2], [0.3, 0.7], [0.2, 0.8]])
+    assert face_vote(graph, P).tolist() == [0, 0, 0, 1]
+
+
+def test_remove_islands_keeps_a_lone_component():
+    # a strip of 10 vertices with one outlier, and a separate triangle (a whole mesh component)
+    v = [[i, j, 0] for i in range(5) for j in range(2)] + [[9, 0, 0], [10, 0, 0], [9, 1, 0]]
+    f = [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)] + \
+        [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)] + [[10, 11, 12]]
+    y = [0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 2, 2, 2]
+    with pytest.warns(gt.persistence.SeveralComponentsWarning):
+        graph = MeshGraph(gt.Mesh(v, f))
+    assert remove_islands(graph, y, 0.3).tolist() == [0] * 10 + [2, 2, 2]
+
+
+def test_remove_islands_errors(humans):
+    lm = humans[0]
+    y = lm.vertex_labels
+    with pytest.raises(ValueError, match=rf"one label per vertex, shape \({lm.n_vertices},\), got shape"):
+        remove_islands(lm, y[:-1])
+    with pytest.raises(TypeError, match="labels must be integer vertex labels"):
+        remove_islands(lm, y + 0.5)
+    with pytest.raises(ValueError, match=r"min_size must be a fraction of the vertex count in \[0, 1\)"):
+        remove_islands(lm, y, 1.0)
+    with pytest.raises(ValueError, match="min_size must be a fraction"):
+        remove_islands(lm, y, -0.1)
+    with pytest.raises(ValueError, match="max_rounds must be an int >= 0"):
+        remove_islands(lm, y, 0.01, max_rounds=-1)
+
+
+def _attach_reference(graph, lab, branch, own, rounds=3):
+    """attach_branch_parts by a loop over the regions, one region at a time."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    lab = lab.copy()
+    E = graph.edges
+    n = lab.size
+    for _ in range(rounds):
+        same = E[lab[E[:, 0]] == lab[E[:, 1]]]
+        _, comp = connected_components(csr_matrix((np.ones(len(same)), (same[:, 0], same[:, 1])), shape=(n, n)),
+                                       directed=False)
+        new = lab.copy()
+        moved = False
+        for k in np.unique(comp):
+            members = np.flatnonzero(comp == k)
+            c = lab[members[0]]
+            if c not in set(own.tolist()):
+                continue
+            if any(branch[v] >= 0 and own[branch[v]] == c for v in members):
+                continue
+            inner = np.zeros(n, dtype=bool)
+            inner[members] = True
+            votes = [lab[b] for a, b in E if inner[a] and not inner[b]] + [lab[a] for a, b in E if inner[b] and not inner[a]]
+            if votes:
+                new[members] = np.bincount(votes).argmax()
+                moved = True
+        lab = new
+        if not moved:
+            break
+    return lab
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_attach_branch_parts_against_a_loop(humans, seed):
+    from geodesic_tda.geometry import branch_of
+    from geodesic_tda.segmentation import attach_branch_parts
+
+    g = MeshGraph(humans[0].mesh)
+    branch = branch_of(g)
+    k = int(branch.max()) + 1
+    rng = np.random.default_rng(seed)
+    own = rng.permutation(6)[:k] % 5  # two branches may share a label
+    # each branch its label, the trunk 5, then patches of random labels grown from random seeds
+    lab = np.where(branch >= 0, own[np.maximum(branch, 0)], 5)
+    for v in rng.choice(g.n_vertices, 12, replace=False):
+        d = dijkstra(g.to_scipy(), indices=[v])[0]
+        lab[d < np.quantile(d, 0.01)] = rng.integers(0, 6)
+    got = attach_branch_parts(g, lab, branch, own)
+    np.testing.assert_array_equal(got, _attach_reference(g, lab, branch, own))
+    assert (got != lab).any()  # some patches were detached
+    # run to the end, no region is left apart from its branches: a fixed point
+    full = attach_branch_parts(g, lab, branch, own, max_rounds=50)
+    np.testing.assert_array_equal(full, _attach_reference(g, lab, branch, own, rounds=50))
+    np.testing.assert_array_equal(attach_branch_parts(g, full, branch, own), full)
+    # and no round at all changes nothing
+    np.testing.assert_array_equal(attach_branch_parts(g, lab, branch, own, max_rounds=0), lab)
+
+
+def test_attach_branch_parts_errors(humans):
+    from geodesic_tda.segmentation import attach_branch_parts
+
+    g = MeshGraph(humans[0].mesh)
+    n = g.n_vertices
+    branch = np.full(n, -1)
+    branch[:10] = 0
+    lab = np.zeros(n, dtype=np.int64)
+    np.testing.assert_array_equal(attach_branch_parts(g, lab, np.full(n, -1), np.zeros(0, int)), lab)
+    with pytest.raises(ValueError, match="labels must be"):
+        attach_branch_parts(g, lab[:-1], branch, [0])
+    with pytest.raises(ValueError, match="labels must be"):
+        attach_branch_parts(g, lab - 1, branch, [0])
+    with pytest.raises(ValueError, match="branch must be"):
+        attach_branch_parts(g, lab, branch - 1, [0])
+    with pytest.raises(ValueError, match="branch_labels must be 1 integer labels"):
+        attach_branch_parts(g, lab, branch, [0, 1])
+    with pytest.raises(ValueError, match="max_rounds must be an int >= 0"):
+        attach_branch_parts(g, lab, branch, [0], max_rounds=-1)

@@ -31,10 +31,10 @@ from typing import Any
 
 import numpy as np
 
-from ._io import atomic_write
-from ._validation import as_choice, as_positive_int
-from ._validation import describe as _describe
-from .mesh import Mesh, as_mesh, load_mesh
+from .._io import atomic_write
+from .._validation import as_choice, as_positive_int
+from .._validation import describe as _describe
+from ..mesh import Mesh, as_mesh, load_mesh
 
 __all__ = [
     "LabeledMesh",

@@ -66,10 +66,10 @@ import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin, clone
 from sklearn.utils.validation import check_is_fitted
 
-from .diagrams import DiagramSet
+from ..diagrams import DiagramSet
 
 try:  # the compiled ground floor; the numpy kernels below stand in for a source tree
-    from . import _core
+    from .. import _core
 except ImportError:  # pragma: no cover - depends on the build
     _core = None
 

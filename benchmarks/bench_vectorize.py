@@ -41,6 +41,7 @@ import geodesic_tda  # noqa: E402
 from geodesic_tda import DiagramSet  # noqa: E402
 from geodesic_tda import vectorize as V  # noqa: E402
 from geodesic_tda.diagrams import atomic_write  # noqa: E402
+from geodesic_tda.vectorize import batch  # noqa: E402
 
 PSB = Path(os.environ.get("GTDA_PSB_ROOT", HERE.parent.parent / "shared" / "data" / "labeled_psb"))
 
@@ -120,7 +121,7 @@ def main(argv=None) -> int:
     rows = [{"name": "DiagramSelector", "gudhi_s": t_g, "ours_s": t_o, "ratio": t_g / t_o, "max_abs_diff": 0.0}]
 
     cases = ["Landscape", "Silhouette", "PersistenceImage", "BettiCurve", "TopologicalVector"]
-    kernels = V._KERNELS
+    kernels = batch.KERNELS
     with_cpp = {"Landscape", "Silhouette", "PersistenceImage"} if kernels is not None else set()
     for name in cases:
         g_times, o_times, n_times = [], [], []
@@ -133,13 +134,13 @@ def main(argv=None) -> int:
             o_out = getattr(V, name)().fit_transform(o_finite)
             o_times.append(time.perf_counter() - t)
             if name in with_cpp:
-                V._KERNELS = None
+                batch.KERNELS = None
                 try:
                     t = time.perf_counter()
                     n_out = getattr(V, name)().fit_transform(o_finite)
                     n_times.append(time.perf_counter() - t)
                 finally:
-                    V._KERNELS = kernels
+                    batch.KERNELS = kernels
         diff = float(np.max(np.abs(np.asarray(g_out, float) - o_out))) if o_out.size else 0.0
         note = "" if name != "TopologicalVector" else "gudhi's is order dependent; ours follows the definition"
         tg, to = float(np.median(g_times)), float(np.median(o_times))
@@ -170,7 +171,7 @@ def main(argv=None) -> int:
                      "engine_seconds": ds.metadata.get("engine_seconds")},
         "parameters": "gudhi.representations defaults for every vectorizer",
         "kernels": (f"C++ geodesic_tda._core for {sorted(with_cpp)}, "
-                    f"{V._n_threads(len(o_finite))} threads" if with_cpp else "numpy only"),
+                    f"{batch.n_threads(len(o_finite))} threads" if with_cpp else "numpy only"),
         "repeats": args.repeats,
         "machine": {"python": platform.python_version(), "numpy": np.__version__,
                     "gudhi": gudhi.__version__, "cpus": os.cpu_count(),

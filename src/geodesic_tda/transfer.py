@@ -70,7 +70,7 @@ from scipy.spatial import cKDTree
 
 from ._validation import as_basepoints, as_choice, as_n_threads, as_positive_int, as_vertices
 from ._validation import describe as _describe
-from .datasets import LabeledMesh
+from .datasets.labels import LabeledMesh
 from .mesh import Mesh, as_mesh
 from .persistence import MeshGraph, as_graph
 

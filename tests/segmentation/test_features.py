@@ -56,7 +56,7 @@ def test_persistent_points_errors():
         PersistentPoints(n_points=0).fit([np.zeros((0, 2))])
     with pytest.raises(TypeError, match="relative must be True or False"):
         PersistentPoints(relative="yes").fit([np.zeros((0, 2))])
-    with pytest.raises(TypeError, match="expected a DiagramSet"):
+    with pytest.raises(TypeError, match="PersistentPoints: X must be a DiagramSet"):
         PersistentPoints().fit(3)
 
 

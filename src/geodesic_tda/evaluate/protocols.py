@@ -43,7 +43,7 @@ import numpy as np
 from sklearn.base import clone
 
 from .._validation import describe as _describe
-from ..datasets import LabeledMesh, vertex_to_face_labels
+from ..datasets.labels import LabeledMesh, vertex_to_face_labels
 from ..diagrams import DiagramSet
 from ..geometry.scale import mesh_scale
 from ..mesh import as_mesh

@@ -11,7 +11,7 @@ from sklearn.ensemble import ExtraTreesClassifier
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter
 
 from .._validation import as_choice, as_n_threads, as_proba, as_rng, describe
-from ..datasets import LabeledMesh
+from ..datasets.labels import LabeledMesh
 from ..diagrams import DiagramSet
 from ..geometry import laplacian
 from ..geometry.scale import NORMALIZATIONS, mesh_scale

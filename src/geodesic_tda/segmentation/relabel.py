@@ -20,7 +20,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from .._validation import as_class_labels, as_proba, describe
-from ..datasets import face_to_vertex_labels
+from ..datasets.labels import face_to_vertex_labels
 from ..persistence import as_graph
 from .assignment import assign_groups, check_counts
 

@@ -18,7 +18,8 @@ of the three C++ kernels stand in.
 
 The modules: :mod:`.landscapes` (:class:`Landscape`, :class:`Silhouette`),
 :mod:`.images` (:class:`PersistenceImage`), :mod:`.betti` (:class:`BettiCurve`),
-:mod:`.topological_vector` (:class:`TopologicalVector`), :mod:`.preprocessing`
+:mod:`.topological_vector` (:class:`TopologicalVector`), :mod:`.points`
+(:class:`PersistentPoints`, the segmenter's reading of the most persistent points), :mod:`.preprocessing`
 (:class:`DiagramSelector`, :class:`DiagramScaler`, :class:`Clamping`), all on the shared
 batch machinery of :mod:`.batch` (flat pairs, grids, padding, chunks, the C++ kernels).
 
@@ -65,6 +66,7 @@ Examples
 from .betti import BettiCurve
 from .images import PersistenceImage
 from .landscapes import Landscape, Silhouette
+from .points import PersistentPoints
 from .preprocessing import Clamping, DiagramScaler, DiagramSelector
 from .topological_vector import TopologicalVector
 
@@ -74,6 +76,7 @@ __all__ = [
     "PersistenceImage",
     "BettiCurve",
     "TopologicalVector",
+    "PersistentPoints",
     "DiagramSelector",
     "DiagramScaler",
     "Clamping",

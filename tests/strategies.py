@@ -162,3 +162,28 @@ def strip(xs, ny: int = 11) -> tuple[np.ndarray, np.ndarray]:
             a, b, c, e = i * ny + j, (i + 1) * ny + j, (i + 1) * ny + j + 1, i * ny + j + 1
             F += [[a, b, c], [a, c, e]]
     return V, np.array(F)
+
+
+def knife_sheet(n: int = 30, h: float = 1e-3):
+    """A closed, double-sided square sheet of side 1 and thickness ``h``: a top and a bottom
+    grid of ``n x n`` vertices that share their boundary, so the whole rim is a knife edge
+    (a fold of nearly 180 degrees, as at a cup's rim). Returns ``(vertices, faces)``,
+    outward-wound."""
+    xs = np.linspace(0.0, 1.0, n)
+    X, Y = np.meshgrid(xs, xs, indexing="ij")
+    border = (X == 0) | (X == 1) | (Y == 0) | (Y == 1)
+    top = np.column_stack([X.ravel(), Y.ravel(), (16 * h * X * (1 - X) * Y * (1 - Y)).ravel()])
+    inner = ~border.ravel()
+    idx_top = np.arange(n * n).reshape(n, n)
+    idx_bot = idx_top.ravel().copy()
+    idx_bot[inner] = n * n + np.arange(inner.sum())
+    idx_bot = idx_bot.reshape(n, n)
+    faces = []
+    for i in range(n - 1):
+        for j in range(n - 1):
+            a, b, c, d = idx_top[i, j], idx_top[i + 1, j], idx_top[i + 1, j + 1], idx_top[i, j + 1]
+            faces += [[a, b, c], [a, c, d]]
+            a, b, c, d = idx_bot[i, j], idx_bot[i + 1, j], idx_bot[i + 1, j + 1], idx_bot[i, j + 1]
+            faces += [[a, c, b], [a, d, c]]
+    return np.vstack([top, top[inner] * [1.0, 1.0, -1.0]]), np.array(faces, dtype=np.int64)
+

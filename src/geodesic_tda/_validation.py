@@ -276,6 +276,11 @@ def as_proba(proba: Any, n_vertices: int, min_classes: int = 0) -> np.ndarray:
     P = np.asarray(proba, dtype=np.float64)
     if P.ndim != 2 or P.shape[0] != n_vertices or P.shape[1] < min_classes:
         raise ValueError(f"proba must have shape (n_vertices, n_classes) = ({n_vertices}, c), got {P.shape}")
+    bad = ~np.isfinite(P)
+    if bad.any():
+        row = int(np.argmax(bad.any(axis=1)))
+        raise ValueError(f"proba must be finite, got {P[row].tolist()} at row {row} "
+                         f"({int(bad.any(axis=1).sum())} rows with NaN or inf)")
     return P
 
 

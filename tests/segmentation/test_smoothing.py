@@ -9,7 +9,9 @@ from strategies import strip
 import geodesic_tda as gt
 from geodesic_tda.persistence import MeshGraph
 from geodesic_tda.segmentation import (
+    assign_regions,
     crease_strength,
+    face_vote,
     smooth_probabilities,
 )
 
@@ -69,3 +71,56 @@ def test_smoothing_moves_a_boundary_onto_a_crease():
         Q = 0.1 * P + 0.9 * W @ Q
     np.testing.assert_allclose(smooth_probabilities(g, P, crease=3.0), Q / Q.sum(axis=1, keepdims=True),
                                rtol=1e-10)
+
+
+def _log_domain_walk(graph, log_factor):
+    """The walk's rows by definition: each vertex's softmax of log(1 / length) + log_factor
+    over its edges (scipy's logsumexp), dense."""
+    from scipy.special import logsumexp
+
+    n, e = graph.n_vertices, graph.edges
+    logw = np.log(1.0 / graph.edge_lengths) + log_factor
+    W = np.zeros((n, n))
+    for v in range(n):
+        mine = np.flatnonzero((e[:, 0] == v) | (e[:, 1] == v))
+        if mine.size:
+            other = np.where(e[mine, 0] == v, e[mine, 1], e[mine, 0])
+            W[v, other] = np.exp(logw[mine] - logsumexp(logw[mine]))
+    return W
+
+
+@pytest.mark.parametrize("crease", [3.0, 23.0, 60.0, 1e4])
+def test_smoothing_on_a_knife_edge(crease):
+    # on a knife edge the crease factors underflow (23: 1/degree overflowed into NaN before the
+    # log-domain rows; 60: whole rows of zeros, the rim left unsmoothed): the smoothed
+    # probabilities are finite, rows sum to 1, and equal the exact rows' iteration
+    from strategies import knife_sheet
+
+    from geodesic_tda.geometry import crease_log_factor, walk_matrix
+
+    V, F = knife_sheet(30)
+    graph = MeshGraph(V, F)
+    lf = crease_log_factor(graph, crease)
+    if crease >= 23.0:  # some rows' weights all underflow, or nearly (exp(-708) is the smallest double)
+        assert lf.min() < -690
+    W = walk_matrix(graph, lf).toarray()
+    np.testing.assert_allclose(W, _log_domain_walk(graph, lf), rtol=1e-9, atol=1e-15)
+    P = np.tile([0.7, 0.3], (len(V), 1))
+    P[::7] = [0.2, 0.8]
+    Q = smooth_probabilities(graph, P, crease=crease)
+    assert np.isfinite(Q).all() and np.allclose(Q.sum(axis=1), 1.0)
+    R = P.copy()
+    for _ in range(20):
+        R = 0.1 * P + 0.9 * (W @ R)
+    np.testing.assert_allclose(Q, R / R.sum(axis=1, keepdims=True), rtol=1e-10)
+
+
+def test_post_processing_refuses_non_finite_probabilities(humans):
+    lm = humans[0]
+    P = np.full((lm.n_vertices, 3), 1 / 3)
+    P[5, 1] = np.nan
+    for step in (lambda: smooth_probabilities(lm, P), lambda: face_vote(lm, P),
+                 lambda: assign_regions(lm, P, [1, 1, 1])):
+        with pytest.raises(ValueError, match=r"proba must be finite, got \[0.333.*nan.*\] at row 5"):
+            step()
+

@@ -6,7 +6,7 @@ The modules, each importing only those above it in this list:
 * :mod:`.scale`: :func:`mesh_scale` (geodesic diameter or ``sqrt(area)``);
 * :mod:`.laplacian`: :func:`walk_matrix`, :func:`neighbourhood_features`,
   :func:`cotangent_laplacian`, :func:`heat_operator`, :func:`heat_features`;
-* :mod:`.crease`: :func:`crease_strength`, :func:`crease_factor`;
+* :mod:`.crease`: :func:`crease_strength`, :func:`crease_log_factor`;
 * :mod:`.shape`: :func:`local_shape_features`, :func:`frame_features`, surface samples and
   normals;
 * :mod:`.branches`: the shape as a trunk with branches seen from its centre
@@ -22,8 +22,9 @@ from .branches import (
     branch_of,
     shape_centre,
 )
-from .crease import crease_factor, crease_strength
+from .crease import crease_log_factor, crease_strength
 from .laplacian import (
+    TINY_WEIGHT,
     as_heat_radii,
     cotangent_laplacian,
     heat_features,
@@ -45,6 +46,7 @@ __all__ = [
     "geodesic_diameter",
     "mesh_scale",
     "diameter_or",
+    "TINY_WEIGHT",
     "walk_matrix",
     "neighbourhood_features",
     "cotangent_laplacian",
@@ -52,7 +54,7 @@ __all__ = [
     "heat_operator",
     "as_heat_radii",
     "crease_strength",
-    "crease_factor",
+    "crease_log_factor",
     "frame_features",
     "local_shape_features",
     "local_shape_names",

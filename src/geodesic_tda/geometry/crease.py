@@ -1,7 +1,7 @@
 """How sharply the surface folds: concave creases, where parts of a shape tend to meet.
 
 :func:`crease_strength` measures the fold around each vertex (concave folds first), and
-:func:`crease_factor` turns it into per-edge weights for averaging that should not cross a
+:func:`crease_log_factor` turns it into per-edge (log) weights for averaging that should not cross a
 crease (the segmenter's smoothing).
 """
 
@@ -16,7 +16,7 @@ from .._validation import as_scale, describe
 from ..persistence import MeshGraph, as_graph
 from .laplacian import heat_operator
 
-__all__ = ["crease_strength", "crease_factor"]
+__all__ = ["crease_strength", "crease_log_factor"]
 
 
 def crease_strength(mesh: Any, *, radius: float = 0.005, convex: float = 0.2,
@@ -104,8 +104,12 @@ def crease_strength(mesh: Any, *, radius: float = 0.005, convex: float = 0.2,
     return np.maximum(heat_operator(graph, (float(radius),), scale)(c[:, None])[:, 1], 0.0)
 
 
-def crease_factor(graph: MeshGraph, crease: float) -> np.ndarray | None:
-    """Per edge ``exp(-crease * c / mean c)``, ``c`` the mean :func:`crease_strength` of its ends."""
+def crease_log_factor(graph: MeshGraph, crease: float) -> np.ndarray | None:
+    """Per edge ``-crease * c / mean c``, ``c`` the mean :func:`crease_strength` of its two
+    ends (the mean over the edges with ``c > 0``): the log of the factor by which
+    :func:`~geodesic_tda.geometry.walk_matrix` weakens the edge. None when ``crease`` is 0
+    or the surface has no crease. A log, because on a knife edge (a cup's rim) ``c`` reaches
+    hundreds of times its mean and the factor itself underflows to 0."""
     if crease == 0:
         return None
     c = crease_strength(graph)
@@ -113,5 +117,4 @@ def crease_factor(graph: MeshGraph, crease: float) -> np.ndarray | None:
     positive = ce[ce > 0]
     if not positive.size:
         return None
-    return np.exp(-float(crease) * ce / positive.mean())
-
+    return -float(crease) * ce / positive.mean()

@@ -21,21 +21,61 @@ from ..mesh import as_mesh
 from ..persistence import MeshGraph, as_graph
 from .scale import mesh_scale
 
-__all__ = ["walk_matrix", "neighbourhood_features", "cotangent_laplacian", "heat_features", "heat_operator",
+__all__ = ["TINY_WEIGHT", "walk_matrix", "neighbourhood_features", "cotangent_laplacian", "heat_features", "heat_operator",
            "as_heat_radii"]
 
 
-def walk_matrix(graph: MeshGraph, factor: np.ndarray | None = None) -> sp.csr_matrix:
-    """Row-stochastic neighbour averaging, edge weights 1 / length (times ``factor`` per edge)."""
+#: A row of :func:`walk_matrix` whose weights all lie below this is normalized in the log domain.
+TINY_WEIGHT = 1e-250
+
+
+def walk_matrix(graph: MeshGraph, log_factor: np.ndarray | None = None) -> sp.csr_matrix:
+    """Row-stochastic neighbour averaging: each vertex averages its neighbours with edge
+    weights ``1 / length``, times ``exp(log_factor)`` per edge when given.
+
+    A row normalizes its own weights, so a factor common to a vertex's edges cancels.
+    Where every weight of a row would be smaller than :data:`TINY_WEIGHT` (a vertex all of
+    whose edges lie on a sharp crease, factors down to ``exp(-900)``), the row is
+    normalized in the log domain instead (its largest log-weight subtracted first), which
+    gives the same averages as exact arithmetic where floating point would underflow to
+    0 / 0. A vertex without edges keeps a zero row.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.geometry import walk_matrix
+    >>> path = ([[0, 0, 0], [1, 0, 0], [3, 0, 0], [1, 1, 0]], [[0, 1, 3], [1, 2, 3]])
+    >>> W = walk_matrix(path, log_factor=np.full(5, -2000.0))   # exp(-2000) == 0.0 in floating point
+    >>> bool(np.allclose(W.sum(axis=1), 1.0)), bool(np.allclose(W.toarray(), walk_matrix(path).toarray()))
+    (True, True)
+    """
+    graph = as_graph(graph)
     e, w = graph.edges, graph.edge_lengths
     n = graph.n_vertices
     positive = w[w > 0]
     floor = positive.min() if positive.size else 1.0
     inv = 1.0 / np.maximum(w, floor)
-    if factor is not None:
-        inv = inv * factor
-    W = sp.csr_matrix((np.concatenate([inv, inv]), (np.concatenate([e[:, 0], e[:, 1]]),
-                                                    np.concatenate([e[:, 1], e[:, 0]]))), shape=(n, n))
+    rows, cols = np.concatenate([e[:, 0], e[:, 1]]), np.concatenate([e[:, 1], e[:, 0]])
+    if log_factor is None:
+        vals = np.concatenate([inv, inv])
+    else:
+        log_factor = np.asarray(log_factor, dtype=np.float64)
+        if log_factor.shape != (len(e),) or np.isnan(log_factor).any() or (log_factor == np.inf).any():
+            raise ValueError(f"log_factor must hold one number < inf per edge, shape ({len(e)},), "
+                             f"got {describe(log_factor)}")
+        weighted = inv * np.exp(log_factor)
+        vals = np.concatenate([weighted, weighted])
+        top = np.zeros(n)
+        np.maximum.at(top, rows, vals)
+        weak = top < TINY_WEIGHT
+        weak[np.bincount(rows, minlength=n) == 0] = False
+        if weak.any():
+            logs = np.concatenate([np.log(inv) + log_factor] * 2)
+            peak = np.full(n, -np.inf)
+            np.maximum.at(peak, rows, logs)
+            redo = weak[rows]
+            vals[redo] = np.exp(logs[redo] - peak[rows[redo]])
+    W = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
     deg = np.asarray(W.sum(axis=1)).ravel()
     deg[deg == 0] = 1.0
     return sp.diags(1.0 / deg) @ W

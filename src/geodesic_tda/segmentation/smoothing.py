@@ -2,7 +2,7 @@
 
 :func:`smooth_probabilities`: iterated neighbourhood voting (label spreading) or the
 mean-field inference of a Potts random field, over the edge graph, optionally weighted
-against crossing concave creases (:func:`~geodesic_tda.geometry.crease_factor`).
+against crossing concave creases (:func:`~geodesic_tda.geometry.crease_log_factor`).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import as_choice, as_proba, describe
-from ..geometry.crease import crease_factor
+from ..geometry.crease import crease_log_factor
 from ..geometry.laplacian import walk_matrix
 from ..persistence import as_graph
 
@@ -87,7 +87,7 @@ def smooth_probabilities(mesh: Any, proba: Any, *, method: str = "vote", n_iter:
         raise ValueError(f"crease must be a finite number >= 0, got {describe(crease)}")
     if method == "none" or n_iter == 0 or strength == 0:
         return P / np.maximum(P.sum(axis=1, keepdims=True), 1e-300)
-    W = walk_matrix(graph, crease_factor(graph, crease))
+    W = walk_matrix(graph, crease_log_factor(graph, crease))
     if method == "vote":
         Q = P.copy()
         for _ in range(int(n_iter)):

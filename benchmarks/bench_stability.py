@@ -51,6 +51,7 @@ from _meshes import creature, psb_root  # noqa: E402
 import geodesic_tda as gt  # noqa: E402
 from geodesic_tda.datasets import make_humanoid  # noqa: E402
 from geodesic_tda.diagrams import atomic_write  # noqa: E402
+from geodesic_tda.plotting import plot_diagram_overlay  # noqa: E402
 from geodesic_tda.stability import (  # noqa: E402
     basepoint_pairs,
     nearby_basepoints,
@@ -58,7 +59,6 @@ from geodesic_tda.stability import (  # noqa: E402
     nearby_remesh,
     nearby_shapes,
     perturb_vertices,
-    plot_diagram_overlay,
 )
 
 PSB = {"Human 1": ("Human", 1), "Ant 81": ("Ant", 81), "Hand 181": ("Hand", 181), "Airplane 61": ("Airplane", 61)}

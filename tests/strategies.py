@@ -162,3 +162,19 @@ def strip(xs, ny: int = 11) -> tuple[np.ndarray, np.ndarray]:
             a, b, c, e = i * ny + j, (i + 1) * ny + j, (i + 1) * ny + j + 1, i * ny + j + 1
             F += [[a, b, c], [a, c, e]]
     return V, np.array(F)
+
+
+def bumpy_sphere():
+    """An icosphere with a few long bumps: distinct, non-symmetric diagrams (a ``gt.Mesh``)."""
+    import pytest
+
+    import geodesic_tda as gt
+
+    trimesh = pytest.importorskip("trimesh")
+    s = trimesh.creation.icosphere(subdivisions=3)
+    v = np.asarray(s.vertices)
+    r = np.ones(len(v))
+    for direction, h, w in (((0, 0, 1), 1.2, 0.2), ((1, 0, 0.2), 0.8, 0.15), ((-0.5, 0.7, -0.4), 1.5, 0.1)):
+        u = np.asarray(direction, float) / np.linalg.norm(direction)
+        r += h * np.exp(-(1 - v @ u) / w)
+    return gt.Mesh(v * r[:, None], np.asarray(s.faces))

@@ -1,13 +1,14 @@
 """Stability: diagram distances against gudhi, the stability bound on random
 meshes and perturbations (a theorem: any violation beyond 1e-9 is a bug), closer
-basepoints giving closer diagrams, the pictures and the CLI helper."""
+basepoints giving closer diagrams (the pictures: tests/plotting/test_stability.py; the
+command: tests/cli/test_stability.py)."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from reference import bottleneck_reference, edge_graph, gudhi_diagram, reference_distances
-from strategies import sphere_meshes, torus_meshes
+from strategies import bumpy_sphere, sphere_meshes, torus_meshes
 
 import geodesic_tda as gt
 from geodesic_tda.stability import (
@@ -17,11 +18,6 @@ from geodesic_tda.stability import (
     nearby_basepoints,
     nearby_shapes,
     perturb_vertices,
-    plot_bound_scatter,
-    plot_diagram_overlay,
-    run_stability_cli,
-    save_figure,
-    stability_figure,
 )
 
 gudhi = pytest.importorskip("gudhi")
@@ -146,18 +142,6 @@ def test_bound_holds_for_perturbed_shapes(mesh, noise, smooth, seed):
         assert np.all(rep.distance == 0.0)
 
 
-def bumpy_sphere():
-    """An icosphere with a few long bumps: distinct, non-symmetric diagrams."""
-    trimesh = pytest.importorskip("trimesh")
-    s = trimesh.creation.icosphere(subdivisions=3)
-    v = np.asarray(s.vertices)
-    r = np.ones(len(v))
-    for direction, h, w in (((0, 0, 1), 1.2, 0.2), ((1, 0, 0.2), 0.8, 0.15), ((-0.5, 0.7, -0.4), 1.5, 0.1)):
-        u = np.asarray(direction, float) / np.linalg.norm(direction)
-        r += h * np.exp(-(1 - v @ u) / w)
-    return gt.Mesh(v * r[:, None], np.asarray(s.faces))
-
-
 def _closer_is_closer(mesh):
     g = gt.MeshGraph(mesh)
     far = float(g.distances([0]).max())
@@ -256,41 +240,6 @@ def test_report_summary_and_text():
     assert "3 pairs" in rep.to_text() and "violated: 0 times" in rep.to_text()
     bad = StabilityReport("shapes", np.array([[0, 0]]), np.array([1.0 + 1e-6]), np.array([1.0]), np.array([1.0]))
     assert bad.n_violations == 1
-
-
-# -- pictures and the CLI helper -----------------------------------------------------------------------
-
-
-def test_pictures(tmp_path):
-    a = np.array([[-2.0, np.inf], [-1.0, -0.5], [-1.5, -1.4]])
-    b = np.array([[-2.2, np.inf], [-1.1, -0.4]])
-    ax = plot_diagram_overlay(a, b)
-    offsets = [c.get_offsets() for c in ax.collections]
-    assert [len(o) for o in offsets] == [3, 2]
-    assert np.isfinite(np.asarray(offsets[0])).all()  # inf drawn on the top line
-    rep = StabilityReport("shapes", np.array([[0, 0], [1, 1]]), np.array([0.1, 0.2]), np.array([0.2, 0.2]),
-                          np.array([0.2, 0.2]))
-    ax = plot_bound_scatter(rep)
-    assert len(ax.lines) == 1 and np.array_equal(ax.lines[0].get_xdata(), ax.lines[0].get_ydata())
-    fig = stability_figure(rep, a, b, title="t")
-    path = save_figure(fig, tmp_path / "f.png")
-    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert [p.name for p in tmp_path.iterdir()] == ["f.png"]  # no temporary left behind
-    with pytest.raises(TypeError, match="report must be a StabilityReport"):
-        plot_bound_scatter({"distance": []})
-    with pytest.raises(FileNotFoundError, match="does not exist"):
-        save_figure(fig, tmp_path / "missing" / "f.png")
-
-
-def test_run_stability_cli(tmp_path):
-    m = bumpy_sphere()
-    out, text = run_stability_cli(m, n_pairs=30, seed=0, figure=tmp_path / "s.png")
-    assert set(out) == {"neighbours", "distances", "noise"}
-    assert all(v["n_violations"] == 0 for v in out.values())
-    assert out["neighbours"]["n_pairs"] == 30 and "mesh-edge neighbours" in text
-    assert (tmp_path / "s.png").is_file()
-    again, _ = run_stability_cli(m, n_pairs=30, seed=0)
-    assert again == out
 
 
 # -- two poses of one body ----------------------------------------------------------------------

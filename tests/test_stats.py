@@ -445,7 +445,3 @@ def test_compare_meshes_same_and_different_shapes():
     diff = stats.compare_meshes(sphere, box, n_basepoints=30, n_permutations=199, seed=1)
     assert same.p_value > 0.01
     assert diff.p_value < 0.01
-    result, text = stats.run_mmd_cli(sphere, box, basepoints=30, permutations=199, seed=1)
-    assert result.p_value == diff.p_value and "different" in text and "1/sqrt(surface area)" in text
-    with pytest.raises(ValueError, match="alpha must be in"):
-        stats.run_mmd_cli(sphere, box, alpha=2.0)

@@ -15,8 +15,8 @@ this yields two experiments:
   (Remeshed copies need a vertex correspondence and are not handled yet.)
 
 Both return a :class:`StabilityReport` saying how tight the bound is (the
-distribution of ``d_B / bound``). The figures are drawn with matplotlib's
-object API (no pyplot, no global backend change) and written atomically.
+distribution of ``d_B / bound``). Their figures are in :mod:`geodesic_tda.plotting`
+(:func:`~geodesic_tda.plotting.stability_figure`).
 
 Distances between diagrams (:func:`diagram_distance`): the bottleneck distance of
 the finite parts is computed here, exactly, by bipartite matching
@@ -37,8 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_choice, as_diagram, as_positive_int
-from .plotting import save_figure  # one atomic figure writer for the package
+from ._validation import as_choice, as_diagram, as_positive_int, as_rng, describe
 
 __all__ = [
     "diagram_distance",
@@ -48,26 +47,13 @@ __all__ = [
     "nearby_shapes",
     "nearby_poses",
     "perturb_vertices",
-    "plot_diagram_overlay",
-    "plot_bound_scatter",
-    "stability_figure",
-    "save_figure",
     "subdivided_copy",
     "nearby_remesh",
-    "run_stability_cli",
 ]
 
 _METRICS = ("bottleneck", "wasserstein")
 # a diagram distance above its bound by more than this is a bug (the bound is a theorem)
 _TOLERANCE = 1e-9
-
-
-def _describe(x: Any) -> str:
-    if isinstance(x, np.ndarray):
-        return f"an array of shape {x.shape}"
-    return type(x).__name__
-
-
 
 
 def diagram_distance(
@@ -280,14 +266,6 @@ def _as_graph(mesh: Any, graph: Any):
     return MeshGraph(mesh)
 
 
-def _as_rng(seed: Any) -> np.random.Generator:
-    if isinstance(seed, np.random.Generator):
-        return seed
-    if seed is None or (isinstance(seed, numbers.Integral) and not isinstance(seed, bool)):
-        return np.random.default_rng(seed)
-    raise TypeError(f"seed must be None, an int or a numpy Generator, got {_describe(seed)}")
-
-
 def basepoint_pairs(
     mesh: Any, n_pairs: int = 200, *, at: Any = None, seed: Any = None, graph: Any = None
 ) -> np.ndarray:
@@ -312,7 +290,7 @@ def basepoint_pairs(
     """
     g = _as_graph(mesh, graph)
     k = as_positive_int(n_pairs, "n_pairs")
-    rng = _as_rng(seed)
+    rng = as_rng(seed, "seed")
     if at is None:
         edges = np.asarray(g.edges, dtype=np.int64)
         if edges.shape[0] == 0:
@@ -395,7 +373,7 @@ def _as_pairs(pairs: Any, n_vertices: int) -> np.ndarray:
     try:
         arr = np.asarray(pairs)
     except Exception:
-        raise TypeError(f"pairs must be a (P, 2) array of vertex indices, got {_describe(pairs)}") from None
+        raise TypeError(f"pairs must be a (P, 2) array of vertex indices, got {describe(pairs)}") from None
     if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
         raise TypeError(f"pairs must be a (P, 2) array of integer vertex indices, got dtype {arr.dtype}")
     if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] == 0:
@@ -467,7 +445,7 @@ def _sample_basepoints(basepoints: Any, n_vertices: int, n_basepoints: int, seed
 
     if basepoints is None:
         k = min(as_positive_int(n_basepoints, "n_basepoints"), n_vertices)
-        basepoints = np.sort(_as_rng(seed).choice(n_vertices, size=k, replace=False))
+        basepoints = np.sort(as_rng(seed, "seed").choice(n_vertices, size=k, replace=False))
     return as_basepoints(basepoints, n_vertices)
 
 
@@ -616,7 +594,7 @@ def nearby_poses(
     """
     from .datasets import repose_humanoid
 
-    rng = _as_rng(seed)
+    rng = as_rng(seed, "seed")
     other = repose_humanoid(humanoid, pose, seed=rng, blend=blend)
     rep = nearby_shapes(humanoid, other, basepoints, n_basepoints=n_basepoints, seed=rng, essential=essential)
     rep.metadata.update(pose=other.metadata["pose"], reposed_from=other.metadata["reposed_from"])
@@ -656,8 +634,8 @@ def perturb_vertices(mesh: Any, noise: float = 0.05, *, seed: Any = None, smooth
     if isinstance(noise, bool) or not isinstance(noise, numbers.Real) or not (np.isfinite(noise) and noise >= 0):
         raise ValueError(f"noise must be a finite number >= 0, got {noise!r}")
     if not isinstance(smooth, (bool, np.bool_)):
-        raise TypeError(f"smooth must be True or False, got {_describe(smooth)}")
-    rng = _as_rng(seed)
+        raise TypeError(f"smooth must be True or False, got {describe(smooth)}")
+    rng = as_rng(seed, "seed")
     v, f = m.vertices, m.faces
     e = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
     e = e[e[:, 0] != e[:, 1]]
@@ -673,176 +651,3 @@ def perturb_vertices(mesh: Any, noise: float = 0.05, *, seed: Any = None, smooth
         rms = float(np.sqrt(np.mean(disp**2))) or 1.0
         disp *= scale / rms
     return Mesh(v + disp, f, name=m.name)
-
-
-# -- pictures ---------------------------------------------------------------------------------
-
-
-def _new_axes(ax, figsize=(5.0, 5.0)):
-    if ax is not None:
-        return ax
-    from matplotlib.figure import Figure
-
-    return Figure(figsize=figsize, layout="constrained").add_subplot()
-
-
-def plot_diagram_overlay(
-    diagram_1: Any, diagram_2: Any, *, labels: tuple[str, str] = ("$D_x$", "$D_y$"), ax=None, title=None
-):
-    """Two diagrams on one set of axes, with the diagonal; essential classes
-    (death ``inf``) are drawn on a dashed line above the finite points.
-
-    Returns the matplotlib ``Axes`` (of a new ``Figure`` when ``ax`` is None).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from geodesic_tda.stability import plot_diagram_overlay
-    >>> ax = plot_diagram_overlay(np.array([[-2.0, np.inf], [-1.0, -0.5]]), np.array([[-2.1, np.inf]]))
-    >>> len(ax.collections)
-    2
-    """
-    a, b = as_diagram(diagram_1, "diagram_1"), as_diagram(diagram_2, "diagram_2")
-    ax = _new_axes(ax)
-    both = np.vstack([a, b])
-    fin = both[np.isfinite(both)]
-    lo, hi = (float(fin.min()), float(fin.max())) if fin.size else (-1.0, 0.0)
-    if hi <= lo:
-        hi = lo + 1.0
-    pad = 0.05 * (hi - lo)
-    top = hi + 4 * pad
-    ax.plot([lo - pad, top], [lo - pad, top], color="0.6", lw=1, zorder=0)
-    if np.isinf(both[:, 1]).any():
-        ax.axhline(top, color="0.6", ls="--", lw=1, zorder=0)
-        ax.text(1.01, top, "inf", transform=ax.get_yaxis_transform(), va="center", ha="left",
-                color="0.4", fontsize=8)
-    for d, lab, marker, colour in ((a, labels[0], "o", "tab:blue"), (b, labels[1], "x", "tab:red")):
-        y = np.where(np.isinf(d[:, 1]), top, d[:, 1])
-        style = {"facecolors": "none", "edgecolors": colour} if marker == "o" else {"c": colour}
-        ax.scatter(d[:, 0], y, marker=marker, s=28, label=f"{lab} ({len(d)} points)", **style)
-    ax.set_xlim(lo - pad, top + pad)
-    ax.set_ylim(lo - pad, top + 2 * pad)
-    ax.set_xlabel("birth")
-    ax.set_ylabel("death")
-    ax.set_aspect("equal")
-    ax.legend(loc="lower right", fontsize=8)
-    if title:
-        ax.set_title(title, fontsize=10)
-    return ax
-
-
-def plot_bound_scatter(report: StabilityReport, *, ax=None, title=None, label=None):
-    """Scatter of ``d_B`` against the bound, with the line ``y = x``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from geodesic_tda.stability import StabilityReport, plot_bound_scatter
-    >>> r = StabilityReport("basepoints", np.array([[0, 1]]), np.array([0.5]), np.array([1.0]), np.array([0.7]))
-    >>> ax = plot_bound_scatter(r)
-    >>> ax.get_xlabel()
-    'bound d(x, y)'
-    """
-    if not isinstance(report, StabilityReport):
-        raise TypeError(f"report must be a StabilityReport, got {type(report).__name__}")
-    ax = _new_axes(ax)
-    top = float(max(report.bound.max(initial=0.0), report.distance.max(initial=0.0))) or 1.0
-    ax.plot([0, 1.05 * top], [0, 1.05 * top], color="k", lw=1, label="$y = x$ (the bound)")
-    s = report.summary()
-    lab = label or f"{s['n_pairs']} pairs, median ratio {s['ratio_median']:.2f}"
-    ax.scatter(report.bound, report.distance, s=12, alpha=0.6, label=lab)
-    ax.set_xlim(0, 1.05 * top)
-    ax.set_ylim(0, 1.05 * top)
-    what = "d(x, y)" if report.kind == "basepoints" else "$\\|d_x - d'_x\\|_\\infty$"
-    ax.set_xlabel(f"bound {what}")
-    ax.set_ylabel("bottleneck distance $d_B$")
-    ax.set_aspect("equal")
-    ax.legend(loc="upper left", fontsize=8)
-    if title:
-        ax.set_title(title, fontsize=10)
-    return ax
-
-
-def stability_figure(report: StabilityReport, diagram_1: Any, diagram_2: Any, *, title=None, labels=("$D_x$", "$D_y$")):
-    """A two-panel ``Figure``: the two diagrams of one pair overlaid, and the scatter."""
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(10.0, 5.0), layout="constrained")
-    left, right = fig.subplots(1, 2)
-    plot_diagram_overlay(diagram_1, diagram_2, ax=left, labels=labels, title="one pair of diagrams")
-    plot_bound_scatter(report, ax=right, title="bottleneck distance against the bound")
-    if title:
-        fig.suptitle(title)
-    return fig
-
-
-# -- command line ---------------------------------------------------------------------------------
-
-
-def run_stability_cli(
-    mesh: Any,
-    *,
-    n_pairs: int = 200,
-    noise: float = 0.05,
-    seed: int | None = 0,
-    figure: Any = None,
-) -> tuple[dict, str]:
-    """What ``geodesic-tda stability MESH`` does: the three experiments below,
-    as a dict of summaries and a report text, and optionally a PNG figure (one
-    pair's diagrams overlaid, and the scatter). Nothing is printed.
-
-    The experiments: ``n_pairs`` random mesh-edge neighbours; ``n_pairs`` pairs
-    at random distances up to a quarter of the largest distance from a random
-    vertex; ``n_pairs`` basepoints on ``perturb_vertices(mesh, noise)``.
-
-    Returns
-    -------
-    (dict, str)
-        ``{"neighbours": summary, "distances": summary, "noise": summary}``
-        and the text.
-    """
-    from pathlib import Path
-
-    from .mesh import as_mesh, load_mesh
-    from .persistence import MeshGraph
-
-    name = Path(mesh).name if isinstance(mesh, (str, Path)) else "mesh"
-    m = load_mesh(mesh) if isinstance(mesh, (str, Path)) else as_mesh(mesh)
-    k = as_positive_int(n_pairs, "n_pairs")
-    rng = _as_rng(seed)
-    g = MeshGraph(m)
-    neighbours = nearby_basepoints(g, basepoint_pairs(g, k, seed=rng))
-    d0 = g.distances([int(rng.integers(m.n_vertices))])[0]
-    far = float(d0[np.isfinite(d0)].max())
-    targets = rng.uniform(0.0, 0.25 * far, size=k)
-    spread = nearby_basepoints(g, basepoint_pairs(g, k, at=targets, seed=rng))
-    shaped = nearby_shapes(m, perturb_vertices(m, noise, seed=rng), n_basepoints=k, seed=rng)
-    out = {
-        "neighbours": neighbours.summary(),
-        "distances": spread.summary(),
-        "noise": {**shaped.summary(), "noise": float(noise)},
-    }
-    text = "\n".join(
-        [
-            f"{name}: {m.n_vertices} vertices, {g.n_edges} edges",
-            "mesh-edge neighbours:",
-            _indent(neighbours.to_text()),
-            f"pairs at distances up to {0.25 * far:.4g}:",
-            _indent(spread.to_text()),
-            f"same basepoints on a copy with vertex noise {noise:g} x mean edge length:",
-            _indent(shaped.to_text()),
-        ]
-    )
-    if figure is not None:
-        i = int(np.argmax(spread.distance))
-        x, y = spread.pairs[i]
-        ds = g.diagrams([x, y])
-        fig = stability_figure(spread, ds[0], ds[1], title=name,
-                               labels=(f"$D_{{{x}}}$", f"$D_{{{y}}}$"))
-        save_figure(fig, figure)
-        text += f"\nfigure written to {figure}"
-    return out, text
-
-
-def _indent(text: str) -> str:
-    return "\n".join("  " + line for line in text.splitlines())

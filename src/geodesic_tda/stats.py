@@ -32,7 +32,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ._validation import as_positive_int
+from ._validation import as_positive_int, as_rng, describe
 from .diagrams import DiagramSet
 
 __all__ = [
@@ -43,7 +43,6 @@ __all__ = [
     "diagram_family",
     "compare_meshes",
     "format_mmd_report",
-    "run_mmd_cli",
 ]
 
 _KERNELS = ("gaussian", "sliced_wasserstein", "precomputed")
@@ -111,12 +110,6 @@ class MMDResult:
 # -- inputs ------------------------------------------------------------------------
 
 
-def _describe(x: Any) -> str:
-    if isinstance(x, np.ndarray):
-        return f"an array of shape {x.shape}"
-    return type(x).__name__
-
-
 def _as_family(obj: Any, name: str) -> tuple[str, Any]:
     """Classify ``obj`` as ``("diagrams", list of (p, 2) arrays)`` or
     ``("vectors", (k, d) float64 array)``."""
@@ -139,7 +132,7 @@ def _as_family(obj: Any, name: str) -> tuple[str, Any]:
         else:
             raise ValueError(
                 f"{name} must be a DiagramSet, a list of (p, 2) diagrams or a 2-D (k, d) "
-                f"array of vectors, got {_describe(obj)}"
+                f"array of vectors, got {describe(obj)}"
             )
     if isinstance(obj, (list, tuple)):
         items = list(obj)
@@ -163,7 +156,7 @@ def _as_family(obj: Any, name: str) -> tuple[str, Any]:
         )
     raise TypeError(
         f"{name} must be a DiagramSet, a list of (p, 2) diagrams or a 2-D (k, d) array, "
-        f"got {_describe(obj)}"
+        f"got {describe(obj)}"
     )
 
 
@@ -177,20 +170,6 @@ def _finite(diagrams: list[np.ndarray]) -> list[np.ndarray]:
     return out
 
 
-def _as_rng(random_state: Any) -> np.random.Generator:
-    if isinstance(random_state, np.random.Generator):
-        return random_state
-    if isinstance(random_state, np.random.RandomState):
-        return np.random.default_rng(random_state.randint(0, 2**31 - 1))
-    if random_state is None or isinstance(random_state, (numbers.Integral, np.random.SeedSequence)):
-        if isinstance(random_state, bool):
-            raise TypeError("random_state must be None, an int or a numpy Generator, got a bool")
-        return np.random.default_rng(random_state)
-    raise TypeError(
-        f"random_state must be None, an int or a numpy Generator, got {_describe(random_state)}"
-    )
-
-
 def _as_bandwidth(bandwidth: Any) -> float | None:
     """``None`` for the median heuristic, else a positive finite float."""
     if isinstance(bandwidth, str):
@@ -198,7 +177,7 @@ def _as_bandwidth(bandwidth: Any) -> float | None:
             raise ValueError(f"bandwidth must be 'median' or a positive number, got {bandwidth!r}")
         return None
     if isinstance(bandwidth, bool) or not isinstance(bandwidth, numbers.Real):
-        raise TypeError(f"bandwidth must be 'median' or a positive number, got {_describe(bandwidth)}")
+        raise TypeError(f"bandwidth must be 'median' or a positive number, got {describe(bandwidth)}")
     h = float(bandwidth)
     if not (np.isfinite(h) and h > 0):
         raise ValueError(f"bandwidth must be 'median' or a positive finite number, got {h}")
@@ -590,8 +569,8 @@ def mmd_test(
     """
     B = as_positive_int(n_permutations, "n_permutations")
     if not isinstance(unbiased, (bool, np.bool_)):
-        raise TypeError(f"unbiased must be True or False, got {_describe(unbiased)}")
-    rng = _as_rng(random_state)
+        raise TypeError(f"unbiased must be True or False, got {describe(unbiased)}")
+    rng = as_rng(random_state)
     K, m, name, h, _ = _gram(X, Y, kernel, bandwidth, vectorizer, labels, num_directions)
     n = K.shape[0] - m
     need = 2 if unbiased else 1
@@ -725,11 +704,11 @@ def diagram_family(
     k = as_positive_int(n_basepoints, "n_basepoints")
     as_choice(sampling, ("area", "uniform"), "sampling")
     if not isinstance(normalize, (bool, np.bool_)):
-        raise TypeError(f"normalize must be True or False, got {_describe(normalize)}")
+        raise TypeError(f"normalize must be True or False, got {describe(normalize)}")
     nv = mesh.n_vertices
     if k > nv:
         raise ValueError(f"n_basepoints must be at most the number of vertices ({nv}), got {k}")
-    rng = _as_rng(seed)
+    rng = as_rng(seed, "seed")
     if sampling == "area":
         w = mesh.vertex_areas()
         if np.count_nonzero(w) < k:  # isolated or degenerate vertices: fall back to uniform
@@ -784,7 +763,7 @@ def compare_meshes(
     >>> r.sizes
     (20, 20)
     """
-    rng = _as_rng(seed)
+    rng = as_rng(seed, "seed")
     fams = [
         diagram_family(
             m, n_basepoints, seed=rng, sampling=sampling, normalize=normalize, essential=essential
@@ -829,42 +808,3 @@ def format_mmd_report(
         f"  p-value {result.p_value:.4g} with {result.n_permutations} permutations\n"
         f"  decision at alpha = {alpha:g}: {verdict}"
     )
-
-
-def run_mmd_cli(
-    path_a: Any,
-    path_b: Any,
-    *,
-    basepoints: int = 100,
-    permutations: int = 1000,
-    seed: int | None = 0,
-    alpha: float = 0.05,
-    normalize: bool = True,
-    kernel: str = "gaussian",
-) -> tuple[MMDResult, str]:
-    """What ``geodesic-tda mmd A.off B.off`` does: load both meshes, compare
-    their diagram families, and return the result with its report text.
-
-    Nothing is printed: the caller prints the text.
-    """
-    from pathlib import Path
-
-    from .mesh import load_mesh
-
-    if not 0.0 < float(alpha) < 1.0:
-        raise ValueError(f"alpha must be in (0, 1), got {alpha!r}")
-    meshes = [load_mesh(p) if isinstance(p, (str, Path)) else p for p in (path_a, path_b)]
-    names = tuple(Path(p).name if isinstance(p, (str, Path)) else f"mesh {i}" for i, p in enumerate((path_a, path_b)))
-    result = compare_meshes(
-        meshes[0],
-        meshes[1],
-        n_basepoints=basepoints,
-        n_permutations=permutations,
-        seed=seed,
-        normalize=normalize,
-        kernel=kernel,
-    )
-    text = format_mmd_report(result, names=names, alpha=alpha)
-    if normalize:
-        text += "\n  (diagrams scaled by 1/sqrt(surface area))"
-    return result, text

@@ -1,9 +1,24 @@
-"""Pictures: shaded meshes coloured by values or labels, persistence diagrams, and the
-atomic PNG writer (:func:`save_figure`); matplotlib with the Agg backend.
+"""Pictures: shaded meshes coloured by values or labels, persistence diagrams, the stability
+experiments, and the atomic figure writer (:func:`save_figure`); matplotlib's object API
+(no ``pyplot``), so it runs headless.
 
-The modules: :mod:`.figures` (meshes, diagrams, saving).
+The modules: :mod:`.mesh` (meshes, the label palette), :mod:`.diagrams` (persistence
+diagrams), :mod:`.stability` (the stability experiments' figures), :mod:`.figure` (saving).
 """
 
-from .figures import label_colors, plot_diagram, plot_diagrams, plot_mesh, save_figure
+from .diagrams import plot_diagram, plot_diagrams
+from .figure import save_figure
+from .mesh import label_colors, plot_mesh, plot_truth_and_prediction
+from .stability import plot_bound_scatter, plot_diagram_overlay, stability_figure
 
-__all__ = ["plot_mesh", "plot_diagram", "plot_diagrams", "save_figure", "label_colors"]
+__all__ = [
+    "plot_mesh",
+    "plot_truth_and_prediction",
+    "label_colors",
+    "plot_diagram",
+    "plot_diagrams",
+    "plot_diagram_overlay",
+    "plot_bound_scatter",
+    "stability_figure",
+    "save_figure",
+]

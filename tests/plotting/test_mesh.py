@@ -1,53 +1,19 @@
-"""Pictures: they are written, are valid PNGs, show something, and the colours mean what they say."""
+"""Mesh pictures: they are written, are valid PNGs, show something, and the colours mean what
+they say."""
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import numpy as np
 import pytest
-import trimesh
 from conftest import PSB_ROOT
 from matplotlib.colors import rgb_to_hsv, to_rgb
 from matplotlib.figure import Figure
+from png_checks import check_png, non_background
 
 import geodesic_tda as gt
 from geodesic_tda.datasets import HUMAN_PARTS, make_humanoid
-from geodesic_tda.plotting import figures as plotting_figures
-from geodesic_tda.plotting import label_colors, plot_diagram, plot_diagrams, plot_mesh, save_figure
-
-PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-def _read_png(path: Path) -> np.ndarray:
-    from matplotlib.image import imread
-
-    return imread(str(path))[..., :3]  # floats in [0, 1]
-
-
-def _non_background(img: np.ndarray) -> np.ndarray:
-    return np.any(img < 0.97, axis=-1)
-
-
-def _check_png(path: Path, min_bytes: int = 5000) -> np.ndarray:
-    assert path.is_file()
-    data = path.read_bytes()
-    assert data[:8] == PNG_MAGIC
-    assert len(data) > min_bytes
-    leftovers = [p for p in path.parent.iterdir() if p.name.endswith(".tmp")]
-    assert leftovers == []
-    return _read_png(path)
-
-
-@pytest.fixture(scope="module")
-def humanoid():
-    return make_humanoid(n_vertices=1500, seed=3)
-
-
-@pytest.fixture
-def sphere():
-    return trimesh.creation.icosphere(subdivisions=2)
+from geodesic_tda.plotting import label_colors, plot_mesh, save_figure
+from geodesic_tda.plotting import mesh as plotting_figures
 
 
 def _two_triangles():
@@ -57,14 +23,11 @@ def _two_triangles():
     return gt.Mesh(v, f)
 
 
-# -- plot_mesh ----------------------------------------------------------------------------------
-
-
 def test_humanoid_labels_png(humanoid, tmp_path):
     ax = plot_mesh(humanoid, labels=humanoid.vertex_labels, title="parts")
     path = save_figure(ax.figure, tmp_path / "labels.png")
-    img = _check_png(path, min_bytes=20000)
-    drawn = _non_background(img)
+    img = check_png(path, min_bytes=20000)
+    drawn = non_background(img)
     assert 0.05 < drawn.mean() < 0.9
     # the legend names every part present, with the LabeledMesh's own part names
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
@@ -86,8 +49,8 @@ def test_values_png_with_basepoint_and_colorbar(humanoid, tmp_path):
     lo, hi = cbar.get_ylim()
     assert np.isclose(lo, d.min()) and np.isclose(hi, d.max())
     assert [t.get_text() for t in ax.get_legend().get_texts()] == ["basepoint 5"]
-    img = _check_png(save_figure(fig, tmp_path / "dist.png"))
-    assert _non_background(img).mean() > 0.05
+    img = check_png(save_figure(fig, tmp_path / "dist.png"))
+    assert non_background(img).mean() > 0.05
     # the basepoint marker is pure red, which viridis never is
     red = (img[..., 0] > 0.85) & (img[..., 1] < 0.15) & (img[..., 2] < 0.15)
     assert red.sum() > 10
@@ -255,85 +218,7 @@ def test_real_mesh_picture(tmp_path):
         pytest.skip(f"Labeled PSB data not present at {PSB_ROOT}")
     [m] = load_labeled_psb(PSB_ROOT, "Human", ids=[1])
     ax = plot_mesh(m, labels=m.face_labels, title="Human 1")
-    img = _check_png(save_figure(ax, tmp_path / "human1.png"), min_bytes=20000)
-    assert _non_background(img).mean() > 0.03
+    img = check_png(save_figure(ax, tmp_path / "human1.png"), min_bytes=20000)
+    assert non_background(img).mean() > 0.03
     names = [t.get_text() for t in ax.get_legend().get_texts()]
     assert names == [m.part_names[i] for i in np.unique(m.face_labels)]
-
-
-# -- diagrams -----------------------------------------------------------------------------------
-
-
-def test_plot_diagram_points_and_inf_line(tmp_path):
-    dgm = np.array([[-3.0, np.inf], [-2.0, -1.0], [-1.5, -0.5]])
-    ax = plot_diagram(dgm, title="x", label="D")
-    (coll,) = ax.collections
-    xy = coll.get_offsets()
-    assert np.allclose(xy[1:], dgm[1:])
-    assert xy[0, 0] == -3.0
-    top = xy[0, 1]
-    assert top > -0.5  # the inf point sits above every finite point
-    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
-    assert len(dashed) == 1 and np.allclose(dashed[0].get_ydata(), top)
-    assert any(t.get_text() == "inf" for t in ax.texts)
-    lo, hi = ax.get_ylim()
-    assert lo < -3.0 + 1e-12 and hi > top
-    img = _check_png(save_figure(ax, tmp_path / "d.png"))
-    assert _non_background(img).mean() > 0.01
-
-
-def test_plot_diagram_finite_and_empty():
-    ax = plot_diagram(np.array([[-2.0, -1.0]]))
-    assert not [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
-    ax = plot_diagram(np.empty((0, 2)))
-    assert len(ax.collections) == 1
-
-
-def test_plot_diagrams_overlay():
-    ds = gt.geodesic_diagrams(make_humanoid(1500, seed=1, return_labels=False), basepoints=[0, 10, 20])
-    ax = plot_diagrams(ds, title="three")
-    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["x = 0", "x = 10", "x = 20"]
-    assert len(ax.collections) == 3
-    ax = plot_diagrams(ds.to_list(), labels=["a", "b", "c"])
-    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["a", "b", "c"]
-    many = plot_diagrams([np.array([[-1.0, -0.5]])] * 12)
-    assert many.get_legend() is None
-
-
-@pytest.mark.parametrize(
-    "call, exc, match",
-    [
-        (lambda: plot_diagram(np.zeros((3, 3))), ValueError, r"diagram must be an \(m, 2\) array"),
-        (lambda: plot_diagram(np.array([[np.nan, 1.0]])), ValueError, "diagram contains NaN"),
-        (lambda: plot_diagram(np.array([[-1.0, -np.inf]])), ValueError, "diagram has a death at -inf"),
-        (lambda: plot_diagram(np.array([[-np.inf, 0.0]])), ValueError, "diagram has an infinite birth"),
-        (lambda: plot_diagram([["a", "b"]]), TypeError, "diagram must be an"),
-        (lambda: plot_diagrams([]), ValueError, "diagrams is empty"),
-        (lambda: plot_diagrams("abc"), TypeError, "diagrams must be a DiagramSet or a list"),
-        (lambda: plot_diagrams([np.zeros((1, 2))], labels=["a", "b"]), ValueError, "labels must be a sequence of 1 strings"),
-        (lambda: plot_diagram(np.zeros((1, 2)), ax=Figure().add_subplot(projection="3d")), TypeError, "2-D matplotlib Axes"),
-    ],
-)
-def test_plot_diagram_errors(call, exc, match):
-    with pytest.raises(exc, match=match):
-        call()
-
-
-# -- save_figure --------------------------------------------------------------------------------
-
-
-def test_save_figure_formats_and_errors(tmp_path):
-    ax = plot_diagram(np.array([[-1.0, np.inf]]))
-    p = save_figure(ax.figure, tmp_path / "d.svg")
-    assert p.read_bytes().lstrip().startswith(b"<?xml")
-    p = save_figure(ax, tmp_path / "noext")
-    assert p.read_bytes()[:8] == PNG_MAGIC
-    with pytest.raises(TypeError, match="fig must be a matplotlib Figure or Axes"):
-        save_figure("fig", tmp_path / "x.png")
-    with pytest.raises(ValueError, match="unknown image format 'xyz'"):
-        save_figure(ax, tmp_path / "x.xyz")
-    with pytest.raises(ValueError, match="dpi must be a positive number"):
-        save_figure(ax, tmp_path / "x.png", dpi=0)
-    with pytest.raises(FileNotFoundError, match="does not exist"):
-        save_figure(ax, tmp_path / "missing" / "x.png")
-    assert sorted(os.listdir(tmp_path)) == ["d.svg", "noext"]

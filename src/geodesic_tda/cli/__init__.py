@@ -1,0 +1,116 @@
+"""The ``geodesic-tda`` command line.
+
+Subcommands::
+
+    geodesic-tda diagrams MESH [--basepoints 0,17,... | --n-basepoints K --seed S]
+                          [--essential inf|drop|finite] [--min-persistence X]
+                          [--threads N] -o OUT.npz
+    geodesic-tda demo [--n-vertices 3000] [--out-dir DIR] [--seed S]
+    geodesic-tda segment --train A.off:A_labels.txt [--train ...] --predict B.off -o B_labels.txt
+                         [--png B.png] [--truth B_labels.txt]
+                         [--sample N | --decimate N] [--transfer map|nearest|geodesic]
+    geodesic-tda evaluate --root DIR --category Human [--protocol within|loo|across] [--ids 1-10]
+    geodesic-tda mmd A.off B.off [--basepoints 100] [--permutations 1000]
+    geodesic-tda stability MESH [--pairs 200] [--noise 0.05] [--png FIG.png]
+    geodesic-tda --version
+
+A mistake of the user (a missing file, a malformed option, a vertex index out
+of range) prints one line ``geodesic-tda <command>: error: ...`` on stderr and
+exits with status 2, without a traceback. Progress bars (tqdm, on stderr) are
+shown on long steps when stderr is a terminal, unless ``--quiet``.
+
+One module per command (:mod:`.diagrams`, :mod:`.demo`, :mod:`.segment`,
+:mod:`.evaluate`, :mod:`.mmd`, :mod:`.stability`), each with ``add_parser`` and
+``run``; :mod:`.common` holds the argument types, file checks, progress and clock,
+:mod:`.segmenter` the options and training files of the commands that train a
+segmenter. A new command is a new module added to ``COMMANDS``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from collections.abc import Sequence
+
+from . import demo, diagrams, evaluate, mmd, segment, stability
+from .common import PROG, Parser, UsageError, one_line
+
+__all__ = ["main", "build_parser", "UsageError"]
+
+# the command modules, in the order of the help
+COMMANDS = (diagrams, demo, segment, evaluate, mmd, stability)
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``geodesic-tda`` (for documentation and tests)."""
+    parser = Parser(
+        prog=PROG,
+        description="Geodesic H0 persistence diagrams of mesh vertices, and what to do with them.",
+    )
+    parser.add_argument("--version", action="version", version=f"{PROG} {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+
+    common = Parser(add_help=False)
+    common.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+    for command in COMMANDS:
+        command.add_parser(sub, common)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 2 usage or input error).
+
+    Examples
+    --------
+    >>> from geodesic_tda.cli import main
+    >>> main(["--version"])  # doctest: +ELLIPSIS
+    geodesic-tda ...
+    0
+    """
+    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    where = PROG
+    out = sys.stdout
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help(out)
+            return 2
+        where = f"{PROG} {args.command}"
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            print(f"{where}: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+        with warnings.catch_warnings():
+            # the library's warnings (UserWarning, e.g. a mesh with several components)
+            # are shown once each, as one line
+            warnings.simplefilter("default", UserWarning)
+            warnings.showwarning = show
+            return int(args.run(args, out))
+    except SystemExit as exc:  # --help, --version
+        return int(exc.code or 0) if not isinstance(exc.code, str) else 2
+    except UsageError as exc:
+        if where == PROG and argv:
+            command = next((a for a in argv if not a.startswith("-")), None)
+            if command in sub_commands():
+                where = f"{PROG} {command}"
+        print(f"{where}: error: {one_line(exc)}", file=sys.stderr)
+        return 2
+    except (ValueError, TypeError, IndexError, OSError) as exc:  # the library's input errors
+        print(f"{where}: error: {one_line(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{where}: interrupted", file=sys.stderr)
+        return 130
+
+
+def sub_commands() -> tuple[str, ...]:
+    """The names of the commands (``diagrams``, ``demo``, ...)."""
+    return tuple(c.__name__.rsplit(".", 1)[-1] for c in COMMANDS)

@@ -1,0 +1,41 @@
+"""``geodesic-tda mmd``: the test runs and reports; bad arguments."""
+
+from __future__ import annotations
+
+import pytest
+import trimesh
+from cli_helpers import assert_usage_error, run
+
+from geodesic_tda.cli.mmd import compare_files
+
+
+def test_mmd_runs(capsys, spheres):
+    a, b = spheres
+    code, out, err = run(capsys, "mmd", a, b, "--basepoints", 20, "--permutations", 99, "--seed", 3)
+    assert code == 0, err
+    assert "p-value" in out and "a.off" in out and "b.off" in out
+    assert "99 permutations" in out
+
+
+def test_mmd_bad_arguments(capsys, spheres, tmp_path):
+    a, _ = spheres
+    assert_usage_error(capsys, ["mmd", a, tmp_path / "none.off"], "mesh file not found")
+    (tmp_path / "zipped.off.gz").write_bytes(b"")  # named in the error, not read
+    assert_usage_error(capsys, ["mmd", a, tmp_path / "zipped.off"], "zipped.off.gz' exists: pass that name")
+    assert_usage_error(capsys, ["mmd", a, a, "--alpha", "2"], "argument --alpha: must be a number in (0, 1)")
+    assert_usage_error(capsys, ["mmd", a, a, "--basepoints", "100000"], "n_basepoints must be at most")
+
+
+def test_compare_files_equals_compare_meshes():
+    """The command's library call (formerly ``stats.run_mmd_cli``) is ``compare_meshes`` plus
+    the report text."""
+    from geodesic_tda import stats
+
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    box = trimesh.creation.box(extents=(4.0, 1.0, 1.0))
+    box = box.subdivide().subdivide().subdivide()
+    diff = stats.compare_meshes(sphere, box, n_basepoints=30, n_permutations=199, seed=1)
+    result, text = compare_files(sphere, box, basepoints=30, permutations=199, seed=1)
+    assert result.p_value == diff.p_value and "different" in text and "1/sqrt(surface area)" in text
+    with pytest.raises(ValueError, match="alpha must be in"):
+        compare_files(sphere, box, alpha=2.0)

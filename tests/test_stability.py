@@ -242,6 +242,27 @@ def test_report_summary_and_text():
     assert bad.n_violations == 1
 
 
+def test_report_text_says_what_it_means():
+    """A distance above the bound by a rounding error is said to be within the tolerance (it
+    read as a contradiction: "violated: 0 times (largest distance - bound: 5.41e-16)"); no pair
+    with a positive bound gives words, not NaN statistics."""
+    pairs, bound = np.array([[0, 1], [1, 2]]), np.array([1.0, 2.0])
+    rounding = StabilityReport("basepoints", pairs, bound + [2.0**-50, 0.0], bound, bound)  # 1 + 8.88e-16
+    assert rounding.n_violations == 0
+    assert ("bound violated: 0 times (largest distance - bound: 8.88e-16, within the floating-point "
+            "tolerance of 1e-09 x max(1, bound))") in rounding.to_text()
+    below = StabilityReport("basepoints", pairs, bound - 0.1, bound, bound)
+    assert "(largest distance - bound: -0.1)" in below.to_text() and "tolerance" not in below.to_text()
+    same = StabilityReport("basepoints", np.array([[3, 3], [4, 4]]), np.zeros(2), np.zeros(2), np.zeros(2))
+    text = same.to_text()
+    assert "nan" not in text.lower() and "d_B / bound: undefined, no pair has a positive bound" in text
+    assert np.isnan(same.summary()["sup_norm_over_bound_median"])  # a ratio of no pairs: undefined
+    mixed = StabilityReport("basepoints", np.array([[0, 1], [2, 2]]), np.array([0.5, 0.0]),
+                            np.array([1.0, 0.0]), np.array([0.8, 0.0]))
+    assert mixed.summary()["sup_norm_over_bound_median"] == 0.8  # the pair with bound 0 left out
+    assert "(the 1 pair with a positive bound)" in mixed.to_text()
+
+
 # -- two poses of one body ----------------------------------------------------------------------
 
 

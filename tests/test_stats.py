@@ -433,6 +433,12 @@ def test_diagram_family_errors():
         stats.diagram_family(mesh, 5, sampling="poisson")
     with pytest.raises(TypeError, match="normalize must be True or False"):
         stats.diagram_family(mesh, 5, normalize="yes")
+    from geodesic_tda import Mesh
+
+    huge = Mesh(np.asarray(mesh.vertices) * 1e155, mesh.faces, name="huge")
+    with pytest.raises(ValueError, match=r"mesh 'huge' is too large for float64: its vertex areas overflow "
+                                         r"\(coordinates up to 1e\+155\); rescale it"):
+        stats.diagram_family(huge, 5)
 
 
 def test_compare_meshes_same_and_different_shapes():

@@ -212,14 +212,17 @@ class StabilityReport:
         return int(np.count_nonzero(self.excess > _TOLERANCE * np.maximum(1.0, self.bound)))
 
     def summary(self) -> dict:
-        """Counts and ratio quantiles, as plain Python numbers (JSON-ready)."""
+        """Counts and ratio quantiles, as plain Python numbers (JSON-ready); the ratios are
+        over the pairs with a positive bound (NaN when there is none)."""
         r = self.ratio
         r = r[np.isfinite(r)]
         q = np.quantile(r, [0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 1.0]).tolist() if r.size else [float("nan")] * 7
-        s = self.sup_norm / np.where(self.bound > 0, self.bound, 1.0)
+        positive = self.bound > 0
+        s = self.sup_norm[positive] / self.bound[positive]
         return {
             "kind": self.kind,
             "n_pairs": int(self.pairs.shape[0]),
+            "n_positive_bound": int(np.count_nonzero(positive)),
             "n_violations": self.n_violations,
             "max_excess": float(self.excess.max()) if self.excess.size else 0.0,
             "ratio_min": q[0],
@@ -237,16 +240,40 @@ class StabilityReport:
         }
 
     def to_text(self) -> str:
-        """A short, human-readable account of :meth:`summary`."""
+        """A short, human-readable account of :meth:`summary`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from geodesic_tda.stability import StabilityReport
+        >>> r = StabilityReport("shapes", np.array([[0, 0], [1, 1]]), np.array([0.5, 1.0 + 1e-15]),
+        ...                     np.array([1.0, 1.0]), np.array([1.0, 1.0]))
+        >>> print(r.to_text())
+        stability (shapes): 2 pairs, bound ||d_x - d'_x||_inf
+          bound violated: 0 times (largest distance - bound: 1.11e-15, within the floating-point tolerance of 1e-09 x max(1, bound))
+          d_B / bound: median 0.750, 10%-90% [0.550, 0.950], max 1.000, tight (> 0.99) for 50.0% of pairs
+        """
         s = self.summary()
         what = "d(x, y)" if self.kind == "basepoints" else "||d_x - d'_x||_inf"
+        excess = f"largest distance - bound: {s['max_excess']:.3g}"
+        if s["n_violations"] == 0 and s["max_excess"] > 0:
+            excess += f", within the floating-point tolerance of {_TOLERANCE:g} x max(1, bound)"
         lines = [
             f"stability ({self.kind}): {s['n_pairs']} pairs, bound {what}",
-            f"  bound violated: {s['n_violations']} times (largest distance - bound: {s['max_excess']:.3g})",
+            f"  bound violated: {s['n_violations']} times ({excess})",
+        ]
+        if s["n_positive_bound"] == 0:
+            lines.append("  d_B / bound: undefined, no pair has a positive bound (each pair is one vertex "
+                         "twice, or two meshes that agree there)")
+            return "\n".join(lines)
+        lines.append(
             f"  d_B / bound: median {s['ratio_median']:.3f}, 10%-90% "
             f"[{s['ratio_q10']:.3f}, {s['ratio_q90']:.3f}], max {s['ratio_max']:.3f}, "
-            f"tight (> 0.99) for {100 * s['fraction_tight']:.1f}% of pairs",
-        ]
+            f"tight (> 0.99) for {100 * s['fraction_tight']:.1f}% of pairs"
+            + ("" if s["n_positive_bound"] == s["n_pairs"] else
+               f" (the {s['n_positive_bound']} pair{'s' if s['n_positive_bound'] != 1 else ''} with a "
+               "positive bound)")
+        )
         if self.kind == "basepoints":
             lines.append(
                 f"  ||d_x - d_y||_inf / d(x, y): median {s['sup_norm_over_bound_median']:.3f}"
@@ -462,7 +489,7 @@ def _same_basepoints(kind: str, m1, m2, bp: np.ndarray, essential: str, extend=N
     ds1, ds2 = g1.diagrams(bp, essential=essential), g2.diagrams(bp, essential=essential)
     dist = np.array([diagram_distance(ds1[i], ds2[i]) for i in range(bp.size)])
     both = np.isfinite(D1) & np.isfinite(D2)
-    sup = np.where(both, np.abs(D1 - D2), 0.0).max(axis=1)
+    sup = np.abs(np.subtract(D1, D2, out=np.zeros_like(D1), where=both)).max(axis=1)
     return StabilityReport(kind, np.column_stack([bp, bp]), dist, sup, sup.copy(), {"essential": essential})
 
 

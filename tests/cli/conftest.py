@@ -68,3 +68,11 @@ def psb_root(labelled_humanoids, tmp_path_factory):
         for name in (f"{m.id}.off", f"{m.id}_labels.txt"):
             shutil.copy(src / name, root / "Toy" / name)
     return root
+
+
+@pytest.fixture
+def terminal(monkeypatch):
+    """Make the command line believe stderr is a terminal, so it draws its progress bars."""
+    from geodesic_tda.cli import common
+
+    monkeypatch.setattr(common, "is_terminal", lambda: True)

@@ -75,7 +75,7 @@ def test_diagrams_several_components_warns_on_one_line(capsys, tmp_path):
         (["--essential", "forever"], "argument --essential: invalid choice: 'forever'"),
         (["--min-persistence", "-1"], "argument --min-persistence: must be a finite number >= 0"),
         (["--min-persistence", "abc"], "must be a number >= 0, got 'abc'"),
-        (["--threads", "0"], "argument --threads: must be an integer >= 1 (or -1 for all cores)"),
+        (["--threads", "0"], "argument --threads: must be an integer from 1 to 1024 (or -1 for all cores)"),
         (["--n-basepoints", "7"], "--n-basepoints 7 is more than the 6 vertices of octa.off"),
         (["--n-basepoints", "0"], "argument --n-basepoints: must be an integer >= 1"),
         (["--n-basepoints", "2", "--basepoints", "1"], "give --basepoints or --n-basepoints, not both"),
@@ -101,3 +101,62 @@ def test_diagrams_bad_files(capsys, octa_off, tmp_path):
     faces_out = tmp_path / "faces.off"
     faces_out.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n")
     assert_usage_error(capsys, ["diagrams", faces_out, "-o", tmp_path / "x.npz"], "vertex 9")
+
+
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        (["--basepoints", "99999999999999999999999"], "--basepoints: vertex 99999999999999999999999 is out of range"),
+        (["--basepoints", str(2**64 - 1)], f"--basepoints: vertex {2**64 - 1} is out of range"),
+        (["--basepoints", str(2**63)], f"--basepoints: vertex {2**63} is out of range"),
+        (["--n-basepoints", "99999999999999999999999"], "--n-basepoints 99999999999999999999999 is more than the 6"),
+        (["--threads", "1099511627776"], "argument --threads: must be an integer from 1 to 1024 (or -1 for all cores)"),
+    ],
+)
+def test_diagrams_huge_integers_are_one_clear_line(capsys, octa_off, tmp_path, extra, match):
+    out_path = tmp_path / "never.npz"
+    line = assert_usage_error(capsys, ["diagrams", octa_off, *extra, "-o", out_path], match)
+    assert "incompatible function arguments" not in line and "OverflowError" not in line
+    assert not out_path.exists()
+
+
+def test_diagrams_range_checked_before_it_is_expanded(capsys, octa_off, tmp_path, monkeypatch):
+    from geodesic_tda.cli import common
+
+    def never(self):
+        raise AssertionError("the range was expanded before it was checked")
+
+    monkeypatch.setattr(common.IndexList, "indices", never)
+    assert_usage_error(capsys, ["diagrams", octa_off, "--basepoints", "0-50000000", "-o", tmp_path / "x.npz"],
+                       "--basepoints: vertex 6 is out of range: octa.off has 6 vertices")
+
+
+def test_diagrams_face_index_too_large_for_64_bits(capsys, tmp_path):
+    for index in (2**64, 2**64 - 1, 2**63):
+        path = tmp_path / "big_index.off"
+        path.write_text(f"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 {index}\n")
+        line = assert_usage_error(capsys, ["diagrams", path, "-o", tmp_path / "x.npz"], "big_index.off")
+        assert "Overflow" not in line and ("too large" in line or "out of range" in line or "vertex" in line)
+
+
+def test_diagrams_summary_before_computing_and_quiet(capsys, octa_off, tmp_path, monkeypatch, terminal):
+    seen = []
+    original = gt.MeshGraph.iter_diagrams
+
+    def spy(self, *args, **kwargs):
+        seen.append(capsys.readouterr().out)  # what was printed before any diagram
+        yield from original(self, *args, **kwargs)
+
+    monkeypatch.setattr(gt.MeshGraph, "iter_diagrams", spy)
+    code, out, err = run(capsys, "diagrams", octa_off, "-o", tmp_path / "a.npz")
+    assert code == 0, err
+    assert "octa.off: 6 vertices, 12 edges, 1 component" in seen[0]
+    assert "6 basepoints" in out and "written" in out
+    code, out, err = run(capsys, "diagrams", octa_off, "-q", "-o", tmp_path / "b.npz")
+    assert code == 0 and out == "" and err == ""
+    assert gt.DiagramSet.load(tmp_path / "b.npz") == gt.DiagramSet.load(tmp_path / "a.npz")
+
+
+def test_diagrams_bar_on_a_terminal(capsys, octa_off, tmp_path, terminal):
+    code, _, err = run(capsys, "diagrams", octa_off, "-o", tmp_path / "a.npz")
+    assert code == 0 and "diagrams" in err and "basepoint" in err

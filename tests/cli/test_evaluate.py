@@ -63,3 +63,17 @@ def test_evaluate_bad_arguments(capsys, psb_root, tmp_path):
                        "--train-fraction is only for --protocol within")
     assert_usage_error(capsys, [*base, "--category", "Toy", "--ids", "1", "--protocol", "loo"],
                        "needs at least 2 meshes")
+
+
+def test_evaluate_quiet_prints_the_table_only(capsys, psb_root, terminal):
+    args = ["evaluate", "--root", psb_root, "--category", "Toy", "--protocol", "within", "--ids", "0-1",
+            "--train-fraction", 0.2]
+    code, loud, err = run(capsys, *args)
+    assert code == 0, err
+    assert "reading" in err and "protocol within" in err  # bars: the protocols have no progress hook
+    code, out, err = run(capsys, *args, "-q")
+    assert code == 0 and err == ""
+    assert "within-mesh" in out and "read 2 Toy meshes" not in out and "read 2 Toy meshes" in loud
+    mean = [line for line in out.splitlines() if line.strip().startswith("mean")]
+    assert len(mean) == 1 and mean[0] in loud  # the same scores (the table's times may differ)
+

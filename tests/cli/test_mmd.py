@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import re
+
+import numpy as np
 import pytest
 import trimesh
-from cli_helpers import assert_usage_error, run
+from cli_helpers import assert_usage_error, run, write_off
 
+import geodesic_tda as gt
 from geodesic_tda.cli.mmd import compare_files
 
 
@@ -39,3 +43,26 @@ def test_compare_files_equals_compare_meshes():
     assert result.p_value == diff.p_value and "different" in text and "1/sqrt(surface area)" in text
     with pytest.raises(ValueError, match="alpha must be in"):
         compare_files(sphere, box, alpha=2.0)
+
+
+def test_mmd_overflowing_mesh_is_one_clear_line(capsys, tmp_path):
+    """Coordinates of 1e155: edge lengths and areas overflow. Refused in one line that names the
+    mesh (once mesh validation checks the coordinate range, its message comes first)."""
+    s = trimesh.creation.icosphere(subdivisions=2)
+    huge = write_off(tmp_path / "huge.off", gt.Mesh(np.asarray(s.vertices) * 1e155, np.asarray(s.faces)))
+    line = assert_usage_error(capsys, ["mmd", huge, huge, "--basepoints", 10, "--permutations", 9], "huge")
+    assert "NaN" not in line
+
+
+def test_mmd_bounds_and_quiet(capsys, spheres, terminal):
+    a, b = spheres
+    assert_usage_error(capsys, ["mmd", a, b, "--permutations", "99999999999999999999999"],
+                       "argument --permutations: must be an integer from 1 to 10000000")
+    code, out, err = run(capsys, "mmd", a, b, "--basepoints", 20, "--permutations", 99, "-q")
+    assert code == 0 and err == ""
+    assert out.startswith("MMD two-sample test: a.off")
+    assert out.splitlines()[-1] == "  (diagrams scaled by 1/sqrt(surface area))"  # no time under -q
+    code, loud, err = run(capsys, "mmd", a, b, "--basepoints", 20, "--permutations", 99)
+    assert code == 0 and "diagram families and permutations" in err
+    assert loud.startswith(out) and re.fullmatch(r"  \([0-9.]+ m?s\)", loud.splitlines()[-1])  # and the time
+

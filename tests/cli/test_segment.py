@@ -86,8 +86,10 @@ def test_segment_big_mesh_routes_match_library(capsys, labelled_humanoids, tmp_p
 def test_segment_big_mesh_bad_arguments(capsys, labelled_humanoids, tmp_path):
     root, _ = labelled_humanoids
     base = ["segment", "--train", root / "0.off", "--predict", root / "2.off", "-o", tmp_path / "o.txt"]
-    assert_usage_error(capsys, base + ["--sample", "0"], "argument --sample: must be a vertex count >= 1 or a fraction")
+    assert_usage_error(capsys, base + ["--sample", "0"], "argument --sample: must be a vertex count >= 1 (an integer "
+                                                         "such as 500) or a fraction in (0, 1]")
     assert_usage_error(capsys, base + ["--decimate", "1.5"], "argument --decimate: must be a vertex count >= 1")
+    assert_usage_error(capsys, base + ["--sample", "300.0"], "argument --sample: must be a vertex count >= 1")
     assert_usage_error(capsys, base + ["--sample", "10", "--decimate", "10"], "not allowed with argument")
     assert_usage_error(capsys, base + ["--transfer", "nearest"], "--transfer needs --sample N or --decimate N")
     assert_usage_error(capsys, base + ["--sample", "10", "--transfer", "map"], "--transfer map is the decimation")
@@ -112,3 +114,71 @@ def test_segment_bad_arguments(capsys, labelled_humanoids, tmp_path):
     assert_usage_error(capsys, ["segment", "--train", f"{lonely}:{root / '0_labels.txt'}",
                                 "--predict", root / "2.off", "-o", out], "0_labels.txt")
     assert not out.exists()
+
+
+def test_segment_sample_one_point_zero_is_every_vertex(capsys, labelled_humanoids, tmp_path):
+    """``--sample 1.0`` is the fraction 1.0 (every vertex, as the help says), not one vertex."""
+    from geodesic_tda.datasets import LabeledMesh, read_face_labels, vertex_to_face_labels
+    from geodesic_tda.segmentation import VertexSegmenter
+
+    root, meshes = labelled_humanoids
+    out_labels = tmp_path / "pred.txt"
+    code, out, err = run(capsys, "segment", "--train", root / "0.off", "--predict", root / "2.off",
+                         "-o", out_labels, "--train-size", 150, "--seed", 3, "--sample", "1.0")
+    assert code == 0, err
+    assert "--sample 1.0 covers every vertex: the whole mesh signed, nothing transferred" in out
+    target = meshes[2]
+    got, _ = read_face_labels(out_labels, target.n_faces, target.part_names)
+    seg = VertexSegmenter(train_size=150, random_state=3).fit([LabeledMesh(meshes[0].mesh, meshes[0].face_labels,
+                                                                           meshes[0].part_names)])
+    np.testing.assert_array_equal(got, vertex_to_face_labels(target, seg.predict(target.mesh)))
+
+
+@pytest.fixture
+def no_training(monkeypatch):
+    """Training fails the test: every check must come before it."""
+    from geodesic_tda.segmentation import VertexSegmenter
+
+    def fit(self, *args, **kwargs):
+        raise AssertionError("training started before every input was checked")
+
+    monkeypatch.setattr(VertexSegmenter, "fit", fit)
+
+
+def test_segment_checks_every_input_before_training(capsys, labelled_humanoids, tmp_path, no_training):
+    root, _ = labelled_humanoids
+    out = tmp_path / "o.txt"
+    base = ["segment", "--train", root / "0.off", "--predict", root / "2.off", "-o", out]
+    # the true labels of another mesh: the face count does not match
+    assert_usage_error(capsys, base + ["--truth", root / "0_labels.txt"], "0_labels.txt")
+    assert_usage_error(capsys, base + ["--png", tmp_path / "parts.xyz"], "--png file: cannot write")
+    assert_usage_error(capsys, base + ["--decimate", "3"], "--decimate 3 keeps 3 of the")
+    assert_usage_error(capsys, base + ["--distance-profile", "99999999999999999999999"],
+                       "argument --distance-profile: must be an integer from 0 to 1000")
+    assert_usage_error(capsys, base + ["--threads", "1099511627776"], "argument --threads: must be an integer from 1")
+    big_index = tmp_path / "big_index.off"
+    big_index.write_text(f"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 {2**64}\n")
+    assert_usage_error(capsys, ["segment", "--train", root / "0.off", "--predict", big_index, "-o", out],
+                       "big_index.off")
+    assert not out.exists() and not (tmp_path / "parts.xyz").exists()
+
+
+def test_segment_quiet_prints_the_accuracy_only(capsys, labelled_humanoids, tmp_path, terminal):
+    root, _ = labelled_humanoids
+    base = ["segment", "--train", root / "0.off", "--predict", root / "2.off", "--truth", root / "2_labels.txt",
+            "--train-size", 100]
+    code, out, err = run(capsys, *base, "-o", tmp_path / "a.txt", "-q")
+    assert code == 0, err
+    assert err == ""
+    (line,) = out.splitlines()
+    assert line.startswith("accuracy against 2_labels.txt: ")
+    # without -q, on a terminal: the account of the work, and a bar for each long step (the
+    # segmenter has no progress hook yet: training and prediction show their name and time)
+    code, out, err = run(capsys, *base, "-o", tmp_path / "b.txt")
+    assert code == 0, err
+    assert "read 1 training mesh" in out and "trained on" in out and "written" in out
+    assert line in out
+    for step in ("reading", "training", "predicting"):
+        assert step in err, step
+    assert (tmp_path / "a.txt").read_text() == (tmp_path / "b.txt").read_text()
+

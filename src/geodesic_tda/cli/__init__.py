@@ -15,9 +15,13 @@ Subcommands::
     geodesic-tda --version
 
 A mistake of the user (a missing file, a malformed option, a vertex index out
-of range) prints one line ``geodesic-tda <command>: error: ...`` on stderr and
-exits with status 2, without a traceback. Progress bars (tqdm, on stderr) are
-shown on long steps when stderr is a terminal, unless ``--quiet``.
+of range, a number too large) prints one line ``geodesic-tda <command>: error: ...``
+on stderr and exits with status 2, without a traceback; every input is checked
+before the work starts, so a failed check writes nothing. Progress bars (tqdm, on
+stderr) are shown on every long step when stderr is a terminal: a counting bar where
+the command can count (basepoints, meshes, experiments, pictures), the step's name
+and elapsed time where it cannot (training and prediction: the segmenter has no
+progress hook yet). ``-q`` prints only the results.
 
 One module per command (:mod:`.diagrams`, :mod:`.demo`, :mod:`.segment`,
 :mod:`.evaluate`, :mod:`.mmd`, :mod:`.stability`), each with ``add_parser`` and
@@ -58,7 +62,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
 
     common = Parser(add_help=False)
-    common.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+    common.add_argument("-q", "--quiet", action="store_true",
+                        help="no progress bars and no account of the work: print only the results "
+                             "(the report, the table, the accuracy); errors and warnings still go to stderr")
     for command in COMMANDS:
         command.add_parser(sub, common)
     return parser
@@ -103,8 +109,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                 where = f"{PROG} {command}"
         print(f"{where}: error: {one_line(exc)}", file=sys.stderr)
         return 2
-    except (ValueError, TypeError, IndexError, OSError) as exc:  # the library's input errors
+    except (ValueError, TypeError, IndexError, OSError, OverflowError) as exc:  # the library's input errors
         print(f"{where}: error: {one_line(exc)}", file=sys.stderr)
+        return 2
+    except MemoryError as exc:  # e.g. an option asking for arrays larger than the machine
+        print(f"{where}: error: out of memory{': ' + one_line(exc) if str(exc) else ''} "
+              "(ask for fewer basepoints, pairs or permutations)", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"{where}: interrupted", file=sys.stderr)

@@ -13,7 +13,10 @@ import argparse
 import os
 import re
 import sys
+import threading
 import time
+from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +25,8 @@ __all__ = [
     "PROG",
     "UsageError",
     "Parser",
+    "IndexList",
+    "MAX_THREADS",
     "basepoint_list",
     "id_list",
     "int_at_least",
@@ -33,7 +38,12 @@ __all__ = [
     "threads",
     "existing_file",
     "output_path",
+    "figure_path",
+    "output_dir",
+    "is_terminal",
     "progress",
+    "working",
+    "Printer",
     "Clock",
     "seconds",
     "load_mesh",
@@ -57,9 +67,39 @@ class Parser(argparse.ArgumentParser):
 # -- argument types -------------------------------------------------------------------------------
 
 
-def basepoint_list(text: str) -> np.ndarray:
-    """``"0,17,42"`` or ``"0-99,200"`` -> int64 array (ranges are inclusive)."""
-    out: list[int] = []
+@dataclass(frozen=True)
+class IndexList:
+    """Indices as written on the command line, ``"0,17,42"`` or ``"0-99,200"``: the inclusive
+    ranges, kept unexpanded until they are checked against what they index (so that
+    ``0-50000000`` of a 6-vertex mesh is refused at once, and ``99999999999999999999999`` is
+    just a number out of range)."""
+
+    text: str
+    ranges: tuple[tuple[int, int], ...]
+
+    @property
+    def count(self) -> int:
+        """How many indices, repeats included."""
+        return sum(hi - lo + 1 for lo, hi in self.ranges)
+
+    def first_at_least(self, n: int) -> int | None:
+        """The first index, in the order written, that is ``>= n`` (None if there is none)."""
+        for lo, hi in self.ranges:
+            if hi >= n:
+                return max(lo, n)
+        return None
+
+    def indices(self) -> np.ndarray:
+        """The indices, expanded in the order written (int64; check them against their range
+        with :meth:`first_at_least` first)."""
+        if not self.ranges:
+            return np.empty(0, dtype=np.int64)
+        return np.concatenate([np.arange(lo, hi + 1, dtype=np.int64) for lo, hi in self.ranges])
+
+
+def basepoint_list(text: str) -> IndexList:
+    """``"0,17,42"`` or ``"0-99,200"`` -> an :class:`IndexList` (ranges are inclusive)."""
+    ranges: list[tuple[int, int]] = []
     for part in text.split(","):
         part = part.strip()
         m = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
@@ -71,28 +111,38 @@ def basepoint_list(text: str) -> np.ndarray:
         hi = int(m.group(2)) if m.group(2) is not None else lo
         if hi < lo:
             raise argparse.ArgumentTypeError(f"range {part!r} is empty: write it low-high, e.g. 0-99")
-        out.extend(range(lo, hi + 1))
-    return np.asarray(out, dtype=np.int64)
+        ranges.append((lo, hi))
+    return IndexList(text, tuple(ranges))
+
+
+# a list of mesh ids longer than this is a typo (a PSB category has 20 meshes)
+_MAX_IDS = 100_000
 
 
 def id_list(text: str) -> list[int]:
-    """``"1-5,8"`` -> [1, 2, 3, 4, 5, 8] (mesh ids)."""
+    """``"1-5,8"`` -> [1, 2, 3, 4, 5, 8] (mesh ids; at most 100000 of them)."""
     try:
-        return basepoint_list(text).tolist()
+        ids = basepoint_list(text)
     except argparse.ArgumentTypeError:
         raise argparse.ArgumentTypeError(f"must be comma-separated mesh ids such as 1,2,5 or a range 1-10, got {text!r}") from None
+    if ids.count > _MAX_IDS:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} names {ids.count} meshes, more than {_MAX_IDS}: give the ids of meshes that exist, e.g. 1-20"
+        )
+    return ids.indices().tolist()
 
 
-def int_at_least(minimum: int):
-    """An argparse type: an integer >= minimum."""
+def int_at_least(minimum: int, maximum: int | None = None):
+    """An argparse type: an integer >= minimum (and <= maximum, when given)."""
+    expected = f">= {minimum}" if maximum is None else f"from {minimum} to {maximum}"
 
     def parse(text: str) -> int:
         try:
             v = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {text!r}") from None
-        if v < minimum:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"must be an integer {expected}, got {text!r}") from None
+        if v < minimum or (maximum is not None and v > maximum):
+            raise argparse.ArgumentTypeError(f"must be an integer {expected}, got {text!r}")
         return v
 
     return parse
@@ -125,27 +175,37 @@ def probability(text: str) -> float:
 
 
 def vertex_budget(text: str) -> int | float:
-    """A count of vertices (an integer >= 1) or a fraction of the mesh's (a number in (0, 1])."""
-    message = f"must be a vertex count >= 1 or a fraction in (0, 1], got {text!r}"
+    """A count of vertices, written as an integer (``500``: an int >= 1), or a fraction of the
+    mesh's, written with a point or an exponent (``0.1``, ``1.0``: a float in (0, 1])."""
+    message = (f"must be a vertex count >= 1 (an integer such as 500) or a fraction in (0, 1] "
+               f"(such as 0.1, or 1.0 for every vertex), got {text!r}")
+    if re.fullmatch(r"\s*\+?\d+\s*", text):
+        v = int(text)
+        if v < 1:
+            raise argparse.ArgumentTypeError(message)
+        return v
     try:
-        v = float(text)
+        f = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(message) from None
-    if v.is_integer() and v >= 1:
-        return int(v)
-    if 0.0 < v < 1.0:
-        return v
-    raise argparse.ArgumentTypeError(message)
+    if not 0.0 < f <= 1.0:
+        raise argparse.ArgumentTypeError(message)
+    return f
+
+
+# more threads than this is a typo, not a machine (the engine would start that many)
+MAX_THREADS = 1024
 
 
 def threads(text: str) -> int:
-    """An argparse type: a thread count >= 1, or -1 for every core."""
+    """An argparse type: a thread count from 1 to :data:`MAX_THREADS`, or -1 for every core."""
+    message = f"must be an integer from 1 to {MAX_THREADS} (or -1 for all cores), got {text!r}"
     try:
         v = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1 (or -1 for all cores), got {text!r}") from None
-    if v < 1 and v != -1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1 (or -1 for all cores), got {text!r}")
+        raise argparse.ArgumentTypeError(message) from None
+    if not (1 <= v <= MAX_THREADS or v == -1):
+        raise argparse.ArgumentTypeError(message)
     return v
 
 
@@ -175,22 +235,114 @@ def output_path(path: str, what: str) -> Path:
     return p
 
 
+def figure_path(path: str, what: str) -> Path:
+    """:func:`output_path`, and a picture format matplotlib writes (from the suffix)."""
+    from ..plotting import image_format
+
+    p = output_path(path, what)
+    try:
+        image_format(p)
+    except ValueError as exc:
+        raise UsageError(f"{what}: {exc}") from None
+    return p
+
+
+def output_dir(path: str, what: str) -> Path:
+    """Check, before any long computation, that the folder ``path`` exists and is writable or
+    can be made (its nearest existing parent is a writable folder); nothing is created."""
+    p = Path(path)
+    if p.exists():
+        if not p.is_dir():
+            raise UsageError(f"{what} {path!r} exists and is not a directory")
+        if not os.access(p, os.W_OK):
+            raise UsageError(f"{what} {path!r} is not writable")
+        return p
+    parent = p.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK):
+        raise UsageError(f"cannot make {what} {path!r}: {str(parent)!r} is not a writable directory")
+    return p
+
+
 def load_mesh(path: str):
-    """The mesh at ``path`` (a :class:`UsageError` when there is no such file)."""
+    """The mesh at ``path`` (a :class:`UsageError` when there is no such file or it holds a
+    number too large for a 64-bit integer)."""
     from ..mesh import load_mesh as load
 
-    return load(existing_file(path, "mesh file"))
+    p = existing_file(path, "mesh file")
+    try:
+        return load(p)
+    except OverflowError:  # numpy refusing an integer such as 2**64
+        raise UsageError(
+            f"mesh file {str(path)!r} holds an integer too large for 64 bits (a face index must be "
+            "below the number of vertices)"
+        ) from None
 
 
 # -- progress and time ----------------------------------------------------------------------------
+
+
+def is_terminal() -> bool:
+    """Whether stderr is a terminal (progress bars are drawn only there)."""
+    return sys.stderr.isatty()
+
+
+def _bars_off(args) -> bool:
+    return getattr(args, "quiet", False) or not is_terminal()
 
 
 def progress(args, **kwargs):
     """A tqdm bar on stderr, shown only on a terminal and without ``--quiet``."""
     from tqdm import tqdm
 
-    quiet = getattr(args, "quiet", False) or not sys.stderr.isatty()
-    return tqdm(disable=quiet, file=sys.stderr, leave=False, dynamic_ncols=True, **kwargs)
+    return tqdm(disable=_bars_off(args), file=sys.stderr, leave=False, dynamic_ncols=True, **kwargs)
+
+
+@contextmanager
+def working(args, desc: str, *, every: float = 0.5):
+    """An indeterminate bar (the step's name and the time it has taken, redrawn every
+    ``every`` seconds) for a step the command cannot follow from outside, such as training
+    a segmenter (which has no progress hook yet); on a terminal and without ``--quiet``."""
+    if _bars_off(args):
+        yield
+        return
+    from tqdm import tqdm
+
+    bar = tqdm(total=None, desc=desc, bar_format="{desc}: {elapsed}", file=sys.stderr, leave=False)
+    stop = threading.Event()
+
+    def tick():
+        while not stop.wait(every):
+            bar.refresh()
+
+    ticker = threading.Thread(target=tick, daemon=True)
+    ticker.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        ticker.join()
+        bar.close()
+
+
+class Printer:
+    """Where a command prints: :meth:`step` for the account of the work (what was read, how
+    long each step took, the files written), silent under ``--quiet``; :meth:`result` for
+    what the command is run for (a report, an accuracy, a table), always printed."""
+
+    def __init__(self, args, out):
+        self.quiet = bool(getattr(args, "quiet", False))
+        self.out = out
+
+    def step(self, text: str) -> None:
+        """Print ``text`` unless ``--quiet``."""
+        if not self.quiet:
+            print(text, file=self.out)
+
+    def result(self, text: str) -> None:
+        """Print ``text``."""
+        print(text, file=self.out)
 
 
 class Clock:

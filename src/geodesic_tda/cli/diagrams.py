@@ -8,6 +8,7 @@ import time
 import numpy as np
 
 from .common import (
+    Printer,
     UsageError,
     basepoint_list,
     existing_file,
@@ -48,6 +49,7 @@ def run(args, out) -> int:
     from ..diagrams import DiagramSet
     from ..persistence import MeshGraph
 
+    say = Printer(args, out)
     mesh_path = existing_file(args.mesh, "mesh file")
     output = output_path(args.output, "output file")
     if args.basepoints is not None and args.n_basepoints is not None:
@@ -58,13 +60,13 @@ def run(args, out) -> int:
     t_graph = time.perf_counter() - t0
     n = graph.n_vertices
     if args.basepoints is not None:
-        basepoints = args.basepoints
-        bad = basepoints[basepoints >= n]
-        if bad.size:
+        bad = args.basepoints.first_at_least(n)
+        if bad is not None:
             raise UsageError(
-                f"--basepoints: vertex {int(bad[0])} is out of range: {mesh_path.name} has {n} "
+                f"--basepoints: vertex {bad} is out of range: {mesh_path.name} has {n} "
                 f"vertices (valid indices are 0..{n - 1})"
             )
+        basepoints = args.basepoints.indices()
     elif args.n_basepoints is not None:
         if args.n_basepoints > n:
             raise UsageError(f"--n-basepoints {args.n_basepoints} is more than the {n} vertices of {mesh_path.name}")
@@ -72,6 +74,10 @@ def run(args, out) -> int:
         basepoints = np.sort(rng.choice(n, size=args.n_basepoints, replace=False)).astype(np.int64)
     else:
         basepoints = np.arange(n, dtype=np.int64)
+    say.step(
+        f"{mesh_path.name}: {n} vertices, {graph.n_edges} edges, {graph.n_components} "
+        f"component{'s' if graph.n_components != 1 else ''} (read and graph built in {seconds(t_graph)})"
+    )
     k = basepoints.size
     chunk = int(min(4096, max(256, -(-k // 100))))
     options = dict(essential=args.essential, min_persistence=args.min_persistence, n_threads=args.threads)
@@ -86,15 +92,9 @@ def run(args, out) -> int:
     result.metadata.update(mesh=str(mesh_path), n_vertices=n, n_edges=graph.n_edges)
     result.save(output)
     finite = int(np.isfinite(result.pairs[:, 1]).sum())
-    print(
-        f"{mesh_path.name}: {n} vertices, {graph.n_edges} edges, {graph.n_components} "
-        f"component{'s' if graph.n_components != 1 else ''} (read and graph built in {seconds(t_graph)})",
-        file=out,
-    )
-    print(
+    say.step(
         f"{k} basepoint{'s' if k != 1 else ''}: {result.n_pairs} pairs ({finite} finite, "
-        f"essential={args.essential}, min_persistence={args.min_persistence:g}) in {seconds(t_diagrams)}",
-        file=out,
+        f"essential={args.essential}, min_persistence={args.min_persistence:g}) in {seconds(t_diagrams)}"
     )
-    print(f"written {output}", file=out)
+    say.step(f"written {output}")
     return 0

@@ -6,7 +6,17 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from .common import UsageError, id_list, nonnegative_int, output_path, probability, seconds, threads
+from .common import (
+    Printer,
+    UsageError,
+    id_list,
+    nonnegative_int,
+    output_path,
+    probability,
+    seconds,
+    threads,
+    working,
+)
 from .segmenter import add_segmenter_options, make_segmenter
 
 __all__ = ["add_parser", "run"]
@@ -40,7 +50,7 @@ def run(args, out) -> int:
 
     from .._io import atomic_write
     from ..datasets import load_labeled_psb
-    from ..evaluate import across_meshes, format_table, leave_one_mesh_out, within_mesh
+    from ..evaluate import format_table
 
     root = Path(args.root)
     if not root.is_dir():
@@ -52,22 +62,19 @@ def run(args, out) -> int:
         raise UsageError("--test-ids is only for --protocol across")
     if args.protocol != "within" and args.train_fraction is not None:
         raise UsageError("--train-fraction is only for --protocol within (use --train-size for the others)")
+    say = Printer(args, out)
     t0 = time.perf_counter()
     ids = args.ids
     if ids is not None and args.test_ids:
         ids = sorted(set(ids) | set(args.test_ids))
-    meshes = load_labeled_psb(root, args.category, ids=ids)
-    print(f"read {len(meshes)} {meshes[0].category} meshes (ids {', '.join(str(m.id) for m in meshes)}) "
-          f"in {seconds(time.perf_counter() - t0)}", file=out)
-    segmenter = make_segmenter(args)
-    t1 = time.perf_counter()
-    if args.protocol == "within":
-        result = within_mesh(meshes, segmenter, train_fraction=args.train_fraction or 0.05, random_state=args.seed)
-    elif args.protocol == "loo":
-        if len(meshes) < 2:
-            raise UsageError(f"--protocol loo needs at least 2 meshes, got {len(meshes)}")
-        result = leave_one_mesh_out(meshes, segmenter)
-    else:
+    with working(args, "reading"):
+        meshes = load_labeled_psb(root, args.category, ids=ids)
+    say.step(f"read {len(meshes)} {meshes[0].category} meshes (ids {', '.join(str(m.id) for m in meshes)}) "
+             f"in {seconds(time.perf_counter() - t0)}")
+    if args.protocol == "loo" and len(meshes) < 2:
+        raise UsageError(f"--protocol loo needs at least 2 meshes, got {len(meshes)}")
+    train = test = None
+    if args.protocol == "across":
         test_ids = set(args.test_ids)
         missing = sorted(test_ids - {m.id for m in meshes})
         if missing:
@@ -76,11 +83,25 @@ def run(args, out) -> int:
         test = [m for m in meshes if m.id in test_ids]
         if not train:
             raise UsageError("--protocol across: every mesh is a test mesh; leave some to train on")
-        result = across_meshes(train, test, segmenter)
-    print(format_table(result, confusion_matrix=args.confusion), file=out)
-    print(f"({seconds(time.perf_counter() - t1)})", file=out)
+    segmenter = make_segmenter(args)
+    t1 = time.perf_counter()
+    with working(args, f"protocol {args.protocol}"):
+        result = _protocol(args, meshes, segmenter, train, test)
+    say.result(format_table(result, confusion_matrix=args.confusion))
+    say.step(f"({seconds(time.perf_counter() - t1)})")
     if json_path is not None:
         data = json.dumps(result.as_dict(), indent=2, default=str).encode()
         atomic_write(json_path, lambda fh: fh.write(data))
-        print(f"written {json_path}", file=out)
+        say.step(f"written {json_path}")
     return 0
+
+
+def _protocol(args, meshes, segmenter, train, test):
+    """The result of the protocol ``args.protocol`` (``train``/``test``: for ``across``)."""
+    from ..evaluate import across_meshes, leave_one_mesh_out, within_mesh
+
+    if args.protocol == "within":
+        return within_mesh(meshes, segmenter, train_fraction=args.train_fraction or 0.05, random_state=args.seed)
+    if args.protocol == "loo":
+        return leave_one_mesh_out(meshes, segmenter)
+    return across_meshes(train, test, segmenter)

@@ -7,9 +7,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import UsageError, nonnegative_float, nonnegative_int, positive_int
+from .common import UsageError, int_at_least, nonnegative_float, positive_int
 
 __all__ = ["train_pair", "labels_next_to", "part_order", "add_segmenter_options", "make_segmenter"]
+
+# quantile levels of the distance profile: a feature column each
+MAX_PROFILE = 1000
 
 
 def train_pair(text: str) -> tuple[str, str | None]:
@@ -51,9 +54,10 @@ def part_order(names_seen: list[tuple[str, ...]]) -> tuple[str, ...]:
 def add_segmenter_options(p, train_size_help: str) -> None:
     """The options of the segment and evaluate commands that :func:`make_segmenter` reads."""
     p.add_argument("--train-size", type=positive_int, metavar="N", help=train_size_help)
-    p.add_argument("--distance-profile", type=nonnegative_int, metavar="N",
+    p.add_argument("--distance-profile", type=int_at_least(0, MAX_PROFILE), metavar="N",
                    help="the N quantiles and the mean of each vertex's geodesic distances in its features "
-                        "(VertexSegmenter distance_profile; default: the segmenter's, 20; 0: off)")
+                        f"(VertexSegmenter distance_profile; default: the segmenter's, 20; 0: off; at most "
+                        f"{MAX_PROFILE})")
     p.add_argument("--no-area-profile", dest="area_profile", action="store_false",
                    help="count each vertex once in the distance profile, not with its share of the "
                         "surface (VertexSegmenter profile_weights=None)")

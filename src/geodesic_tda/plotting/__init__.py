@@ -7,7 +7,7 @@ diagrams), :mod:`.stability` (the stability experiments' figures), :mod:`.figure
 """
 
 from .diagrams import plot_diagram, plot_diagrams
-from .figure import save_figure
+from .figure import image_format, save_figure
 from .mesh import label_colors, plot_mesh, plot_truth_and_prediction
 from .stability import plot_bound_scatter, plot_diagram_overlay, stability_figure
 
@@ -21,4 +21,5 @@ __all__ = [
     "plot_bound_scatter",
     "stability_figure",
     "save_figure",
+    "image_format",
 ]

@@ -9,7 +9,30 @@ from pathlib import Path
 from .._io import atomic_write
 from .._validation import describe as _describe
 
-__all__ = ["save_figure"]
+__all__ = ["save_figure", "image_format"]
+
+
+def image_format(path: str | os.PathLike) -> str:
+    """The image format :func:`save_figure` writes to ``path``: its suffix (``"png"``,
+    ``"pdf"``, ``"svg"``...), ``"png"`` when there is none; a ``ValueError`` for a suffix
+    matplotlib cannot write.
+
+    Examples
+    --------
+    >>> from geodesic_tda.plotting import image_format
+    >>> image_format("parts.PDF"), image_format("parts")
+    ('pdf', 'png')
+    """
+    p = Path(path)
+    fmt = p.suffix.lstrip(".").lower() or "png"
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    supported = FigureCanvasBase.get_supported_filetypes()
+    if fmt not in supported:
+        raise ValueError(
+            f"cannot write {str(p)!r}: unknown image format {fmt!r} (use one of {', '.join(sorted(supported))})"
+        )
+    return fmt
 
 
 def save_figure(fig, path: str | os.PathLike, *, dpi: int = 120) -> Path:
@@ -35,12 +58,5 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int = 120) -> Path:
     if isinstance(dpi, bool) or not isinstance(dpi, numbers.Real) or not dpi > 0:
         raise ValueError(f"dpi must be a positive number, got {_describe(dpi)}")
     p = Path(path)
-    fmt = p.suffix.lstrip(".").lower() or "png"
-    from matplotlib.backend_bases import FigureCanvasBase
-
-    supported = FigureCanvasBase.get_supported_filetypes()
-    if fmt not in supported:
-        raise ValueError(
-            f"cannot write {str(p)!r}: unknown image format {fmt!r} (use one of {', '.join(sorted(supported))})"
-        )
+    fmt = image_format(p)
     return atomic_write(p, lambda fh: figure.savefig(fh, format=fmt, dpi=dpi))

@@ -7,27 +7,32 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 from .._validation import as_diagram
 from ..stability import StabilityReport
+from .diagrams import death_heights, diagram_frame, new_2d_axes
 
-__all__ = ["plot_diagram_overlay", "plot_bound_scatter", "stability_figure"]
+__all__ = ["plot_diagram_overlay", "plot_bound_scatter", "stability_figure", "experiment_name", "EXPERIMENTS"]
 
 
-def _new_axes(ax, figsize=(5.0, 5.0)):
-    if ax is not None:
-        return ax
-    from matplotlib.figure import Figure
+# what each kind of StabilityReport compares
+EXPERIMENTS = {
+    "basepoints": "two basepoints x, y of one mesh",
+    "shapes": "one basepoint x on two shapes",
+    "remesh": "one basepoint x on a mesh and its remeshed copy",
+}
 
-    return Figure(figsize=figsize, layout="constrained").add_subplot()
+
+def experiment_name(report: StabilityReport) -> str:
+    """What the pairs of ``report`` are, in words (from its ``kind``)."""
+    return EXPERIMENTS.get(report.kind, report.kind)
 
 
 def plot_diagram_overlay(
     diagram_1: Any, diagram_2: Any, *, labels: tuple[str, str] = ("$D_x$", "$D_y$"), ax=None, title=None
 ):
-    """Two diagrams on one set of axes, with the diagonal; essential classes
-    (death ``inf``) are drawn on a dashed line above the finite points.
+    """Two diagrams on one set of axes, with the diagonal; essential classes (death
+    ``inf``) are drawn on a row whose tick reads ``+inf``, past a break in the death axis
+    (as in :func:`~geodesic_tda.plotting.plot_diagram`).
 
     Returns the matplotlib ``Axes`` (of a new ``Figure`` when ``ax`` is None).
 
@@ -40,36 +45,22 @@ def plot_diagram_overlay(
     2
     """
     a, b = as_diagram(diagram_1, "diagram_1"), as_diagram(diagram_2, "diagram_2")
-    ax = _new_axes(ax)
-    both = np.vstack([a, b])
-    fin = both[np.isfinite(both)]
-    lo, hi = (float(fin.min()), float(fin.max())) if fin.size else (-1.0, 0.0)
-    if hi <= lo:
-        hi = lo + 1.0
-    pad = 0.05 * (hi - lo)
-    top = hi + 4 * pad
-    ax.plot([lo - pad, top], [lo - pad, top], color="0.6", lw=1, zorder=0)
-    if np.isinf(both[:, 1]).any():
-        ax.axhline(top, color="0.6", ls="--", lw=1, zorder=0)
-        ax.text(1.01, top, "inf", transform=ax.get_yaxis_transform(), va="center", ha="left",
-                color="0.4", fontsize=8)
+    ax = new_2d_axes(ax)
+    y_inf = diagram_frame(ax, [a, b], color="0.6")
     for d, lab, marker, colour in ((a, labels[0], "o", "tab:blue"), (b, labels[1], "x", "tab:red")):
-        y = np.where(np.isinf(d[:, 1]), top, d[:, 1])
         style = {"facecolors": "none", "edgecolors": colour} if marker == "o" else {"c": colour}
-        ax.scatter(d[:, 0], y, marker=marker, s=28, label=f"{lab} ({len(d)} points)", **style)
-    ax.set_xlim(lo - pad, top + pad)
-    ax.set_ylim(lo - pad, top + 2 * pad)
-    ax.set_xlabel("birth")
-    ax.set_ylabel("death")
-    ax.set_aspect("equal")
+        ax.scatter(d[:, 0], death_heights(d, y_inf), marker=marker, s=28, label=f"{lab} ({len(d)} point{'s' if len(d) != 1 else ''})", **style)
     ax.legend(loc="lower right", fontsize=8)
     if title:
         ax.set_title(title, fontsize=10)
     return ax
 
 
-def plot_bound_scatter(report: StabilityReport, *, ax=None, title=None, label=None):
+def plot_bound_scatter(report: StabilityReport, *, ax=None, title=None, label=None, experiment=None):
     """Scatter of ``d_B`` against the bound, with the line ``y = x``.
+
+    The title says which experiment the pairs come from: ``title`` if given, else
+    ``experiment`` (by default :func:`experiment_name` of the report's ``kind``).
 
     Examples
     --------
@@ -78,16 +69,17 @@ def plot_bound_scatter(report: StabilityReport, *, ax=None, title=None, label=No
     >>> from geodesic_tda.stability import StabilityReport
     >>> r = StabilityReport("basepoints", np.array([[0, 1]]), np.array([0.5]), np.array([1.0]), np.array([0.7]))
     >>> ax = plot_bound_scatter(r)
-    >>> ax.get_xlabel()
-    'bound d(x, y)'
+    >>> ax.get_xlabel(), ax.get_title()
+    ('bound d(x, y)', 'two basepoints x, y of one mesh: $d_B$ against the bound')
     """
     if not isinstance(report, StabilityReport):
         raise TypeError(f"report must be a StabilityReport, got {type(report).__name__}")
-    ax = _new_axes(ax)
+    ax = new_2d_axes(ax)
     top = float(max(report.bound.max(initial=0.0), report.distance.max(initial=0.0))) or 1.0
     ax.plot([0, 1.05 * top], [0, 1.05 * top], color="k", lw=1, label="$y = x$ (the bound)")
     s = report.summary()
-    lab = label or f"{s['n_pairs']} pairs, median ratio {s['ratio_median']:.2f}"
+    ratio = (f"median ratio {s['ratio_median']:.2f}" if s["n_positive_bound"] else "no positive bound")
+    lab = label or f"{s['n_pairs']} pair{'s' if s['n_pairs'] != 1 else ''}, {ratio}"
     ax.scatter(report.bound, report.distance, s=12, alpha=0.6, label=lab)
     ax.set_xlim(0, 1.05 * top)
     ax.set_ylim(0, 1.05 * top)
@@ -96,19 +88,20 @@ def plot_bound_scatter(report: StabilityReport, *, ax=None, title=None, label=No
     ax.set_ylabel("bottleneck distance $d_B$")
     ax.set_aspect("equal")
     ax.legend(loc="upper left", fontsize=8)
-    if title:
-        ax.set_title(title, fontsize=10)
+    ax.set_title(title or f"{experiment or experiment_name(report)}: $d_B$ against the bound", fontsize=10)
     return ax
 
 
-def stability_figure(report: StabilityReport, diagram_1: Any, diagram_2: Any, *, title=None, labels=("$D_x$", "$D_y$")):
-    """A two-panel ``Figure``: the two diagrams of one pair overlaid, and the scatter."""
+def stability_figure(report: StabilityReport, diagram_1: Any, diagram_2: Any, *, title=None,
+                     labels=("$D_x$", "$D_y$"), experiment=None):
+    """A two-panel ``Figure``: the two diagrams of one pair overlaid, and the scatter of
+    every pair (titled with ``experiment``, by default :func:`experiment_name`)."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(10.0, 5.0), layout="constrained")
     left, right = fig.subplots(1, 2)
     plot_diagram_overlay(diagram_1, diagram_2, ax=left, labels=labels, title="one pair of diagrams")
-    plot_bound_scatter(report, ax=right, title="bottleneck distance against the bound")
+    plot_bound_scatter(report, ax=right, experiment=experiment)
     if title:
         fig.suptitle(title)
     return fig

@@ -187,3 +187,19 @@ def knife_sheet(n: int = 30, h: float = 1e-3):
             faces += [[a, c, b], [a, d, c]]
     return np.vstack([top, top[inner] * [1.0, 1.0, -1.0]]), np.array(faces, dtype=np.int64)
 
+
+
+def bumpy_sphere():
+    """An icosphere with a few long bumps: distinct, non-symmetric diagrams (a ``gt.Mesh``)."""
+    import pytest
+
+    import geodesic_tda as gt
+
+    trimesh = pytest.importorskip("trimesh")
+    s = trimesh.creation.icosphere(subdivisions=3)
+    v = np.asarray(s.vertices)
+    r = np.ones(len(v))
+    for direction, h, w in (((0, 0, 1), 1.2, 0.2), ((1, 0, 0.2), 0.8, 0.15), ((-0.5, 0.7, -0.4), 1.5, 0.1)):
+        u = np.asarray(direction, float) / np.linalg.norm(direction)
+        r += h * np.exp(-(1 - v @ u) / w)
+    return gt.Mesh(v * r[:, None], np.asarray(s.faces))

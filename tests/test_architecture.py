@@ -109,6 +109,8 @@ def violations(package: Path, table: dict[str, int]) -> list[str]:
                 aliases[local] = target
             if mine == "":  # the package's front door re-exports lazily from every floor
                 continue
+            if theirs == "" and (name or "").startswith("__"):  # the package's metadata, __version__
+                continue
             if theirs == "":
                 out.append(f"{where}:{line}: imports {name!r} from the package root (import the module that defines it)")
                 continue

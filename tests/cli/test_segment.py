@@ -1,0 +1,184 @@
+"""``geodesic-tda segment``: the labels written equal the library's prediction; every bad
+argument is one line."""
+
+from __future__ import annotations
+
+import re
+import struct
+
+import numpy as np
+import pytest
+from cli_helpers import PNG_MAGIC, assert_usage_error, run, write_off
+
+from geodesic_tda.datasets import make_humanoid
+
+
+def test_segment_round_trip(capsys, labelled_humanoids, tmp_path):
+    from geodesic_tda.datasets import (
+        LabeledMesh,
+        face_to_vertex_labels,
+        read_face_labels,
+        vertex_to_face_labels,
+    )
+    from geodesic_tda.segmentation import VertexSegmenter
+
+    root, meshes = labelled_humanoids
+    out_labels, png = tmp_path / "2_pred.txt", tmp_path / "2.png"
+    code, out, err = run(capsys, "segment", "--train", f"{root / '0.off'}:{root / '0_labels.txt'}",
+                         "--train", root / "1.off", "--predict", root / "2.off", "-o", out_labels,
+                         "--truth", root / "2_labels.txt", "--png", png, "--train-size", 300, "--seed", 7)
+    assert code == 0, err
+    target = meshes[2]
+    got, names = read_face_labels(out_labels, target.n_faces, target.part_names)
+    # the same as the library with the same parameters, trained on the vertex labels that the
+    # label files give (area-weighted majority of the faces)
+    train = [LabeledMesh(m.mesh, m.face_labels, m.part_names) for m in meshes[:2]]
+    seg = VertexSegmenter(train_size=300, random_state=7).fit(train)
+    predicted = seg.predict(target.mesh)
+    np.testing.assert_array_equal(got, vertex_to_face_labels(target, predicted))
+    # the accuracy printed is the per-vertex accuracy of that prediction
+    truth = face_to_vertex_labels(target, target.face_labels)
+    vertex_acc = float(np.mean(predicted == truth))
+    m = re.search(r"accuracy against 2_labels.txt: ([0-9.]+)% of vertices, ([0-9.]+)% of faces", out)
+    assert m and abs(float(m.group(1)) - 100 * vertex_acc) < 0.051
+    assert abs(float(m.group(2)) - 100 * np.mean(got == target.face_labels)) < 0.051
+    assert vertex_acc > 0.5
+    data = png.read_bytes()
+    assert data[:8] == PNG_MAGIC
+    width, height = struct.unpack(">II", data[16:24])  # IHDR
+    assert width > 1.5 * height  # with --truth: the true parts beside the predicted ones
+    assert str(out_labels) in out and str(png) in out
+
+
+def test_segment_gz_output(capsys, labelled_humanoids, tmp_path):
+    import gzip
+
+    root, meshes = labelled_humanoids
+    out_labels = tmp_path / "pred_labels.txt.gz"
+    code, _, err = run(capsys, "segment", "--train", root / "0.off", "--predict", root / "2.off",
+                       "-o", out_labels, "--train-size", 100)
+    assert code == 0, err
+    text = gzip.decompress(out_labels.read_bytes()).decode()
+    assert text.splitlines()[0] in meshes[0].part_names
+
+
+@pytest.mark.parametrize("option, method, size", [("--sample", "sample", 300), ("--decimate", "decimate", 0.4)])
+def test_segment_big_mesh_routes_match_library(capsys, labelled_humanoids, tmp_path, option, method, size):
+    from geodesic_tda.datasets import LabeledMesh, read_face_labels, vertex_to_face_labels
+    from geodesic_tda.segmentation import VertexSegmenter
+    from geodesic_tda.transfer import predict_large
+
+    root, meshes = labelled_humanoids
+    out_labels = tmp_path / "pred.txt"
+    code, out, err = run(capsys, "segment", "--train", root / "0.off", "--train", root / "1.off",
+                         "--predict", root / "2.off", "-o", out_labels, "--train-size", 200, "--seed", 3,
+                         option, size)
+    assert code == 0, err
+    assert "labels transferred" in out
+    target = meshes[2]
+    got, _ = read_face_labels(out_labels, target.n_faces, target.part_names)
+    train = [LabeledMesh(m.mesh, m.face_labels, m.part_names) for m in meshes[:2]]
+    seg = VertexSegmenter(train_size=200, random_state=3).fit(train)
+    expected = predict_large(seg, target.mesh, method=method, size=size, random_state=3)
+    np.testing.assert_array_equal(got, vertex_to_face_labels(target, expected))
+
+
+def test_segment_big_mesh_bad_arguments(capsys, labelled_humanoids, tmp_path):
+    root, _ = labelled_humanoids
+    base = ["segment", "--train", root / "0.off", "--predict", root / "2.off", "-o", tmp_path / "o.txt"]
+    assert_usage_error(capsys, base + ["--sample", "0"], "argument --sample: must be a vertex count >= 1 (an integer "
+                                                         "such as 500) or a fraction in (0, 1]")
+    assert_usage_error(capsys, base + ["--decimate", "1.5"], "argument --decimate: must be a vertex count >= 1")
+    assert_usage_error(capsys, base + ["--sample", "300.0"], "argument --sample: must be a vertex count >= 1")
+    assert_usage_error(capsys, base + ["--sample", "10", "--decimate", "10"], "not allowed with argument")
+    assert_usage_error(capsys, base + ["--transfer", "nearest"], "--transfer needs --sample N or --decimate N")
+    assert_usage_error(capsys, base + ["--sample", "10", "--transfer", "map"], "--transfer map is the decimation")
+    assert not (tmp_path / "o.txt").exists()
+
+
+def test_segment_bad_arguments(capsys, labelled_humanoids, tmp_path):
+    root, _ = labelled_humanoids
+    lonely = write_off(tmp_path / "lonely.off", make_humanoid(1000, seed=9, return_labels=False))
+    out = tmp_path / "o.txt"
+    assert_usage_error(capsys, ["segment", "--predict", root / "2.off", "-o", out],
+                       "the following arguments are required: --train")
+    assert_usage_error(capsys, ["segment", "--train", ":x", "--predict", root / "2.off", "-o", out],
+                       "argument --train: must be MESH:LABELS")
+    assert_usage_error(capsys, ["segment", "--train", lonely, "--predict", root / "2.off", "-o", out],
+                       "no labels given and no lonely_labels.txt[.gz] next to it")
+    assert_usage_error(capsys, ["segment", "--train", f"{root / '0.off'}:{tmp_path / 'none.txt'}",
+                                "--predict", root / "2.off", "-o", out], "labels file not found")
+    assert_usage_error(capsys, ["segment", "--train", root / "0.off", "--predict", tmp_path / "none.off",
+                                "-o", out], "mesh file not found")
+    # a label file for another mesh: the faces do not match
+    assert_usage_error(capsys, ["segment", "--train", f"{lonely}:{root / '0_labels.txt'}",
+                                "--predict", root / "2.off", "-o", out], "0_labels.txt")
+    assert not out.exists()
+
+
+def test_segment_sample_one_point_zero_is_every_vertex(capsys, labelled_humanoids, tmp_path):
+    """``--sample 1.0`` is the fraction 1.0 (every vertex, as the help says), not one vertex."""
+    from geodesic_tda.datasets import LabeledMesh, read_face_labels, vertex_to_face_labels
+    from geodesic_tda.segmentation import VertexSegmenter
+
+    root, meshes = labelled_humanoids
+    out_labels = tmp_path / "pred.txt"
+    code, out, err = run(capsys, "segment", "--train", root / "0.off", "--predict", root / "2.off",
+                         "-o", out_labels, "--train-size", 150, "--seed", 3, "--sample", "1.0")
+    assert code == 0, err
+    assert "--sample 1.0 covers every vertex: the whole mesh signed, nothing transferred" in out
+    target = meshes[2]
+    got, _ = read_face_labels(out_labels, target.n_faces, target.part_names)
+    seg = VertexSegmenter(train_size=150, random_state=3).fit([LabeledMesh(meshes[0].mesh, meshes[0].face_labels,
+                                                                           meshes[0].part_names)])
+    np.testing.assert_array_equal(got, vertex_to_face_labels(target, seg.predict(target.mesh)))
+
+
+@pytest.fixture
+def no_training(monkeypatch):
+    """Training fails the test: every check must come before it."""
+    from geodesic_tda.segmentation import VertexSegmenter
+
+    def fit(self, *args, **kwargs):
+        raise AssertionError("training started before every input was checked")
+
+    monkeypatch.setattr(VertexSegmenter, "fit", fit)
+
+
+def test_segment_checks_every_input_before_training(capsys, labelled_humanoids, tmp_path, no_training):
+    root, _ = labelled_humanoids
+    out = tmp_path / "o.txt"
+    base = ["segment", "--train", root / "0.off", "--predict", root / "2.off", "-o", out]
+    # the true labels of another mesh: the face count does not match
+    assert_usage_error(capsys, base + ["--truth", root / "0_labels.txt"], "0_labels.txt")
+    assert_usage_error(capsys, base + ["--png", tmp_path / "parts.xyz"], "--png file: cannot write")
+    assert_usage_error(capsys, base + ["--decimate", "3"], "--decimate 3 keeps 3 of the")
+    assert_usage_error(capsys, base + ["--distance-profile", "99999999999999999999999"],
+                       "argument --distance-profile: must be an integer from 0 to 1000")
+    assert_usage_error(capsys, base + ["--threads", "1099511627776"], "argument --threads: must be an integer from 1")
+    big_index = tmp_path / "big_index.off"
+    big_index.write_text(f"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 {2**64}\n")
+    assert_usage_error(capsys, ["segment", "--train", root / "0.off", "--predict", big_index, "-o", out],
+                       "big_index.off")
+    assert not out.exists() and not (tmp_path / "parts.xyz").exists()
+
+
+def test_segment_quiet_prints_the_accuracy_only(capsys, labelled_humanoids, tmp_path, terminal):
+    root, _ = labelled_humanoids
+    base = ["segment", "--train", root / "0.off", "--predict", root / "2.off", "--truth", root / "2_labels.txt",
+            "--train-size", 100]
+    code, out, err = run(capsys, *base, "-o", tmp_path / "a.txt", "-q")
+    assert code == 0, err
+    assert err == ""
+    (line,) = out.splitlines()
+    assert line.startswith("accuracy against 2_labels.txt: ")
+    # without -q, on a terminal: the account of the work, and a bar for each long step (the
+    # segmenter has no progress hook yet: training and prediction show their name and time)
+    code, out, err = run(capsys, *base, "-o", tmp_path / "b.txt")
+    assert code == 0, err
+    assert "read 1 training mesh" in out and "trained on" in out and "written" in out
+    assert line in out
+    for step in ("reading", "training", "predicting"):
+        assert step in err, step
+    assert (tmp_path / "a.txt").read_text() == (tmp_path / "b.txt").read_text()
+

@@ -1,4 +1,4 @@
-"""Metrics against independent references (scikit-learn, explicit loops) and the protocols."""
+"""The protocols (the metrics are tested in tests/evaluate/test_metrics.py)."""
 
 from __future__ import annotations
 
@@ -6,14 +6,11 @@ import numpy as np
 import pytest
 from sklearn.base import clone
 from sklearn.ensemble import ExtraTreesClassifier
-from sklearn.metrics import confusion_matrix
 
-from geodesic_tda.datasets import LabeledMesh, make_humanoid_dataset, vertex_to_face_labels
+from geodesic_tda.datasets import LabeledMesh, make_humanoid_dataset
 from geodesic_tda.evaluate import (
     ProtocolResult,
     across_meshes,
-    confusion,
-    face_accuracy,
     format_table,
     leave_one_mesh_out,
     vertex_accuracy,
@@ -34,54 +31,6 @@ def seg():
     return VertexSegmenter(classifier=ExtraTreesClassifier(30, random_state=0), train_size=200,
                            neighbourhood=(1, 4), smoothing_iter=20, smoothing_strength=0.9,
                            random_state=0, n_jobs=1)
-
-
-def test_confusion_vs_sklearn():
-    rng = np.random.default_rng(0)
-    t = rng.integers(-1, 5, 300)
-    p = rng.integers(0, 5, 300)
-    keep = t >= 0
-    assert np.array_equal(confusion(t, p, 6), confusion_matrix(t[keep], p[keep], labels=range(6)))
-    assert confusion(t, p).shape == (5, 5)
-
-
-def test_vertex_accuracy_mask_and_unlabelled():
-    t = np.array([0, 1, 2, -1, 2])
-    p = np.array([0, 2, 2, 1, 0])
-    assert vertex_accuracy(t, p) == pytest.approx(2 / 4)
-    assert vertex_accuracy(t, p, mask=[0, 1, 3]) == pytest.approx(1 / 2)
-    assert vertex_accuracy(t, p, mask=np.array([0, 0, 1, 1, 0], bool)) == 1.0
-    assert np.isnan(vertex_accuracy([-1], [0]))
-
-
-def test_face_accuracy_vs_loop(humans):
-    lm = humans[0]
-    rng = np.random.default_rng(2)
-    pred = lm.vertex_labels.copy()
-    flip = rng.random(pred.size) < 0.3
-    pred[flip] = rng.integers(0, lm.n_parts, flip.sum())
-    fp = vertex_to_face_labels(lm, pred)
-    areas = lm.mesh.face_areas()
-    right = total = 0.0
-    for f in range(lm.n_faces):
-        total += areas[f]
-        if fp[f] == lm.face_labels[f]:
-            right += areas[f]
-    assert face_accuracy(lm, lm.face_labels, pred) == pytest.approx(right / total)
-    assert face_accuracy(lm, lm.face_labels, lm.vertex_labels) > 0.9
-
-
-def test_metric_errors(humans):
-    with pytest.raises(ValueError, match="same length"):
-        vertex_accuracy([0, 1], [0])
-    with pytest.raises(TypeError, match="y_true must be integer labels"):
-        vertex_accuracy([0.5, 1], [0, 1])
-    with pytest.raises(ValueError, match="n_labels is 2"):
-        confusion([0, 3], [0, 1], n_labels=2)
-    with pytest.raises(ValueError, match="one label per face"):
-        face_accuracy(humans[0], [0, 1], humans[0].vertex_labels)
-    with pytest.raises(ValueError, match="one label per vertex"):
-        face_accuracy(humans[0], humans[0].face_labels, [0, 1])
 
 
 def test_within_mesh(humans):

@@ -1,13 +1,7 @@
-"""Protocols and metrics for mesh segmentation.
+"""Protocols for mesh segmentation.
 
-Metrics compare predicted per-vertex labels with the truth:
-
-* :func:`vertex_accuracy`: the fraction of (labelled) vertices predicted right;
-* :func:`face_accuracy`: the predicted vertex labels are turned into face
-  labels (:func:`~geodesic_tda.datasets.vertex_to_face_labels`) and compared
-  with the true face labels, each face weighted by its area;
-* :func:`confusion`: the per-part confusion matrix (rows: truth, columns:
-  prediction).
+The metrics (:func:`vertex_accuracy`, :func:`face_accuracy`, :func:`confusion`
+and the benchmark's) live in :mod:`.metrics`.
 
 Protocols run a :class:`~geodesic_tda.segmentation.VertexSegmenter` over
 :class:`~geodesic_tda.datasets.LabeledMesh` lists:
@@ -21,16 +15,6 @@ Each computes every mesh's signatures (all vertices), and the per-vertex columns
 the segmenter adds (distance profiles, local shape, frame), once, and reuses them for
 training and testing. The result, :class:`ProtocolResult`, holds one
 :class:`MeshScore` per tested mesh; :func:`format_table` prints it.
-
-Examples
---------
->>> import numpy as np
->>> from geodesic_tda.evaluate import confusion, vertex_accuracy
->>> vertex_accuracy([0, 1, 1, -1], [0, 1, 0, 0])   # -1: not scored
-0.6666666666666666
->>> confusion([0, 1, 1], [0, 1, 0], n_labels=2)
-array([[1, 0],
-       [1, 1]])
 """
 
 from __future__ import annotations
@@ -43,16 +27,13 @@ import numpy as np
 from sklearn.base import clone
 
 from .._validation import describe as _describe
-from ..datasets import LabeledMesh, vertex_to_face_labels
+from ..datasets import LabeledMesh
 from ..diagrams import DiagramSet
-from ..mesh import as_mesh
 from ..persistence import MeshGraph
 from ..segmentation import VertexSegmenter, _normalized, mesh_scale
+from .metrics import confusion, face_accuracy, vertex_accuracy
 
 __all__ = [
-    "vertex_accuracy",
-    "face_accuracy",
-    "confusion",
     "MeshScore",
     "ProtocolResult",
     "score_mesh",
@@ -72,85 +53,6 @@ def _labels(x: Any, name: str) -> np.ndarray:
     if arr.ndim != 1:
         raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
     return arr.astype(np.int64)
-
-
-def _pair(y_true, y_pred):
-    t = _labels(y_true, "y_true")
-    p = _labels(y_pred, "y_pred")
-    if t.shape != p.shape:
-        raise ValueError(f"y_true and y_pred must have the same length, got {t.size} and {p.size}")
-    return t, p
-
-
-# ---------------------------------------------------------------------------------------------
-# metrics
-# ---------------------------------------------------------------------------------------------
-def vertex_accuracy(y_true: Any, y_pred: Any, mask: Any = None) -> float:
-    """Fraction of vertices whose predicted label is right.
-
-    Vertices with a true label of ``-1`` are not scored, nor those outside
-    ``mask`` (boolean, or vertex indices) when it is given. ``nan`` if no
-    vertex is scored.
-    """
-    t, p = _pair(y_true, y_pred)
-    keep = t >= 0
-    if mask is not None:
-        m = np.asarray(mask)
-        sel = np.zeros(t.size, dtype=bool)
-        if m.dtype == np.bool_:
-            if m.shape != t.shape:
-                raise ValueError(f"mask must have shape {t.shape}, got {m.shape}")
-            sel = m
-        else:
-            sel[_labels(m, "mask")] = True
-        keep &= sel
-    return float((t[keep] == p[keep]).mean()) if keep.any() else float("nan")
-
-
-def face_accuracy(mesh: Any, face_labels: Any, vertex_pred: Any, mask: Any = None) -> float:
-    """Area-weighted fraction of faces whose label is right.
-
-    The predicted per-vertex labels become per-face labels by majority of
-    the three vertices (:func:`~geodesic_tda.datasets.vertex_to_face_labels`);
-    each face counts with its area. Faces labelled ``-1`` are not scored, nor
-    faces outside ``mask`` (boolean over faces) when given.
-    """
-    m = as_mesh(mesh)
-    t = _labels(face_labels, "face_labels")
-    if t.size != m.n_faces:
-        raise ValueError(f"face_labels must have one label per face ({m.n_faces}), got {t.size}")
-    p = _labels(vertex_pred, "vertex_pred")
-    if p.size != m.n_vertices:
-        raise ValueError(f"vertex_pred must have one label per vertex ({m.n_vertices}), got {p.size}")
-    fp = vertex_to_face_labels(m, p)
-    w = m.face_areas()
-    keep = t >= 0
-    if mask is not None:
-        mk = np.asarray(mask, dtype=bool)
-        if mk.shape != t.shape:
-            raise ValueError(f"mask must have one value per face ({t.size}), got shape {mk.shape}")
-        keep &= mk
-    total = w[keep].sum()
-    return float(w[keep & (fp == t)].sum() / total) if total > 0 else float("nan")
-
-
-def confusion(y_true: Any, y_pred: Any, n_labels: int | None = None) -> np.ndarray:
-    """``(n_labels, n_labels)`` counts: row = true part, column = predicted part.
-
-    Vertices with a true label ``-1`` are left out. ``n_labels`` defaults to
-    one more than the largest label of either array.
-    """
-    t, p = _pair(y_true, y_pred)
-    keep = t >= 0
-    t, p = t[keep], p[keep]
-    top = int(max(t.max(initial=-1), p.max(initial=-1))) + 1
-    if n_labels is None:
-        n_labels = max(top, 1)
-    elif top > n_labels:
-        raise ValueError(f"labels go up to {top - 1} but n_labels is {n_labels}")
-    if p.size and p.min() < 0:
-        raise ValueError(f"y_pred must be labels >= 0, got {int(p.min())}")
-    return np.bincount(t * n_labels + p, minlength=n_labels * n_labels).reshape(n_labels, n_labels)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -556,13 +556,14 @@ def cut_discrepancy(mesh: Any, truth_faces: Any, predicted_faces: Any) -> float:
 
         CD = (sum_{v in C2} d(v, C1) + sum_{v in C1} d(v, C2)) / (|C1| + |C2|) / r
 
-    (the paper writes the sum of the two directional means, which is up to
-    twice this). ``r`` is the mean distance from a point of the surface to the
-    surface's centroid: face centroids to the area-weighted centroid, each
-    face weighted by its area. The distances come from one multi-source
-    Dijkstra per segmentation (``scipy.sparse.csgraph.dijkstra`` with
-    ``min_only=True``) on the engine's edge graph (:class:`~geodesic_tda.MeshGraph`),
-    rather than one row per cut vertex from ``MeshGraph.distances``.
+    (the paper's formula sums the two directional means instead: exactly
+    twice this when both cuts have as many vertices). ``r`` is the mean
+    distance from a point of the surface to the surface's centroid: face
+    centroids to the area-weighted centroid, each face weighted by its area.
+    The distances come from one multi-source Dijkstra per segmentation
+    (``scipy.sparse.csgraph.dijkstra`` with ``min_only=True``) on the engine's
+    edge graph (:class:`~geodesic_tda.MeshGraph`): ``MeshGraph.distances``
+    would return a row per cut vertex, thousands of rows on a large mesh.
 
     Symmetric; 0 for identical cuts, and 0 when neither segmentation has a cut.
     ``nan`` when exactly one has none (``segEval`` writes no score then);

@@ -78,6 +78,35 @@ def test_areas_match_trimesh(icosphere):
     assert gt.Mesh(TRI_V, [[0, 0, 1]]).face_areas().tolist() == [0.0]
 
 
+# -- the valid range of coordinates: both ends give the unit results, scaled exactly ---------
+@pytest.mark.parametrize("k", [132, -131])  # the unit icosphere: |x| <= 5.4e39, span 7.3e-40
+def test_ends_of_the_range_scale_exactly(icosphere, k):
+    """At both ends of the valid range every computation stays a normal float64, so a
+    power-of-two scaling (exact in floating point) scales areas by 4**k and distances
+    and diagrams by 2**k, bit for bit."""
+    mesh = gt.as_mesh(icosphere)
+    scaled = gt.Mesh(np.ldexp(mesh.vertices, k), mesh.faces)
+    assert np.abs(scaled.vertices).max() <= 1e40
+    assert np.ptp(scaled.vertices, axis=0).max() >= 1e-40
+    np.testing.assert_array_equal(scaled.face_areas(), np.ldexp(mesh.face_areas(), 2 * k))
+    np.testing.assert_array_equal(scaled.vertex_areas(), np.ldexp(mesh.vertex_areas(), 2 * k))
+    assert scaled.area() == np.ldexp(mesh.area(), 2 * k)
+    g, gs = gt.MeshGraph(mesh), gt.MeshGraph(scaled)
+    np.testing.assert_array_equal(gs.distances(), np.ldexp(g.distances(), k))
+    d, ds = g.diagrams(), gs.diagrams()
+    np.testing.assert_array_equal(ds.offsets, d.offsets)
+    np.testing.assert_array_equal(ds.pairs, np.ldexp(d.pairs, k))
+
+
+def test_psb_mesh_with_one_far_vertex_is_refused():
+    """The issue's case: PSB Human 1 with one vertex moved to 1e155 crashed the interpreter."""
+    mesh = gt.load_mesh(psb_mesh_path("Human", 1))
+    v, f = mesh.vertices.copy(), mesh.faces
+    v[100] = [1e155, 0, 0]
+    with pytest.raises(ValueError, match=r"magnitude at most 1e\+40, but vertex 100 is \[1e\+155, 0.0, 0.0\]"):
+        gt.MeshGraph(v, f)
+
+
 def test_as_mesh_accepts_every_form(tmp_path, icosphere):
     v, f = np.asarray(icosphere.vertices), np.asarray(icosphere.faces)
     from_trimesh = gt.as_mesh(icosphere)

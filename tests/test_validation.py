@@ -116,6 +116,62 @@ def test_vertices_boolean(build):
         build(V.astype(bool), F)
 
 
+# -- the valid range of coordinates (|x| <= 1e40, extent 0 or >= 1e-40) ----------------------
+@builders
+@pytest.mark.parametrize("scale", [1e155, 1e200, -1e300, np.finfo(np.float64).max])
+def test_vertices_too_large(build, scale):
+    """Edge lengths overflowed to inf and the H0 sweep then read unreached vertices (exit 139)."""
+    v = V.copy()
+    v[1, 0] = scale
+    with pytest.raises(ValueError, match=r"vertices must have coordinates of magnitude at most 1e\+40, "
+                                         r"but vertex 1 is .*\(1 such vertices in all\): rescale the mesh"):
+        build(v, F)
+
+
+@builders
+@pytest.mark.parametrize("scale", [1e-200, 1e-41, 5e-324])
+def test_vertices_too_small(build, scale):
+    """Squared lengths underflowed: every distance was 0, silently."""
+    with pytest.raises(ValueError, match=r"vertices span only .* below the smallest supported extent 1e-40.*"
+                                         r"multiply it by 2.0\*\*\d+"):
+        build(V * scale, F)
+
+
+def test_vertices_range_is_inclusive():
+    above, below = np.nextafter(1e40, np.inf), np.nextafter(1e-40, 0.0)
+    for scale in (1e40, -1e40, 1e-40):
+        assert gt.MeshGraph(V * scale, F).n_edges == 6
+    for bad in (V * above, V * below):
+        with pytest.raises(ValueError, match="rescale the mesh"):
+            gt.Mesh(bad, F)
+    # all vertices at one point (extent 0) is valid anywhere in range: distances 0
+    point = np.full((4, 3), -1e40)
+    assert (gt.MeshGraph(point, F).distances() == 0.0).all()
+
+
+def test_rescale_hint_brings_the_mesh_in_range():
+    with pytest.raises(ValueError, match=r"2.0\*\*(\d+)") as info:
+        gt.Mesh(V * 1e-200, F)
+    k = int(re.search(r"2.0\*\*(\d+)", str(info.value)).group(1))
+    assert gt.MeshGraph(V * 1e-200 * 2.0**k, F).distances([0])[0, 1] == pytest.approx(1e-200 * 2.0**k)
+
+
+@pytest.mark.parametrize(
+    "v, match",
+    [(V * 1e200, "vertex 1 has a coordinate of magnitude above 1e40"),
+     (V * np.nextafter(1e40, np.inf), "vertex 1 has a coordinate of magnitude above 1e40"),
+     (V * 1e-200, "the vertices span less than 1e-40"),
+     (V * np.nextafter(1e-40, 0.0), "the vertices span less than 1e-40"),
+     (np.where(V == 1, np.nan, V), "vertex 1 has a non-finite coordinate")],
+)
+def test_core_checks_the_range_too(v, match):
+    """The C++ builder refuses what the Python check refuses (same bounds), with ValueError."""
+    with pytest.raises(ValueError, match=match):
+        _core.Graph(np.ascontiguousarray(v), F, True)
+    assert _core.Graph(V * 1e40, F, True).n_edges == 6
+    assert _core.Graph(V * 1e-40, F, True).n_edges == 6
+
+
 # -- faces -----------------------------------------------------------------------------------
 @builders
 def test_faces_quads(build):

@@ -224,11 +224,24 @@ MeshGraph build_mesh_graph(const double* vertices, int64_t n_vertices, const int
         throw std::invalid_argument("the mesh has more than 2^31 - 2 vertices");
     if (n_faces < 0) throw std::invalid_argument("negative face count");
     const int32_t n = static_cast<int32_t>(n_vertices);
+    // The valid range (graph.hpp): it keeps every edge length and path length finite,
+    // which Dijkstra's queue and the H0 sweep rely on (an infinite edge leaves a neighbour
+    // of a reached vertex unreached, whose union-find entries the sweep would then read).
+    double lo[3] = {0.0, 0.0, 0.0}, hi[3] = {0.0, 0.0, 0.0};
     for (int64_t i = 0; i < 3 * n_vertices; ++i) {
-        if (!std::isfinite(vertices[i]))
-            throw std::invalid_argument("vertex " + std::to_string(i / 3) +
-                                        " has a non-finite coordinate");
+        const double x = vertices[i];
+        if (!(std::fabs(x) <= kCoordinateMax))  // NaN too
+            throw std::invalid_argument(
+                "vertex " + std::to_string(i / 3) +
+                (std::isfinite(x) ? " has a coordinate of magnitude above 1e40 (rescale the mesh)"
+                                  : " has a non-finite coordinate"));
+        const int axis = static_cast<int>(i % 3);
+        lo[axis] = i < 3 ? x : std::min(lo[axis], x);
+        hi[axis] = i < 3 ? x : std::max(hi[axis], x);
     }
+    const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+    if (extent > 0.0 && extent < kExtentMin)
+        throw std::invalid_argument("the vertices span less than 1e-40 (rescale the mesh)");
     for (int64_t i = 0; i < 3 * n_faces; ++i) {
         if (faces[i] < 0 || faces[i] >= n_vertices)
             throw std::out_of_range("face " + std::to_string(i / 3) + " refers to vertex " +

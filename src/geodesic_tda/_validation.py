@@ -17,6 +17,8 @@ __all__ = [
     "describe",
     "as_rng",
     "as_vertices",
+    "COORDINATE_MAX",
+    "EXTENT_MIN",
     "as_faces",
     "as_basepoints",
     "as_n_threads",
@@ -63,8 +65,20 @@ def as_rng(random_state: Any, name: str = "random_state") -> np.random.Generator
     raise TypeError(f"{name} must be None, an int >= 0 or a numpy Generator, got {describe(random_state)}")
 
 
+# The valid range of vertex coordinates: |x| <= COORDINATE_MAX, and vertices that do not
+# all coincide span at least EXTENT_MIN (the largest side of their bounding box). Within
+# it, a product of up to seven lengths (squared lengths, areas, cotangents, path sums over
+# 2^31 edges) stays a normal float64, far from overflow (1.8e308) and underflow (2.2e-308).
+# The C++ core checks the same bounds (build_mesh_graph in cpp/src/graph.cpp).
+COORDINATE_MAX = 1e40
+EXTENT_MIN = 1e-40
+
+
 def as_vertices(vertices: Any, name: str = "vertices") -> np.ndarray:
-    """Return ``vertices`` as a C-contiguous float64 ``(n, 3)`` array of finite values."""
+    """Return ``vertices`` as a C-contiguous float64 ``(n, 3)`` array of finite values
+    in the valid range: every ``|coordinate| <= 1e40`` (``COORDINATE_MAX``), and the
+    largest side of their bounding box either 0 (all vertices coincide) or ``>= 1e-40``
+    (``EXTENT_MIN``)."""
     if isinstance(vertices, (str, bytes)) or vertices is None:
         raise TypeError(f"{name} must be an (n, 3) array of floats, got {_describe(vertices)}")
     try:
@@ -91,6 +105,22 @@ def as_vertices(vertices: Any, name: str = "vertices") -> np.ndarray:
         raise ValueError(
             f"{name} must be finite, but vertex {row} is {arr[row].tolist()} "
             f"({int((~finite.all(axis=1)).sum())} non-finite vertices in all)"
+        )
+    big = np.abs(arr) > COORDINATE_MAX
+    if big.any():
+        row = int(np.argwhere(big)[0, 0])
+        raise ValueError(
+            f"{name} must have coordinates of magnitude at most {COORDINATE_MAX:g}, but vertex "
+            f"{row} is {arr[row].tolist()} ({int(big.any(axis=1).sum())} such vertices in all): "
+            "rescale the mesh (distances and diagrams scale with it; a power of two keeps them exact)"
+        )
+    extent = float((arr.max(axis=0) - arr.min(axis=0)).max())
+    if 0.0 < extent < EXTENT_MIN:
+        raise ValueError(
+            f"{name} span only {extent:.3g} (the largest side of their bounding box), below the "
+            f"smallest supported extent {EXTENT_MIN:g}, where squared lengths and areas underflow: "
+            f"rescale the mesh, e.g. multiply it by 2.0**{-int(np.floor(np.log2(extent)))} "
+            "(distances and diagrams scale with it, exactly for a power of two)"
         )
     return arr
 

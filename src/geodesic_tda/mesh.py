@@ -31,6 +31,13 @@ class Mesh:
     non-contiguous arrays are accepted). Faces with a repeated vertex are kept;
     the edge graph uses their distinct edges.
 
+    Coordinates must lie in the valid range: every ``|x| <= 1e40``, and the
+    vertices, unless they all coincide, span at least ``1e-40`` (the largest
+    side of their bounding box); a ``ValueError`` says how to rescale otherwise.
+    Within it squared lengths, areas and path lengths neither overflow nor
+    underflow, so results are accurate relative to the mesh's size and scale
+    with it (exactly, for a power of two).
+
     Examples
     --------
     >>> from geodesic_tda import Mesh

@@ -18,7 +18,8 @@ struct MeshGraph {
     int32_t n_components = 0;      // connected components (isolated vertices count)
 
     // CSR adjacency in internal order: neighbours of internal vertex v are
-    // col[row[v] .. row[v+1]) with weights w[...], in the order of v's link
+    // col[row[v] .. row[v+1]) with weights w[...] (finite, >= 0, and so are their
+    // sums: every neighbour of a reached vertex is reached), in the order of v's link
     // (the opposite edges of the faces around v: a cycle around an interior
     // vertex of a manifold, a path on its boundary), walked from one end.
     // Bit i of link[v] (rows of up to 16) is set when neighbours i - 1 and i
@@ -47,8 +48,16 @@ struct MeshGraph {
     std::vector<double> edge_length;
 };
 
+// The valid range of coordinates: |x| <= kCoordinateMax, and vertices that do not all
+// coincide span at least kExtentMin (the largest side of their bounding box). Within it
+// every edge length, and every sum of up to 2^31 of them, is finite, and squared lengths
+// neither overflow nor underflow (geodesic_tda._validation checks the same bounds).
+constexpr double kCoordinateMax = 1e40;
+constexpr double kExtentMin = 1e-40;
+
 // Build the graph. `vertices` is n x 3 row-major, `faces` m x 3 row-major.
-// Throws std::invalid_argument / std::out_of_range on bad input.
+// Throws std::invalid_argument on vertices outside the valid range (non-finite
+// ones included) and std::out_of_range on face indices outside [0, n).
 // `reorder`: apply reverse Cuthill-McKee (true) or keep the input order.
 MeshGraph build_mesh_graph(const double* vertices, int64_t n_vertices, const int64_t* faces,
                            int64_t n_faces, bool reorder = true);

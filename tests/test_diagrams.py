@@ -62,6 +62,58 @@ def test_items_are_views(dset):
         dset[-6]
 
 
+def test_set_is_read_only(dset):
+    """ds[0] was a writable view: writing to it changed ds.pairs."""
+    before = dset.pairs.copy()
+    views = [dset[0], next(iter(dset)), dset.to_list()[0], dset.pairs, dset.offsets, dset.basepoints]
+    for view in views:
+        with pytest.raises(ValueError, match="read-only"):
+            view[0] = 0
+    np.testing.assert_array_equal(dset.pairs, before)
+    copy = dset[0].copy()
+    copy[0, 0] = 5.0  # a copy is the caller's
+    assert dset[0][0, 0] == -3.0
+
+
+def test_set_does_not_freeze_the_callers_arrays():
+    pairs, offsets = np.array([[-1.0, INF]]), np.array([0, 1])
+    ds = DiagramSet(pairs, offsets)
+    pairs[0, 0] = -2.0  # still writable (a view is shared, as np.asarray would)
+    assert pairs.flags.writeable and offsets.flags.writeable and ds[0][0, 0] == -2.0
+
+
+@pytest.mark.parametrize(
+    "diagram, match",
+    [
+        ([[-1.0, np.nan]], r"diagram 1: pair 0 is NaN: \[-1.0, nan\]"),
+        ([[0.0, 1.0], [np.nan, np.nan]], r"diagram 1: pair 1 is NaN"),
+        ([[INF, INF]], r"diagram 1: pair 0 has an infinite birth"),
+        ([[-INF, 0.0]], r"diagram 1: pair 0 has an infinite birth"),
+        ([[-1.0, -INF]], r"diagram 1: pair 0 has a death at -inf"),
+    ],
+)
+def test_from_list_rejects_bad_values(diagram, match):
+    with pytest.raises(ValueError, match=match):
+        DiagramSet.from_list([np.zeros((1, 2)), np.array(diagram)])
+
+
+@pytest.mark.parametrize(
+    "pairs, match",
+    [
+        ([[-1.0, INF], [-2.0, np.nan]], r"diagram 1, pair 0 is NaN"),
+        ([[-1.0, INF], [-INF, 1.0]], r"diagram 1, pair 0 has an infinite birth"),
+    ],
+)
+def test_constructor_rejects_bad_values(pairs, match):
+    with pytest.raises(ValueError, match=match):
+        DiagramSet(np.array(pairs), [0, 1, 2])
+
+
+def test_constructor_rejects_negative_basepoints():
+    with pytest.raises(ValueError, match="basepoints must be vertex indices >= 0, but basepoint 1 is -5"):
+        DiagramSet(np.zeros((2, 2)), [0, 1, 2], [0, -5])
+
+
 def test_to_list_and_from_list_round_trip(dset):
     lst = dset.to_list()
     assert [d.shape[0] for d in lst] == [3, 0, 1, 2, 0]
@@ -212,7 +264,108 @@ def test_load_bare_npy(tmp_path):
 def test_load_garbage_file(tmp_path):
     path = tmp_path / "garbage.npz"
     path.write_bytes(b"this is not a zip file at all\x00\x01")
-    with pytest.raises(ValueError, match="garbage.npz.*not a readable DiagramSet file"):
+    with pytest.raises(ValueError, match=r"garbage.npz' is not a geodesic_tda DiagramSet file \(not a .npz archive"):
+        DiagramSet.load(path)
+
+
+def test_load_text_file(tmp_path):
+    """A text file named .npz was reported as 'contains pickled (object) data'."""
+    path = tmp_path / "notes.npz"
+    path.write_text("basepoint,birth,death\n0,-1.0,inf\n")
+    with pytest.raises(ValueError, match=r"notes.npz' is not a geodesic_tda DiagramSet file \(not a .npz archive: "
+                                         r"it starts with b'base'\)$"):
+        DiagramSet.load(path)
+
+
+def test_load_empty_file(tmp_path):
+    path = tmp_path / "empty.npz"
+    path.write_bytes(b"")
+    with pytest.raises(ValueError, match=r"empty.npz' is not a geodesic_tda DiagramSet file \(not a .npz archive: it starts with b''"):
+        DiagramSet.load(path)
+
+
+def test_load_directory(tmp_path):
+    (tmp_path / "d.npz").mkdir()
+    with pytest.raises(IsADirectoryError, match="d.npz' is a directory"):
+        DiagramSet.load(tmp_path / "d.npz")
+
+
+def _save_raw(path, **changes):
+    arrays = {"format": np.array("geodesic_tda.DiagramSet"), "format_version": np.array(1),
+              "pairs": np.array([[-2.0, INF], [-1.0, -0.5]]), "offsets": np.array([0, 2]),
+              "basepoints": np.array([3]), "metadata": np.array("{}")}
+    arrays.update(changes)
+    np.savez(path, **{k: v for k, v in arrays.items() if v is not None})
+    return path
+
+
+@pytest.mark.parametrize(
+    "changes, match",
+    [
+        ({"pairs": np.array([[-2.0, INF], [np.nan, -0.5]])}, r"corrupt: diagram 0, pair 1 is NaN: \[nan, -0.5\]"),
+        ({"pairs": np.array([[-INF, INF], [-1.0, -0.5]])}, r"corrupt: diagram 0, pair 0 has an infinite birth"),
+        ({"pairs": np.array([[-2.0, -INF], [-1.0, -0.5]])}, r"corrupt: diagram 0, pair 0 has a death at -inf"),
+        ({"basepoints": np.array([-1])}, r"corrupt: basepoints must be vertex indices >= 0, but basepoint 0 is -1"),
+        ({"offsets": np.array([0, 3])}, r"corrupt: offsets must start at 0.*end at len\(pairs\) = 2"),
+        ({"offsets": np.array([1, 2])}, r"corrupt: offsets must start at 0"),
+        ({"offsets": np.array([0, 2, 1, 2]), "basepoints": np.array([0, 1, 2])}, "corrupt: offsets must .*non-decreasing"),
+        ({"offsets": np.array([0.0, 2.0])}, "corrupt: offsets must be a 1-D integer array"),
+        ({"offsets": np.array([0, 2], dtype=np.uint64) + np.uint64(2**63)}, "corrupt: offsets must"),
+        ({"pairs": np.array([["-2", "inf"], ["-1", "-0.5"]])}, r"corrupt: pairs are an array .*<U4, expected float64"),
+        ({"pairs": np.array([-2.0, INF])}, r"corrupt: pairs must have shape \(N, 2\)"),
+        ({"basepoints": np.array([0.5])}, "corrupt: basepoints must be a 1-D integer array"),
+        ({"format_version": np.array("1")}, "corrupt: format_version is an array"),
+        ({"metadata": np.array("{not json")}, "corrupt: its metadata is not JSON"),
+        ({"metadata": np.array("[1, 2]")}, "corrupt: its metadata is list"),
+        ({"format": np.array(b"geodesic_tda.DiagramSet")}, "is not a geodesic_tda DiagramSet file$"),
+        ({"basepoints": None}, r"not a readable DiagramSet file: it has no 'basepoints' array"),
+    ],
+)
+def test_load_refuses_bad_content(tmp_path, changes, match):
+    path = _save_raw(tmp_path / "bad.npz", **changes)
+    with pytest.raises(ValueError, match=match):
+        DiagramSet.load(path)
+
+
+def test_load_refuses_a_header_asking_for_more_than_the_file_holds(tmp_path):
+    """A corrupt npy header (in an archive with a correct CRC) must not make the loader
+    allocate what it says."""
+    import io
+    import zipfile
+
+    path = _save_raw(tmp_path / "big.npz")
+    with zipfile.ZipFile(path) as zf:
+        members = {name: zf.read(name) for name in zf.namelist()}
+    lying = io.BytesIO()
+    np.lib.format.write_array_header_1_0(lying, {"descr": "<f8", "fortran_order": False, "shape": (10**11, 2)})
+    members["pairs.npy"] = lying.getvalue() + np.zeros(4).tobytes()
+    with zipfile.ZipFile(path, "w") as zf:
+        for name, data in members.items():
+            zf.writestr(name, data)
+    with pytest.raises(ValueError, match=r"big.npz' is not a readable DiagramSet file: array 'pairs' says shape "
+                                         r"\(100000000000, 2\) but its member has only \d+ bytes"):
+        DiagramSet.load(path)
+
+
+def test_load_refuses_object_arrays(tmp_path):
+    path = _save_raw(tmp_path / "obj.npz")
+    arrays = {k: v for k, v in np.load(path).items()}
+    arrays["pairs"] = np.array([[-2.0, INF], [-1.0, -0.5]], dtype=object)
+    np.savez(path, **arrays)
+    with pytest.raises(ValueError, match="obj.npz' is not a readable DiagramSet file: array 'pairs' holds Python objects"):
+        DiagramSet.load(path)
+
+
+def test_load_compressed_and_corrupt_stream(tmp_path):
+    path = tmp_path / "c.npz"
+    np.savez_compressed(path, format=np.array("geodesic_tda.DiagramSet"), format_version=np.array(1),
+                        pairs=np.zeros((500, 2)) - 1.0, offsets=np.array([0, 500]), basepoints=np.array([0]))
+    assert len(DiagramSet.load(path)) == 1  # a compressed archive of the right arrays loads
+    raw = bytearray(path.read_bytes())
+    start = raw.index(b"pairs.npy") + 40
+    raw[start : start + 20] = bytes(20)
+    path.write_bytes(bytes(raw))
+    with pytest.raises(ValueError, match="c.npz' is not a readable DiagramSet file"):
         DiagramSet.load(path)
 
 

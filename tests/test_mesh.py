@@ -11,6 +11,7 @@ import trimesh
 from conftest import PSB_ROOT, psb_mesh_path
 
 import geodesic_tda as gt
+from geodesic_tda.mesh import MeshFileWarning
 
 # -- the container ---------------------------------------------------------------------
 TRI_V = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
@@ -266,7 +267,7 @@ def test_bad_off_file(tmp_path, name, content, match):
 def test_binary_off_file(tmp_path):
     path = tmp_path / "binary.off"
     path.write_bytes(b"OFF BINARY\n\xff\xfe\x00\x01")
-    with pytest.raises(ValueError, match="binary.off.*not an ASCII OFF file"):
+    with pytest.raises(ValueError, match=r"binary.off' is not a text OFF file \(binary OFF is not supported\)"):
         gt.load_mesh(path)
 
 
@@ -321,3 +322,202 @@ def test_obj_face_out_of_range(tmp_path):
     path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n")
     with pytest.raises((ValueError, IndexError), match="range.obj"):
         gt.load_mesh(path)
+
+
+# -- OFF, read line by line: each bad line named --------------------------------------------
+@pytest.mark.parametrize(
+    "content, match",
+    [
+        # the totals still match: the short line took a token of the long one before
+        (GOOD_OFF.replace("1 0 0\n", "1 0\n").replace("0 1 0\n", "0 1 0 0 7\n"),
+         r"line 4: vertex line needs 3 numbers, got '1 0'"),
+        (GOOD_OFF + "3 0 1 2\n", r"line 11: more lines than the header \(line 2\) says \(4 vertices, 4 faces\): '3 0 1 2'"),
+        (GOOD_OFF.replace("OFF\n4 4 0", "OFF\n3 4 0"), r"line 10: more lines than the header"),
+        (GOOD_OFF.replace("3 1 2 3", "3 1 2 3\n\n# a comment\n0 0"), r"line 13: more lines than the header"),
+        (GOOD_OFF.replace("3 0 1 3", "three 0 1 3"), r"line 8: bad face line 'three' in 'three 0 1 3'"),
+        (GOOD_OFF.replace("3 0 1 3", "3 0 1 3.5"), r"line 8: bad face line '3.5' in '3 0 1 3.5'"),
+        (GOOD_OFF.replace("3 0 1 3", "3 0 1 3 red"), r"line 8: bad face line 'red' in '3 0 1 3 red'"),
+        (GOOD_OFF.replace("3 0 1 3", "3 0 1 99999999999999999999"), r"line 8: face line '3 0 1 99999999999999999999' holds a number too large"),
+        (GOOD_OFF.replace("3 0 1 3", "2 0 1"), r"line 8: face 1 has 2 vertices; only triangle meshes"),
+        (GOOD_OFF.replace("0 0 1\n", "0 0 1 x\n"), r"line 6: bad vertex line 'x' in '0 0 1 x'"),
+        (GOOD_OFF.replace("0 0 1\n", "0 0 inf\n"), r"line 6: vertex 3 is \[0.0, 0.0, inf\]: coordinates must be finite"),
+        (GOOD_OFF.replace("0 0 1\n", "0 0 1e999\n"), r"line 6: vertex 3 is \[0.0, 0.0, inf\]"),
+        (GOOD_OFF.replace("0 0 1\n", "0 0 1_0\n"), r"line 6: bad vertex line '1_0' in '0 0 1_0'"),
+        (GOOD_OFF.replace("0 0 1\n", "0 0 \u0661\n"), r"line 6: bad vertex line '\u0661'"),  # an Arabic-Indic 1
+        (GOOD_OFF.replace("4 4 0", "4 4 0 9"), r"line 2: bad counts line '4 4 0 9'"),
+        (GOOD_OFF.replace("4 4 0", "4"), r"line 2: bad counts line '4'"),
+        (GOOD_OFF.replace("4 4 0", "99999999999 4 0"), r"truncated: the header \(line 2\) says 99999999999 vertices"),
+        (GOOD_OFF.replace("4 4 0", "4 9999999999999 0"), r"says 4 vertices and 9999999999999 faces, but the file ends after 4 vertices and 4 faces"),
+        (GOOD_OFF.replace("OFF\n", "4OFF\n"), r"line 1: the OFF variant '4OFF' is not supported"),
+        (GOOD_OFF.replace("OFF\n4 4 0", "OFF BINARY 4 4 0"), r"is a binary OFF file"),
+    ],
+)
+def test_off_lines(tmp_path, content, match):
+    path = tmp_path / "bad.off"
+    path.write_text(content, encoding="utf-8")
+    with pytest.raises(ValueError, match=r"mesh file '.*bad.off'.*" + match):
+        gt.load_mesh(path)
+
+
+def test_off_variants_with_colours_and_normals(tmp_path):
+    body = GOOD_OFF.split("\n", 2)[2]
+    colours = body.replace("0 0 0\n", "0 0 0 0.1 0.2 0.3 1\n")
+    for header in ("COFF", "NOFF", "off"):
+        path = tmp_path / f"{header}.off"
+        path.write_text(f"{header}\n4 4 0\n" + colours)
+        mesh = gt.load_mesh(path)
+        assert mesh.vertices.tolist() == TRI_V and mesh.faces.tolist() == TRI_F
+
+
+def test_off_counts_on_the_header_line_and_line_numbers_after_comments(tmp_path):
+    path = tmp_path / "c.off"
+    path.write_text("# made by hand\nOFF 4 4 6\n\n# vertices\n0 0 0\n1 0 0\n0 1 0\n0 0 one\n"
+                    + GOOD_OFF.split("0 0 1\n")[1])
+    with pytest.raises(ValueError, match=r"line 8: bad vertex line 'one' in '0 0 one'"):
+        gt.load_mesh(path)
+
+
+# -- OBJ: every vertex in file order --------------------------------------------------------------
+def _obj(tmp_path, text, name="m.obj"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_obj_keeps_an_unreferenced_vertex(tmp_path):
+    """The vertex no face uses was dropped, shifting every later vertex."""
+    mesh = gt.load_mesh(_obj(tmp_path, "v 0 0 0\nv 1 0 0\nv 9 9 9\nv 0 1 0\nv 0 0 1\n"
+                                       "f 1 2 4\nf 1 2 5\nf 1 4 5\nf 2 4 5\n"))
+    assert mesh.vertices.tolist() == [[0, 0, 0], [1, 0, 0], [9, 9, 9], [0, 1, 0], [0, 0, 1]]
+    assert mesh.faces.tolist() == [[0, 1, 3], [0, 1, 4], [0, 3, 4], [1, 3, 4]]
+
+
+def test_obj_uv_seam_does_not_split_vertices(tmp_path):
+    """A vertex with two texture coordinates was duplicated."""
+    text = ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\nvt 1 1\nvt 0.5 0.5\nvn 0 0 1\n"
+            "f 1/1 2/2 3/3\nf 1/4 2/2 4/5\nf 1/1/1 3/3/1 4/5/1\nf 2//1 3//1 4//1\n")  # vertex 1: vt 1 and vt 4
+    mesh = gt.load_mesh(_obj(tmp_path, text))
+    assert mesh.vertices.tolist() == TRI_V and mesh.faces.tolist() == TRI_F
+
+
+def test_obj_details(tmp_path):
+    """Relative indices, colours after the coordinates, w = 1, groups, materials, lines,
+    points and a continued line: all in their place or skipped."""
+    text = ("mtllib a.mtl\no thing\ng part\nusemtl red\ns 1\n"
+            "v 0 0 0 1.0\nv 1 0 0 0.5 0.5 0.5\nv 0 1 \\\n 0\nv 0 0 1\n"
+            "f -4 -3 -2\nl 1 2\np 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n")
+    mesh = gt.load_mesh(_obj(tmp_path, text))
+    assert mesh.vertices.tolist() == TRI_V and mesh.faces.tolist() == TRI_F
+
+
+def test_obj_matches_trimesh_on_plain_files(tmp_path, shuffled_mesh):
+    path = tmp_path / "plain.obj"
+    _write(shuffled_mesh, path)
+    mine = gt.load_mesh(path)
+    theirs = trimesh.load(path, process=False, force="mesh")
+    np.testing.assert_array_equal(mine.vertices, theirs.vertices)
+    np.testing.assert_array_equal(mine.faces, theirs.faces)
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4 3\n", r"line 5: a face with 4 vertices; only triangle meshes"),
+        ("v 0 0 0\nv 1 0 0\nf 1 2\n", r"line 3: a face with 2 vertices"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", r"line 4: vertex index 0 \(OBJ counts from 1\)"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", r"line 4: a face refers to vertex 9 but the file has 3 vertices"),
+        ("v 0 0 0\nv 1 0 0\nf -1 -2 -3\nv 0 1 0\n", r"line 3: relative index '-3' points before the first vertex"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", r"line 4: bad face corner 'x'"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3/1/1/1\n", r"line 4: bad face corner '3/1/1/1'"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3.0\n", r"line 4: bad face corner '3.0'"),
+        ("v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n", r"line 2: a vertex needs 3 coordinates, got 'v 1 0'"),
+        ("v 0 0 0\nv 1 0 zero\nv 0 1 0\nf 1 2 3\n", r"line 2: bad vertex 'zero' in 'v 1 0 zero'"),
+        ("v 0 0 0\nv 1 0 0 2\nv 0 1 0\nf 1 2 3\n", r"line 2: a homogeneous vertex \(w = 2\) is not supported"),
+        ("v 0 0 0\nv 1 0 0 red\nv 0 1 0\nf 1 2 3\n", r"line 2: bad vertex 'red' in 'v 1 0 0 red'"),
+        ("v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n", r"line 2: vertex 1 is \[1.0, 0.0, nan\]: coordinates must be finite"),
+        ("v 0 0 0\nv 1 0 1_0\nv 0 1 0\nf 1 2 3\n", r"line 2: bad vertex '1_0' in 'v 1 0 1_0'"),
+    ],
+)
+def test_bad_obj_lines(tmp_path, text, match):
+    with pytest.raises(ValueError, match=r"mesh file '.*bad.obj', " + match):
+        gt.load_mesh(_obj(tmp_path, text, "bad.obj"))
+
+
+def test_binary_obj(tmp_path):
+    path = tmp_path / "b.obj"
+    path.write_bytes(b"v 0 0 0\n\xff\xfe\n")
+    with pytest.raises(ValueError, match=r"b.obj' is not a text OBJ file"):
+        gt.load_mesh(path)
+
+
+# -- PLY: trimesh, checked against the header -----------------------------------------------------
+_PLY_HEAD = ("ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+             "element face {m}\nproperty list uchar int vertex_indices\nend_header\n"
+             "0 0 0\n1 0 0\n9 9 9\n0 1 0\n0 0 1\n")
+
+
+def test_ply_keeps_an_unreferenced_vertex(tmp_path):
+    path = tmp_path / "u.ply"
+    path.write_text(_PLY_HEAD.format(m=2) + "3 0 1 3\n3 0 1 4\n")
+    mesh = gt.load_mesh(path)
+    assert mesh.vertices[2].tolist() == [9, 9, 9] and mesh.faces.tolist() == [[0, 1, 3], [0, 1, 4]]
+
+
+@pytest.mark.parametrize(
+    "faces, match",
+    [
+        ("3 0 1 3\n4 0 1 3 4\n", r"face 1 has 4 vertices; only triangle meshes"),
+        # trimesh triangulated the quad and dropped the 2-gon: 3 faces, as announced
+        ("3 0 1 3\n4 0 1 3 4\n2 0 1\n", r"face 1 has 4 vertices"),
+        ("3 0 1 3\n2 0 1\n3 0 1 4\n", r"face 1 has 2 vertices"),
+    ],
+)
+def test_ply_polygons_are_refused(tmp_path, faces, match):
+    path = tmp_path / "p.ply"
+    path.write_text(_PLY_HEAD.format(m=faces.count("\n")) + faces)
+    with pytest.raises(ValueError, match=r"mesh file '.*p.ply': " + match):
+        gt.load_mesh(path)
+
+
+def test_ply_without_a_header(tmp_path):
+    path = tmp_path / "h.ply"
+    path.write_text("ply\nformat ascii 1.0\nelement vertex 3\n")
+    with pytest.raises(ValueError, match=r"cannot parse mesh file '.*h.ply' as ply: no 'ply' ... 'end_header' header"):
+        gt.load_mesh(path)
+
+
+# -- STL: coincident corners merged ---------------------------------------------------------------
+def test_stl_corners_are_merged(tmp_path, shuffled_mesh):
+    """An STL loaded as triangle soup: 3 vertices per face, every face its own component."""
+    path = tmp_path / "m.stl"
+    _write(shuffled_mesh, path)
+    with pytest.warns(MeshFileWarning, match=r"m.stl': STL stores no shared vertices; its 960 corners were "
+                                                r"merged into 162 vertices"):
+        mesh = gt.load_mesh(path)
+    assert (mesh.n_vertices, mesh.n_faces) == (162, 320)
+    # the same triangles, corner by corner (STL stores float32)
+    corners = np.asarray(shuffled_mesh.vertices, dtype=np.float32).astype(np.float64)[shuffled_mesh.faces]
+    np.testing.assert_array_equal(mesh.vertices[mesh.faces], corners)
+    # numbered in order of first appearance
+    seen = mesh.faces.ravel()[np.sort(np.unique(mesh.faces.ravel(), return_index=True)[1])]
+    assert seen.tolist() == list(range(162))
+    assert gt.MeshGraph(mesh).n_components == 1
+
+
+def test_psb_mesh_as_stl(tmp_path):
+    """The issue's case: PSB Human 9 loaded as 15,822 vertices in 5,274 components."""
+    original = gt.load_mesh(psb_mesh_path("Human", 9))
+    path = tmp_path / "h9.stl"
+    original.to_trimesh().export(path)
+    with pytest.warns(MeshFileWarning, match="15822 corners were merged into 2639 vertices"):
+        mesh = gt.load_mesh(path)
+    assert (mesh.n_vertices, mesh.n_faces) == (original.n_vertices, original.n_faces)
+    assert gt.MeshGraph(mesh).n_components == gt.MeshGraph(original).n_components == 1
+
+
+def test_other_formats_warn_about_order(tmp_path, icosphere):
+    path = tmp_path / "m.glb"
+    icosphere.export(path)
+    with pytest.warns(MeshFileWarning, match=r"m.glb': trimesh's glb reader does not promise the file's vertex order"):
+        mesh = gt.load_mesh(path)
+    assert mesh.n_faces == len(icosphere.faces)

@@ -10,6 +10,8 @@ plus ``(k + 1,)`` int64 offsets, so diagram ``i`` is
 from __future__ import annotations
 
 import os
+import zipfile
+import zlib
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -17,11 +19,33 @@ from typing import Any
 import numpy as np
 
 from ._io import atomic_write
+from ._validation import describe
 
 __all__ = ["DiagramSet", "atomic_write"]
 
 _FORMAT = "geodesic_tda.DiagramSet"
 _FORMAT_VERSION = 1
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    """A read-only view of ``a`` (the caller's array itself stays writable)."""
+    view = a.view()
+    view.flags.writeable = False
+    return view
+
+
+def _check_pairs(pairs: np.ndarray, offsets: np.ndarray) -> None:
+    """Refuse NaN, infinite births and deaths at -inf, naming the diagram and pair."""
+    births, deaths = pairs[:, 0], pairs[:, 1]
+    for bad, what in (
+        (np.isnan(pairs).any(axis=1), "is NaN"),
+        (~np.isfinite(births), "has an infinite birth (only deaths may be +inf: essential classes)"),
+        (deaths == -np.inf, "has a death at -inf (only deaths may be +inf: essential classes)"),
+    ):
+        if bad.any():
+            p = int(np.argmax(bad))
+            d = int(np.searchsorted(offsets, p, side="right")) - 1
+            raise ValueError(f"diagram {d}, pair {p - int(offsets[d])} {what}: {pairs[p].tolist()}")
 
 
 class DiagramSet(Sequence):
@@ -37,6 +61,11 @@ class DiagramSet(Sequence):
         The vertex each diagram belongs to (default ``0..k-1``).
     metadata : dict, optional
         Options the diagrams were computed with (kept by :meth:`save`).
+
+    Pairs must have no NaN, finite births and deaths that are finite or ``+inf``;
+    basepoints are vertex indices ``>= 0``. The set is immutable: :attr:`pairs`,
+    :attr:`offsets`, :attr:`basepoints` and each diagram ``ds[i]`` are read-only
+    views (no copies; ``ds[i].copy()`` gives a writable array).
 
     Examples
     --------
@@ -66,6 +95,8 @@ class DiagramSet(Sequence):
                 f"offsets must be a 1-D integer array of length k + 1 >= 1, got "
                 f"shape {offsets.shape} and dtype {offsets.dtype}"
             )
+        if np.issubdtype(offsets.dtype, np.unsignedinteger) and offsets.max() > np.iinfo(np.int64).max:
+            raise ValueError(f"offsets must end at len(pairs) = {pairs.shape[0]}, got {offsets.max()}")
         offsets = offsets.astype(np.int64, copy=False)
         if offsets[0] != 0 or offsets[-1] != pairs.shape[0] or np.any(np.diff(offsets) < 0):
             raise ValueError(
@@ -83,9 +114,14 @@ class DiagramSet(Sequence):
                 f"basepoints must be a 1-D integer array of length {k} (one per diagram), "
                 f"got shape {basepoints.shape} and dtype {basepoints.dtype}"
             )
-        self._pairs = pairs
-        self._offsets = offsets
-        self._basepoints = basepoints.astype(np.int64, copy=False)
+        basepoints = basepoints.astype(np.int64, copy=False)
+        if k and basepoints.min() < 0:
+            i = int(np.argmax(basepoints < 0))
+            raise ValueError(f"basepoints must be vertex indices >= 0, but basepoint {i} is {basepoints[i]}")
+        _check_pairs(pairs, offsets)
+        self._pairs = _read_only(pairs)
+        self._offsets = _read_only(offsets)
+        self._basepoints = _read_only(basepoints)
         self.metadata = dict(metadata or {})
 
     # -- construction -------------------------------------------------------------
@@ -104,6 +140,10 @@ class DiagramSet(Sequence):
                 a = a.reshape(0, 2)
             if a.ndim != 2 or a.shape[1] != 2:
                 raise ValueError(f"diagram {i} must have shape (m, 2), got shape {a.shape}")
+            try:
+                _check_pairs(a, np.array([0, a.shape[0]]))
+            except ValueError as exc:
+                raise ValueError(f"diagram {i}: {str(exc).replace('diagram 0, ', '')}") from None
             arrays.append(a)
         offsets = np.zeros(len(arrays) + 1, dtype=np.int64)
         if arrays:
@@ -169,7 +209,7 @@ class DiagramSet(Sequence):
         if i < -n or i >= n:
             raise IndexError(f"diagram index {index} out of range for a set of {n} diagrams")
         i %= n
-        return self._pairs[self._offsets[i] : self._offsets[i + 1]]
+        return self._pairs[self._offsets[i] : self._offsets[i + 1]]  # a read-only view
 
     def __iter__(self) -> Iterator[np.ndarray]:
         for i in range(len(self)):
@@ -274,37 +314,93 @@ class DiagramSet(Sequence):
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> DiagramSet:
-        """Load a set written by :meth:`save`; a foreign or corrupt file raises ``ValueError``."""
+        """Load a set written by :meth:`save`.
+
+        A file that is not one (another archive, a text file, a truncated or corrupt
+        one) raises ``ValueError`` naming it; so do arrays of the wrong kind, pairs
+        with NaN or an infinite birth, negative basepoints and inconsistent offsets.
+        """
         import json
-        import zipfile
 
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"no such diagram file: {str(path)!r}")
+        if path.is_dir():
+            raise IsADirectoryError(f"{str(path)!r} is a directory, not a DiagramSet file")
+        not_ours = f"{str(path)!r} is not a geodesic_tda DiagramSet file"
         try:
-            # open the file ourselves: np.load leaks its handle on a truncated zip
             with open(path, "rb") as fh:
-                z = np.load(fh, allow_pickle=False)
-                if not isinstance(z, np.lib.npyio.NpzFile):  # a bare .npy array
-                    raise ValueError(f"{str(path)!r} is not a geodesic_tda DiagramSet file")
-                with z:
-                    if "format" not in z.files or str(z["format"]) != _FORMAT:
-                        raise ValueError(f"{str(path)!r} is not a geodesic_tda DiagramSet file")
-                    version = int(z["format_version"])
-                    if version > _FORMAT_VERSION:
-                        raise ValueError(
-                            f"{str(path)!r} has format version {version}; this geodesic_tda "
-                            f"reads up to {_FORMAT_VERSION}: upgrade the package"
-                        )
-                    pairs, offsets, basepoints = z["pairs"], z["offsets"], z["basepoints"]
-                    metadata = json.loads(str(z["metadata"])) if "metadata" in z.files else {}
-        except ValueError as exc:
-            if "geodesic_tda" in str(exc) or "format version" in str(exc):
-                raise
+                start = fh.read(4)
+                if start not in (b"PK\x03\x04", b"PK\x05\x06"):
+                    raise _NotOurs(f"{not_ours} (not a .npz archive: it starts with {start!r})")
+                fh.seek(0)
+                arrays = _read_npz(fh, ("format", "format_version", "pairs", "offsets", "basepoints"),
+                                   ("metadata",), not_ours)
+        except _NotOurs as exc:
+            raise ValueError(str(exc)) from None
+        except (OSError, EOFError, zipfile.BadZipFile, zlib.error, ValueError, KeyError,
+                NotImplementedError, RuntimeError) as exc:  # zipfile: unknown compression, encryption
             raise ValueError(f"{str(path)!r} is not a readable DiagramSet file: {exc}") from None
-        except (OSError, zipfile.BadZipFile, KeyError, EOFError) as exc:
-            raise ValueError(f"{str(path)!r} is not a readable DiagramSet file: {exc}") from None
+        if arrays["format"].dtype.kind != "U" or str(arrays["format"]) != _FORMAT:
+            raise ValueError(not_ours)
+        version = arrays["format_version"]
+        if version.shape != () or version.dtype.kind not in "iu":
+            raise ValueError(f"{str(path)!r} is corrupt: format_version is {describe(version)}")
+        if int(version) > _FORMAT_VERSION:
+            raise ValueError(
+                f"{str(path)!r} has format version {int(version)}; this geodesic_tda "
+                f"reads up to {_FORMAT_VERSION}: upgrade the package"
+            )
+        pairs = arrays["pairs"]
+        if pairs.dtype != np.float64:
+            raise ValueError(f"{str(path)!r} is corrupt: pairs are {describe(pairs)}, expected float64")
+        metadata = {}
+        if "metadata" in arrays:
+            try:
+                metadata = json.loads(str(arrays["metadata"]))
+            except ValueError as exc:
+                raise ValueError(f"{str(path)!r} is corrupt: its metadata is not JSON: {exc}") from None
+            if not isinstance(metadata, dict):
+                raise ValueError(f"{str(path)!r} is corrupt: its metadata is {describe(metadata)}, expected a dict")
         try:
-            return cls(pairs, offsets, basepoints, metadata)
+            return cls(pairs, arrays["offsets"], arrays["basepoints"], metadata)
         except ValueError as exc:
             raise ValueError(f"{str(path)!r} is corrupt: {exc}") from None
+
+
+class _NotOurs(Exception):
+    """Raised inside :meth:`DiagramSet.load` for a file that is not a DiagramSet file."""
+
+
+def _read_npz(fh, required: tuple[str, ...], optional: tuple[str, ...], not_ours: str) -> dict:
+    """The named arrays of an ``.npz`` archive, each read only after its header has been
+    checked against the member's size (so a corrupt header cannot ask for terabytes) and
+    its dtype found free of Python objects."""
+    out = {}
+    with zipfile.ZipFile(fh) as zf:
+        members = set(zf.namelist())
+        for name in required + optional:
+            member = name + ".npy"
+            if member not in members:
+                if name in optional:
+                    continue
+                if name == "format":
+                    raise _NotOurs(not_ours)
+                raise ValueError(f"it has no {name!r} array")
+            info = zf.getinfo(member)
+            with zf.open(info) as m:
+                version = np.lib.format.read_magic(m)
+                if version == (1, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_1_0(m)
+                elif version in ((2, 0), (3, 0)):
+                    shape, _, dtype = np.lib.format.read_array_header_2_0(m)
+                else:
+                    raise ValueError(f"array {name!r} has npy version {version}")
+                if dtype.hasobject:
+                    raise ValueError(f"array {name!r} holds Python objects")
+                if int(np.prod(shape, dtype=np.float64)) * dtype.itemsize > info.file_size:
+                    raise ValueError(f"array {name!r} says shape {shape} but its member has only "
+                                     f"{info.file_size} bytes")
+            with zf.open(info) as m:
+                out[name] = np.lib.format.read_array(m, allow_pickle=False)
+    return out

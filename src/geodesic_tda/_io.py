@@ -93,14 +93,14 @@ def atomic_write(path: str | os.PathLike, write, suffix: str = "") -> Path:
     if existing is not None and not os.access(target, os.W_OK):
         raise PermissionError(errno.EACCES, f"cannot write {str(path)!r}: the file is not writable")
     mode = stat.S_IMODE(existing.st_mode) if existing is not None else 0o666 & ~_umask()
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix + ".tmp", dir=directory)
-    except OSError as exc:
-        raise _renamed(exc, path) from None
-    with _live_lock:
-        _live.add(tmp)
-    try:
-        with _cleanup_on_signal():
+    with _cleanup_on_signal():
+        try:
+            with _live_lock:  # registered at once: a signal handler sees every temporary
+                fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix + ".tmp", dir=directory)
+                _live.add(tmp)
+        except OSError as exc:
+            raise _renamed(exc, path) from None
+        try:
             try:
                 os.fchmod(fd, mode)  # mkstemp makes the file private (0600)
                 with os.fdopen(fd, "wb") as fh:
@@ -112,15 +112,15 @@ def atomic_write(path: str | os.PathLike, write, suffix: str = "") -> Path:
                 if exc.filename in (None, tmp) and exc.filename2 in (None, tmp, str(target)):
                     raise _renamed(exc, path) from None
                 raise
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    finally:
-        with _live_lock:
-            _live.discard(tmp)
+        except BaseException:
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
+            raise
+        finally:
+            with _live_lock:
+                _live.discard(tmp)
     return path
 
 

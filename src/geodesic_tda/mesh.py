@@ -235,8 +235,7 @@ class _Text:
         split = self.text.splitlines()
         if "#" in self.text:
             split = [line.split("#", 1)[0] for line in split]
-        self.lines = [line.strip() for line in split if line and not line.isspace()]
-        self.lines = [line for line in self.lines if line]
+        self.lines = [line for line in (raw_line.strip() for raw_line in split) if line]
         self._numbers: list[int] | None = None
 
     def number(self, k: int) -> int:
@@ -323,18 +322,17 @@ def _parse_off(raw: bytes, where: str) -> tuple[np.ndarray, np.ndarray]:
         raise text.error(at, f"bad counts line {' '.join(counts)!r} (expected the numbers of vertices, "
                              "faces and optionally edges)")
     n_v, n_f = int(counts[0]), int(counts[1])
-    counts_line = text.number(at)
     if n_v < 0 or n_f < 0:
         raise text.error(at, f"negative counts {n_v}, {n_f}")
     first = at + 1  # the first vertex line
     n_body = len(lines) - first
     if n_body < n_v + n_f:
         got = f"{n_body} vertices" if n_body < n_v else f"{n_v} vertices and {n_body - n_v} faces"
-        raise ValueError(f"{where} is truncated: the header (line {counts_line}) says {n_v} vertices and "
+        raise ValueError(f"{where} is truncated: the header (line {text.number(at)}) says {n_v} vertices and "
                          f"{n_f} faces, but the file ends after {got}")
     if n_body > n_v + n_f:
         k = first + n_v + n_f
-        raise text.error(k, f"more lines than the header (line {counts_line}) says ({n_v} vertices, "
+        raise text.error(k, f"more lines than the header (line {text.number(at)}) says ({n_v} vertices, "
                             f"{n_f} faces): {lines[k][:40]!r}")
     vertices = _parse_rows(text, first, lines[first : first + n_v], 3, True, np.float64, "vertex line")
     vertices = _finite(text, first, vertices)
@@ -370,6 +368,8 @@ def _parse_obj(raw: bytes, where: str) -> tuple[np.ndarray, np.ndarray]:
         # vt, vn, vp, g, o, s, usemtl, mtllib, l, p, ...: nothing to do with the mesh
     vertices = np.empty((len(v_rows), 3))
     try:
+        if not all(row.strip() for row in v_rows):  # "v" alone (np.loadtxt would skip it)
+            raise ValueError
         block = np.loadtxt(v_rows, dtype=np.float64, ndmin=2, comments=None) if v_rows else vertices
         if block.shape != (len(v_rows), 3) and block.shape != (len(v_rows), 6):  # x y z, or x y z r g b
             raise ValueError
@@ -433,18 +433,29 @@ def _trimesh_load(raw: bytes, file_type: str, where: str) -> tuple[np.ndarray, n
 
 
 def _ply_header(raw: bytes, where: str) -> dict[str, int]:
-    """The element counts a PLY header announces (its header is text even in binary files)."""
+    """The element counts a PLY header announces (its header is text even in binary files),
+    checked against the file's size: every property of every element takes a byte at least,
+    so a corrupt count cannot make the reader allocate what it says."""
     end = raw.find(b"end_header")
     if not raw.startswith(b"ply") or end < 0:
         raise ValueError(f"cannot parse {where} as ply: no 'ply' ... 'end_header' header")
-    counts = {}
+    counts: dict[str, int] = {}
+    properties: dict[str, int] = {}
+    element = None
     for line in raw[:end].decode("ascii", errors="replace").splitlines():
         tokens = line.split()
         if len(tokens) == 3 and tokens[0] == "element":
-            try:
-                counts[tokens[1]] = int(tokens[2])
-            except ValueError:
-                raise ValueError(f"cannot parse {where} as ply: bad element line {line!r}") from None
+            if not _INT.match(tokens[2]) or int(tokens[2]) < 0:
+                raise ValueError(f"cannot parse {where} as ply: bad element line {line!r}")
+            element = tokens[1]
+            counts[element] = int(tokens[2])
+            properties[element] = 0
+        elif tokens[:1] == ["property"] and element is not None:
+            properties[element] += 1
+    need = sum(counts[e] * max(properties[e], 1) for e in counts)
+    if need > len(raw) - end:
+        raise ValueError(f"cannot parse {where} as ply: the header announces {counts} elements, more than "
+                         f"its {len(raw) - end} bytes of data can hold")
     return counts
 
 

@@ -85,11 +85,11 @@ def test_set_does_not_freeze_the_callers_arrays():
 @pytest.mark.parametrize(
     "diagram, match",
     [
-        ([[-1.0, np.nan]], r"diagram 1: pair 0 is NaN: \[-1.0, nan\]"),
-        ([[0.0, 1.0], [np.nan, np.nan]], r"diagram 1: pair 1 is NaN"),
-        ([[INF, INF]], r"diagram 1: pair 0 has an infinite birth"),
-        ([[-INF, 0.0]], r"diagram 1: pair 0 has an infinite birth"),
-        ([[-1.0, -INF]], r"diagram 1: pair 0 has a death at -inf"),
+        ([[-1.0, np.nan]], r"diagram 1 has the point \[-1.0, nan\] \(pair 0\); births must be finite"),
+        ([[0.0, 1.0], [np.nan, np.nan]], r"diagram 1 has the point \[nan, nan\] \(pair 1\)"),
+        ([[INF, INF]], r"diagram 1 has the point \[inf, inf\] \(pair 0\)"),
+        ([[-INF, 0.0]], r"diagram 1 has the point \[-inf, 0.0\] \(pair 0\)"),
+        ([[-1.0, -INF]], r"diagram 1 has the point \[-1.0, -inf\] \(pair 0\)"),
     ],
 )
 def test_from_list_rejects_bad_values(diagram, match):
@@ -100,8 +100,8 @@ def test_from_list_rejects_bad_values(diagram, match):
 @pytest.mark.parametrize(
     "pairs, match",
     [
-        ([[-1.0, INF], [-2.0, np.nan]], r"diagram 1, pair 0 is NaN"),
-        ([[-1.0, INF], [-INF, 1.0]], r"diagram 1, pair 0 has an infinite birth"),
+        ([[-1.0, INF], [-2.0, np.nan]], r"diagram 1 has the point \[-2.0, nan\] \(pair 0\)"),
+        ([[-1.0, INF], [-INF, 1.0]], r"diagram 1 has the point \[-inf, 1.0\] \(pair 0\)"),
     ],
 )
 def test_constructor_rejects_bad_values(pairs, match):
@@ -302,9 +302,10 @@ def _save_raw(path, **changes):
 @pytest.mark.parametrize(
     "changes, match",
     [
-        ({"pairs": np.array([[-2.0, INF], [np.nan, -0.5]])}, r"corrupt: diagram 0, pair 1 is NaN: \[nan, -0.5\]"),
-        ({"pairs": np.array([[-INF, INF], [-1.0, -0.5]])}, r"corrupt: diagram 0, pair 0 has an infinite birth"),
-        ({"pairs": np.array([[-2.0, -INF], [-1.0, -0.5]])}, r"corrupt: diagram 0, pair 0 has a death at -inf"),
+        ({"pairs": np.array([[-2.0, INF], [np.nan, -0.5]])}, r"corrupt: diagram 0 has the point \[nan, -0.5\] \(pair 1\); "
+                                                             r"births must be finite and deaths finite or \+inf \(no nan\)"),
+        ({"pairs": np.array([[-INF, INF], [-1.0, -0.5]])}, r"corrupt: diagram 0 has the point \[-inf, inf\] \(pair 0\)"),
+        ({"pairs": np.array([[-2.0, -INF], [-1.0, -0.5]])}, r"corrupt: diagram 0 has the point \[-2.0, -inf\] \(pair 0\)"),
         ({"basepoints": np.array([-1])}, r"corrupt: basepoints must be vertex indices >= 0, but basepoint 0 is -1"),
         ({"offsets": np.array([0, 3])}, r"corrupt: offsets must start at 0.*end at len\(pairs\) = 2"),
         ({"offsets": np.array([1, 2])}, r"corrupt: offsets must start at 0"),

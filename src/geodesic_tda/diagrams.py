@@ -34,18 +34,18 @@ def _read_only(a: np.ndarray) -> np.ndarray:
     return view
 
 
-def _check_pairs(pairs: np.ndarray, offsets: np.ndarray) -> None:
-    """Refuse NaN, infinite births and deaths at -inf, naming the diagram and pair."""
-    births, deaths = pairs[:, 0], pairs[:, 1]
-    for bad, what in (
-        (np.isnan(pairs).any(axis=1), "is NaN"),
-        (~np.isfinite(births), "has an infinite birth (only deaths may be +inf: essential classes)"),
-        (deaths == -np.inf, "has a death at -inf (only deaths may be +inf: essential classes)"),
-    ):
-        if bad.any():
-            p = int(np.argmax(bad))
-            d = int(np.searchsorted(offsets, p, side="right")) - 1
-            raise ValueError(f"diagram {d}, pair {p - int(offsets[d])} {what}: {pairs[p].tolist()}")
+def _check_pairs(pairs: np.ndarray, offsets: np.ndarray, first: int = 0) -> None:
+    """Refuse NaN, infinite births and deaths at -inf, naming the diagram (numbered from
+    ``first``), the pair and the point."""
+    # births finite, deaths finite or +inf: `> -inf` is False for NaN and -inf alike
+    bad = ~np.isfinite(pairs[:, 0]) | ~(pairs[:, 1] > -np.inf)
+    if bad.any():
+        p = int(np.argmax(bad))
+        d = int(np.searchsorted(offsets, p, side="right")) - 1
+        raise ValueError(
+            f"diagram {first + d} has the point {pairs[p].tolist()} (pair {p - int(offsets[d])}); "
+            "births must be finite and deaths finite or +inf (no nan)"
+        )
 
 
 class DiagramSet(Sequence):
@@ -140,10 +140,7 @@ class DiagramSet(Sequence):
                 a = a.reshape(0, 2)
             if a.ndim != 2 or a.shape[1] != 2:
                 raise ValueError(f"diagram {i} must have shape (m, 2), got shape {a.shape}")
-            try:
-                _check_pairs(a, np.array([0, a.shape[0]]))
-            except ValueError as exc:
-                raise ValueError(f"diagram {i}: {str(exc).replace('diagram 0, ', '')}") from None
+            _check_pairs(a, np.array([0, a.shape[0]]), first=i)
             arrays.append(a)
         offsets = np.zeros(len(arrays) + 1, dtype=np.int64)
         if arrays:

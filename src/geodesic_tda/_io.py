@@ -41,8 +41,9 @@ def atomic_write(path: str | os.PathLike, write, suffix: str = "") -> Path:
     * a new path or a regular file: the content goes to a temporary file beside the
       target, ``.NAME.XXXXXXXX<suffix>.tmp``, which is then renamed over it, so that
       ``path`` holds either its old content or the whole new one, never a part. A
-      replaced file keeps its permission bits (a new one gets the umask's); one that is
-      not writable is refused (``PermissionError``), as ``open(path, "w")`` would.
+      replaced file keeps its permission bits (a new one gets the umask's), not its
+      other hard links (they keep the old content); one that is not writable is refused
+      (``PermissionError``), as ``open(path, "w")`` would.
     * a symbolic link: followed (as by the shell's ``>``) to its final target, which
       is written as above; the link stays a link. A dangling link creates its target.
     * a special file (a device such as ``/dev/null``, a FIFO, a socket): written
@@ -50,10 +51,11 @@ def atomic_write(path: str | os.PathLike, write, suffix: str = "") -> Path:
       file, then copied in (a FIFO blocks until a reader opens it).
     * a directory: ``IsADirectoryError``.
 
-    On SIGTERM or SIGHUP during a write from the main thread, the temporaries of every
-    write under way are removed, then the signal takes its course (the previous handler,
-    or the default: the process ends). A SIGKILL, or a signal while only other threads
-    write (handlers install from the main thread alone), can leave a
+    A SIGTERM or SIGHUP during a write from the main thread removes the temporaries of
+    every write under way, in any thread, before the default action ends the process;
+    if the program set its own handler, that runs instead (an exception it raises makes
+    the write remove its temporary, as any exception does). A SIGKILL, or a signal while
+    only other threads write (handlers install from the main thread alone), can leave a
     ``.NAME.*.tmp`` file beside the target: it is safe to delete. Errors name ``path``
     as given, never the temporary.
 

@@ -1,30 +1,31 @@
-"""Segmentation benchmark on the Labeled PSB sample (Human, Ant, Hand, Airplane).
+"""Segmentation benchmark on the Labeled PSB sample: 14 categories, the literature's metrics.
 
-1. Signatures: all-vertex diagrams of every mesh (timed; cached in
-   ``$GEODESIC_TDA_CACHE`` or ``/tmp/geodesic_tda_bench_segmentation`` so grid
-   runs and reruns do not recompute them).
-4. Grid, leave-one-mesh-out per category: normalization x vectorizer x
-   classifier, each fit scored with every smoothing (smoothing is applied to
-   the same predicted probabilities, so it costs no refit). Cheaper settings
-   than the final run (``--grid-train-size`` vertices per training mesh).
-2. The defaults of ``VertexSegmenter`` (the grid's winner) through
-   ``gt.evaluate``: within-mesh 5% on every Human mesh and leave-one-mesh-out
-   on every category.
-3. The whole job on a ~10k-vertex mesh (Human 2): signatures, vectorization,
-   classification, smoothing, timed.
+For every category (10 meshes each): leave one mesh out (train on 9, predict the 10th) with
+``VertexSegmenter``'s defaults, or with parameters changed by ``--option NAME=VALUE``
+(repeatable). Scores per mesh: per-vertex accuracy, area-weighted face accuracy, and the
+benchmark's Rand Index error (Chen, Golovinskiy, Funkhouser 2009; face-based, segments
+connected, ``gt.evaluate.segmentation_scores``), with Hamming distance, consistency errors and
+cut discrepancy beside it. Within-mesh 5% on Human (``--within``). The whole job on a 25k-vertex
+Armadillo and fitting on nine of them (``--whole-job``).
 
-5. ``--option NAME=VALUE [--categories ...]``: instead of all the above,
-   leave-one-mesh-out with the defaults but one parameter changed (e.g.
-   ``distance_profile=20``; repeat ``--option`` to change several), added to the
-   previous results file's options table.
+Every mesh is prepared once (signatures and per-vertex columns) and kept on disk through
+``gt.cache`` (``$GEODESIC_TDA_CACHE`` or ``/tmp/geodesic_tda_bench_segmentation``), so a rerun,
+or another option that prepares meshes alike, starts from the cache. Results are written after
+each category to ``benchmarks/results/bench_segmentation.json`` (and ``.md``), under a run label
+(``defaults``, or the options); a rerun skips the categories its label already has with the same
+parameters (``--fresh`` recomputes them), so an interrupted run resumes.
 
-Writes ``benchmarks/results/bench_segmentation.json`` and ``.md``.
-Run: ``python benchmarks/bench_segmentation.py [--quick] [--n-jobs 2]``.
+Reference columns: Rand Index error (%) of the SGP 2015 paper's table as reproduced in
+Carriere's PhD thesis (second-hand): "S5+PDs", 5 training meshes with a subset of Kalogerakis'
+features plus the topological signatures; "SB19", Kalogerakis et al. 2010 trained on 19 meshes.
+
+Run: ``python benchmarks/bench_segmentation.py [--categories Human,Cup] [--within] [--whole-job]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
 import json
 import os
 import sys
@@ -32,177 +33,134 @@ import time
 from pathlib import Path
 
 import numpy as np
-from sklearn.ensemble import ExtraTreesClassifier, RandomForestClassifier
-from sklearn.neighbors import KNeighborsClassifier
-from sklearn.pipeline import FeatureUnion, make_pipeline
-from sklearn.preprocessing import StandardScaler
 
-from geodesic_tda import DiagramSet, MeshGraph
-from geodesic_tda.datasets import load_labeled_psb
-from geodesic_tda.diagrams import atomic_write
-from geodesic_tda.evaluate import format_table, leave_one_mesh_out, within_mesh
-from geodesic_tda.segmentation import (
-    PersistentPoints,
-    VertexSegmenter,
-    default_vectorizer,
-    mesh_scale,
-    remove_islands,
-    smooth_probabilities,
-)
-from geodesic_tda.vectorize import BettiCurve, DiagramSelector, Landscape, Silhouette
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-ROOT = Path(__file__).resolve().parents[2] / "shared" / "data" / "labeled_psb"
-if not ROOT.is_dir():
-    ROOT = Path("/work/shared/data/labeled_psb")
-CATEGORIES = ("Human", "Ant", "Hand", "Airplane")
+from _meshes import psb_root  # noqa: E402
+
+from geodesic_tda import MeshGraph  # noqa: E402
+from geodesic_tda._io import atomic_write  # noqa: E402
+from geodesic_tda.cache import DiagramCache  # noqa: E402
+from geodesic_tda.datasets import load_labeled_psb  # noqa: E402
+from geodesic_tda.evaluate import format_table, leave_one_mesh_out, prepare_cached, within_mesh  # noqa: E402
+from geodesic_tda.segmentation import VertexSegmenter  # noqa: E402
+
 RESULTS = Path(__file__).resolve().parent / "results"
 CACHE = Path(os.environ.get("GEODESIC_TDA_CACHE", "/tmp/geodesic_tda_bench_segmentation"))
+CATEGORIES = ("Human", "Cup", "Glasses", "Airplane", "Ant", "Chair", "Table", "Hand", "Plier", "Armadillo",
+              "Bust", "Mech", "Bearing", "Vase")
+#: the categories whose meshes name their parts consistently (per-vertex accuracy is defined there)
+CONSISTENT = tuple(c for c in CATEGORIES if c not in ("Bust", "Mech", "Bearing"))
+#: Rand Index error in %: (S5+PDs, SB19), second-hand from Carriere's thesis
+REFERENCES = {"Human": (11.3, 11.9), "Cup": (10.1, 9.9), "Glasses": (25.0, 13.7), "Airplane": (9.3, 7.9),
+              "Ant": (1.5, 1.9), "Chair": (7.3, 5.4), "Table": (2.5, 6.2), "Hand": (12.0, 10.4),
+              "Plier": (9.2, 5.4), "Armadillo": (8.3, 8.0), "Bust": (22.0, 21.4), "Mech": (17.0, 10.0),
+              "Bearing": (11.2, 9.7), "Vase": (17.8, 16.0)}
+#: leave-one-mesh-out per-vertex accuracy of the session-9 defaults (the table these must not fall below)
+SESSION9 = {"Human": 0.905, "Ant": 0.984, "Hand": 0.926, "Airplane": 0.932}
 
-TARGETS = {"within Human (every mesh)": 0.95, "Human": 0.90, "Hand": 0.90, "Airplane": 0.90, "Ant": 0.97}
-REFERENCES = {  # per-vertex accuracy on unseen meshes: SW-kernel SVM 2017 / plain pipeline
-    "Human": (0.74, 0.80), "Airplane": (0.73, 0.80), "Ant": (0.92, 0.94), "Hand": (None, 0.81),
-}
+
+def log(*a):
+    print(*a, flush=True)
 
 
-def vectorizers() -> dict:
-    finite = lambda est: make_pipeline(DiagramSelector(use=True), est)  # noqa: E731
+def parse_options(options: list[str]) -> dict:
+    params = {}
+    for option in options:
+        name, _, value = option.partition("=")
+        try:
+            params[name] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            raise SystemExit(f"--option wants NAME=VALUE with a Python literal VALUE, got {option!r}") from None
+    return params
+
+
+def segmenter(params: dict, n_jobs: int) -> VertexSegmenter:
+    return VertexSegmenter(random_state=0, n_jobs=n_jobs).set_params(**params)
+
+
+def load_results() -> dict:
+    path = RESULTS / "bench_segmentation.json"
+    return json.loads(path.read_text()) if path.exists() else {"runs": {}}
+
+
+def write_results(report: dict) -> None:
+    RESULTS.mkdir(exist_ok=True)
+    atomic_write(RESULTS / "bench_segmentation.json",
+                 lambda f: f.write(json.dumps(report, indent=1, default=float).encode()))
+    atomic_write(RESULTS / "bench_segmentation.md", lambda f: f.write(markdown(report).encode()))
+
+
+def category_row(result, seconds: float) -> dict:
+    d = result.as_dict()
+    meshes = d["meshes"]
+    seg = [m["segmentation"] for m in meshes]
     return {
-        "landscape 5x100": finite(Landscape(num_landscapes=5, resolution=100)),
-        "silhouette 100": finite(Silhouette(resolution=100)),
-        "points 10": PersistentPoints(n_points=10),
-        "points 10 + landscape 5x50 (default)": default_vectorizer(),
-        "points 20 + landscape 5x50 + betti 50": FeatureUnion([
-            ("points", PersistentPoints(n_points=20)),
-            ("landscape", finite(Landscape(num_landscapes=5, resolution=50))),
-            ("betti", finite(BettiCurve(resolution=50))),
-        ]),
+        "vertex_accuracy": result.mean, "vertex_min": result.min, "face_accuracy": result.mean_face,
+        "rand_index_error": 100 * result.mean_rand_index_error,
+        "hamming_distance": 100 * float(np.mean([s["hamming_distance"] for s in seg])),
+        "gce": 100 * float(np.mean([s["gce"] for s in seg])), "lce": 100 * float(np.mean([s["lce"] for s in seg])),
+        "cut_discrepancy": 100 * float(np.nanmean([s["cut_discrepancy"] for s in seg])),
+        "per_mesh": [{"mesh": m["mesh"], "n_vertices": m["n_vertices"], "vertex_accuracy": m["vertex_accuracy"],
+                      "face_accuracy": m["face_accuracy"], "rand_index_error": 100 * m["segmentation"]["rand_index_error"],
+                      "times": m["times"]} for m in meshes],
+        "part_names": d["part_names"], "seconds": seconds,
     }
 
 
-def classifiers(n_jobs: int) -> dict:
-    return {
-        "extra trees 300 (default)": ExtraTreesClassifier(300, n_jobs=n_jobs, random_state=0),
-        "random forest 300": RandomForestClassifier(300, n_jobs=n_jobs, random_state=0),
-        "kNN 15 (scaled)": make_pipeline(StandardScaler(), KNeighborsClassifier(15, n_jobs=n_jobs)),
-    }
+def run_categories(args, report: dict, label: str, params: dict) -> None:
+    run = report["runs"].setdefault(label, {"params": params, "categories": {}})
+    if run.get("params") != params:
+        run.clear()
+        run.update({"params": params, "categories": {}})
+    store = DiagramCache(CACHE)
+    for cat in args.categories:
+        if cat in run["categories"] and not args.fresh:
+            log(f"{cat}: in the results already ({label}), skipped")
+            continue
+        t0 = time.perf_counter()
+        meshes = load_labeled_psb(args.root, cat)
+        seg = segmenter(params, args.n_jobs)
+        for lm in meshes:  # one feature pass per mesh, kept on disk
+            prepare_cached(seg, MeshGraph(lm.mesh), store)
+        t_prep = time.perf_counter() - t0
+        r = leave_one_mesh_out(meshes, seg, cache=store)
+        log(format_table(r))
+        row = category_row(r, time.perf_counter() - t0)
+        row["prepare_seconds"] = t_prep
+        run["categories"][cat] = row
+        run["load_average"] = os.getloadavg()[0]
+        write_results(report)
+        log(f"{cat}: vertex {row['vertex_accuracy']:.3f}, RI error {row['rand_index_error']:.2f}% "
+            f"(references {REFERENCES[cat]}), {row['seconds']:.0f} s (preparing {t_prep:.0f} s)")
 
 
-SMOOTHINGS = {  # (smooth_probabilities options, min_island)
-    "none": (dict(method="none"), 0.0),
-    "vote 20 x 0.9": (dict(method="vote", n_iter=20, strength=0.9), 0.0),
-    "vote 20 x 0.9 + islands 0.01": (dict(method="vote", n_iter=20, strength=0.9), 0.01),
-    "vote 20 x 0.9, crease 3 + islands 0.01 (default)": (dict(method="vote", n_iter=20, strength=0.9,
-                                                              crease=3.0), 0.01),
-    "vote 100 x 0.98": (dict(method="vote", n_iter=100, strength=0.98), 0.0),
-    "crf 10 x 1.0": (dict(method="crf", n_iter=10, strength=1.0), 0.0),
-}
+def run_within(args, report: dict, label: str, params: dict) -> None:
+    meshes = load_labeled_psb(args.root, "Human")
+    seg = segmenter(params, args.n_jobs)
+    r = within_mesh(meshes, seg, train_fraction=0.05, random_state=0, cache=DiagramCache(CACHE))
+    log(format_table(r))
+    report["runs"].setdefault(label, {"params": params, "categories": {}})["within_human"] = {
+        "mean": r.mean, "min": r.min, "per_mesh": [s.vertex_accuracy for s in r.scores],
+        "rand_index_error": 100 * r.mean_rand_index_error}
+    write_results(report)
 
 
-def grid_configs(quick: bool) -> list:
-    """(normalize, vectorizer, classifier) triples of the grid (not the full product)."""
-    base = "points 10 + landscape 5x50 (default)"
-    rows = [("area", "landscape 5x100", "random forest 300"),  # the plain pipeline of the issue
-            ("area", base, "extra trees 300 (default)"),
-            ("diameter", base, "extra trees 300 (default)")]
-    if not quick:
-        rows += [("none", base, "extra trees 300 (default)"),
-                 ("area", base, "random forest 300"),
-                 ("area", base, "kNN 15 (scaled)"),
-                 ("area", "silhouette 100", "extra trees 300 (default)"),
-                 ("area", "points 10", "extra trees 300 (default)"),
-                 ("area", "points 20 + landscape 5x50 + betti 50", "extra trees 300 (default)")]
-    return rows
-
-
-# ---------------------------------------------------------------------------------------------
-def load_all(categories, n_jobs):
-    """Meshes, graphs and raw all-vertex diagrams (cached on disk), with the engine's time."""
-    CACHE.mkdir(parents=True, exist_ok=True)
-    data, times = {}, []
-    for cat in categories:
-        meshes = load_labeled_psb(ROOT, cat)
-        entries = []
-        for lm in meshes:
-            path = CACHE / f"{cat}_{lm.id}.npz"
-            graph = MeshGraph(lm.mesh)
-            if path.exists():
-                ds = DiagramSet.load(path)
-                t = np.nan
-            else:
-                t0 = time.perf_counter()
-                ds = graph.diagrams(n_threads=n_jobs)
-                t = time.perf_counter() - t0
-                ds.save(path)
-            if len(ds) != lm.n_vertices:  # a stale cache
-                ds = graph.diagrams(n_threads=n_jobs)
-                ds.save(path)
-            times.append({"category": cat, "mesh": lm.id, "n_vertices": lm.n_vertices,
-                          "n_pairs": int(ds.n_pairs), "seconds": t})
-            entries.append((lm, graph, ds))
-        data[cat] = entries
-    return data, times
-
-
-def normalized(graph, ds, normalize):
-    s = mesh_scale(graph, normalize)
-    return DiagramSet(ds.pairs / s, ds.offsets, ds.basepoints, {"normalize": normalize, "scale": s})
-
-
-def run_grid(data, configs, train_size, n_jobs, log):
-    vecs, clfs = vectorizers(), classifiers(n_jobs)
-    rows = []
-    for normalize, vname, cname in configs:
-        for cat, entries in data.items():
-            sigs = [normalized(g, ds, normalize) for _, g, ds in entries]
-            labels = [lm.vertex_labels for lm, _, _ in entries]
-            acc = {s: [] for s in SMOOTHINGS}
-            t_fit = t_pred = 0.0
-            for i in range(len(entries)):
-                seg = VertexSegmenter(vectorizer=vecs[vname], classifier=clfs[cname], normalize=normalize,
-                                      train_size=train_size, random_state=0, n_jobs=n_jobs,
-                                      smoothing="none", min_island=0.0)
-                t0 = time.perf_counter()
-                seg.fit_signatures(sigs[:i] + sigs[i + 1:], labels[:i] + labels[i + 1:],
-                                   [e[1] for e in entries[:i] + entries[i + 1:]])
-                t1 = time.perf_counter()
-                P = seg.predict_proba_signatures(sigs[i], entries[i][1]) if seg.neighbourhood else \
-                    seg.predict_proba_signatures(sigs[i])
-                t_pred += time.perf_counter() - t1
-                t_fit += t1 - t0
-                for sname, (kw, min_island) in SMOOTHINGS.items():
-                    pred = smooth_probabilities(entries[i][1], P, **kw).argmax(1)
-                    if min_island:
-                        pred = remove_islands(entries[i][1], pred, min_island)
-                    acc[sname].append(float((seg.classes_[pred] == labels[i]).mean()))
-            for sname, a in acc.items():
-                rows.append({"category": cat, "normalize": normalize, "vectorizer": vname,
-                             "classifier": cname, "smoothing": sname, "mean": float(np.mean(a)),
-                             "min": float(np.min(a)), "per_mesh": a,
-                             "fit_seconds": t_fit / len(entries), "predict_seconds": t_pred / len(entries)})
-            best = max(acc, key=lambda s: np.mean(acc[s]))
-            log(f"  grid {cat:9s} {normalize:8s} {vname[:28]:28s} {cname[:18]:18s} "
-                f"none {np.mean(acc['none']):.3f}  best {best} {np.mean(acc[best]):.3f}  "
-                f"fit {t_fit / len(entries):.1f}s")
-    return rows
-
-
-def whole_job(lm, seg):
-    """Time every stage of segmenting one mesh with the fitted segmenter ``seg``."""
-    t = {}
-    t0 = time.perf_counter()
+def whole_job(lm, seg) -> dict:
+    """Every stage of segmenting one mesh with the fitted segmenter ``seg``, timed."""
+    t, t0 = {}, time.perf_counter()
     graph = MeshGraph(lm.mesh)
-    prepared = seg.prepare(graph)  # with the distance profiles and the local shape when on
-    t["signatures" + (" + distance profiles" if seg.distance_profile else "")
-      + (" + local shape" if seg.local_shape else "")] = time.perf_counter() - t0
+    prepared = seg.prepare(graph)
+    t["prepare (signatures, profiles, local shape, frame)"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     X = seg.features(prepared)
-    t["vectorize" + (" + neighbourhood" if seg.neighbourhood else "")] = time.perf_counter() - t0
+    t["features (vectorize, neighbourhood)"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     P = seg.classify(X)
     t["classify"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     labels = seg.postprocess(graph, P).argmax(axis=1)
-    t[", ".join(seg.acting_steps())] = time.perf_counter() - t0
+    t["postprocess: " + ", ".join(seg.acting_steps())] = time.perf_counter() - t0
     t["total"] = sum(t.values())
     t0 = time.perf_counter()
     pred = seg.predict(lm)
@@ -212,273 +170,126 @@ def whole_job(lm, seg):
             "accuracy": float((pred == lm.vertex_labels).mean()), "seconds": t}
 
 
-def profile_cost(lm, n_jobs, train, seg, repeats=3):
-    """predict() end to end of ``seg`` (fitted on ``train``; one with distance_profile=20 if it
-    has none), the profiles read off the diagrams' Dijkstra runs (the library's path), against
-    computing them in a second pass (the path before, still that of predict_proba_signatures)
-    and against distance_profile=0, and against local_shape=False; medians of interleaved repeats."""
-    from geodesic_tda.segmentation import signatures
-
-    if not seg.distance_profile:
-        seg = VertexSegmenter(random_state=0, n_jobs=n_jobs, distance_profile=20).fit(train)
-    levels = seg.distance_profile
-    plain = VertexSegmenter(random_state=0, n_jobs=n_jobs, distance_profile=0).fit(train)
-    flat = VertexSegmenter(random_state=0, n_jobs=n_jobs, local_shape=False).fit(train)
-    graph = MeshGraph(lm.mesh)
-    fused, separate, without, shapeless = [], [], [], []
-    for _ in range(repeats):
+def run_whole_job(args, report: dict, label: str, params: dict) -> None:
+    """Fit on nine Armadillos (timed, twice: the median), the whole job on the tenth (three times)."""
+    meshes = load_labeled_psb(args.root, "Armadillo")
+    job_mesh = max(meshes, key=lambda m: m.n_vertices)
+    train = [m for m in meshes if m is not job_mesh][:9]
+    fits, jobs = [], []
+    for _ in range(2):
         t0 = time.perf_counter()
-        a = seg.predict_proba(graph)
-        fused.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        b = seg.predict_proba_signatures(signatures(graph, normalize=seg.normalize, n_threads=n_jobs), graph)
-        separate.append(time.perf_counter() - t0)
-        assert np.array_equal(a, b)
-        t0 = time.perf_counter()
-        plain.predict_proba(graph)
-        without.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        flat.predict_proba(graph)
-        shapeless.append(time.perf_counter() - t0)
-    return {"levels": levels, "fused": float(np.median(fused)), "second pass": float(np.median(separate)),
-            "without": float(np.median(without)), "without local shape": float(np.median(shapeless)),
-            "repeats": repeats}
+        seg = segmenter(params, args.n_jobs).fit(train)
+        fits.append(time.perf_counter() - t0)
+        log(f"fit on nine Armadillos: {fits[-1]:.1f} s")
+    for _ in range(3):
+        jobs.append(whole_job(job_mesh, seg))
+        log("whole job: " + ", ".join(f"{k} {v:.2f}s" for k, v in jobs[-1]["seconds"].items()))
+    total = [j["seconds"]["total"] for j in jobs]
+    best = jobs[int(np.argsort(total)[len(total) // 2])]
+    report["runs"].setdefault(label, {"params": params, "categories": {}})["whole_job"] = {
+        "fit_nine_seconds": float(np.median(fits)), "fits": fits, "job": best, "totals": total,
+        "load_average": os.getloadavg()[0]}
+    write_results(report)
 
 
-def _timed_job(entries, mesh_id, n_jobs, log):
-    """The whole job on mesh ``mesh_id`` of ``entries``, the default segmenter trained on three
-    other meshes of them, with the load it ran under: (job, mesh, training meshes, segmenter)."""
-    lm_job = next(e[0] for e in entries if e[0].id == mesh_id)
-    train = [e[0] for e in entries if e[0].id != mesh_id][:3]
-    seg = VertexSegmenter(random_state=0, n_jobs=n_jobs).fit(train)
-    job = whole_job(lm_job, seg)
-    job["load_average"] = os.getloadavg()[0]
-    log(f"whole job on {job['mesh']} ({job['n_vertices']} vertices): "
-        + ", ".join(f"{k} {v:.2f}s" for k, v in job["seconds"].items()))
-    return job, lm_job, train, seg
+def summary(run: dict) -> dict:
+    cats = run.get("categories", {})
+    below = [c for c in cats if cats[c]["rand_index_error"] < min(REFERENCES[c])]
+    consistent = [cats[c]["vertex_accuracy"] for c in CONSISTENT if c in cats]
+    return {"n": len(cats), "below_both": below,
+            "mean_vertex_consistent": float(np.mean(consistent)) if consistent else float("nan"),
+            "min_vertex_consistent": float(np.min(consistent)) if consistent else float("nan"),
+            "mean_ri": float(np.mean([cats[c]["rand_index_error"] for c in cats])) if cats else float("nan")}
 
 
-def timed_whole_job(humans, n_jobs, log) -> dict:
-    """The whole job on Human 2, trained on three other Human meshes, with the load it ran under;
-    and predict() with distance profiles, both ways."""
-    job, lm_job, train, seg = _timed_job(humans, 2, n_jobs, log)
-    job["distance_profile"] = p = profile_cost(lm_job, n_jobs, train, seg)
-    log(f"predict() with distance_profile={p['levels']}: {p['fused']:.2f}s (profiles in a second "
-        f"Dijkstra pass: {p['second pass']:.2f}s; distance_profile=0: {p['without']:.2f}s; "
-        f"local_shape=False: {p['without local shape']:.2f}s)")
-    return job
-
-
-def timed_hand_job(hands, n_jobs, log) -> dict:
-    """The whole job on Hand 182 (10,283 vertices), trained on three other hands: where the
-    branch assignment and its layout search act (on Human 2 they do not)."""
-    return _timed_job(hands, 182, n_jobs, log)[0]
-
-
-def previous_report(previous, args, flag):
-    """The previous results file (its notes replaced by --notes), or None if it is missing."""
-    if not previous.exists():
-        print(f"{flag} needs a previous results file, {previous} is missing")
-        return None
-    report = json.loads(previous.read_text())
-    if args.notes is not None:
-        report["notes"] = args.notes.read_text()
-    return report
-
-
-def run_option(args, previous, log) -> int:
-    """Leave-one-mesh-out with one parameter changed from the defaults; merged into the previous results."""
-    import ast
-
-    report = previous_report(previous, args, "--option")
-    if report is None:
-        return 1
-    params = {}
-    for option in args.option:
-        name, _, value = option.partition("=")
-        try:
-            params[name] = ast.literal_eval(value)
-        except (ValueError, SyntaxError):
-            print(f"--option wants NAME=VALUE with a Python literal VALUE, got {option!r}")
-            return 1
-    seg = VertexSegmenter(random_state=0, n_jobs=args.n_jobs).set_params(**params)
-    data, _ = load_all(args.categories.split(","), args.n_jobs)
-    label = ", ".join(f"{k}={v!r}" for k, v in params.items())
-    row = report.setdefault("options", {}).setdefault(label, {})
-    for cat, entries in data.items():
-        t0 = time.perf_counter()
-        r = leave_one_mesh_out([e[0] for e in entries], seg, diagrams=[e[2] for e in entries])
-        log(format_table(r))
-        row[cat] = {"mean": r.mean, "min": r.min,
-                    "per_mesh": [m["vertex_accuracy"] for m in r.as_dict()["meshes"]],
-                    "seconds": time.perf_counter() - t0}
-        write_results(report)
-    return 0
-
-
-def write_results(report) -> None:
-    """bench_segmentation.json and .md under benchmarks/results, atomically."""
-    RESULTS.mkdir(exist_ok=True)
-    atomic_write(RESULTS / "bench_segmentation.json",
-                 lambda f: f.write(json.dumps(report, indent=1, default=float).encode()))
-    atomic_write(RESULTS / "bench_segmentation.md", lambda f: f.write(markdown(report).encode()))
-
-
-def markdown(report) -> str:
-    out = ["# Segmentation benchmark (Labeled PSB sample)", "",
-           f"Machine: {os.cpu_count()} cores (shared), n_jobs={report['n_jobs']}. "
-           f"Per-vertex accuracy. Defaults of `VertexSegmenter`: {report['defaults']}.", ""]
-    if not report.get("complete"):
-        out += ["**Partial run** (interrupted): only the stages below were measured.", ""]
-    w = report["within_mesh"] or {"meshes": [], "mean_vertex_accuracy": float("nan"),
-                                  "min_vertex_accuracy": float("nan"), "mean_face_accuracy": float("nan")}
-    out += ["## Within-mesh, 5% training vertices (Human)", "",
-            "| mesh | vertices | vertex acc. | face acc. (area) |", "|---|---|---|---|"]
-    for s in w["meshes"]:
-        out.append(f"| {s['mesh']} | {s['n_vertices']} | {s['vertex_accuracy']:.3f} | {s['face_accuracy']:.3f} |")
-    out += [f"| **mean / min** | | **{w['mean_vertex_accuracy']:.3f} / {w['min_vertex_accuracy']:.3f}** | "
-            f"{w['mean_face_accuracy']:.3f} |", "", "target: >= 0.95 on every mesh (reference 0.92)", ""]
-    out += ["## Leave-one-mesh-out (defaults)", "",
-            "| category | mean | min | face (area) | target | references (SW-SVM 2017 / plain pipeline) |",
-            "|---|---|---|---|---|---|"]
-    for cat, r in report["leave_one_mesh_out"].items():
-        ref = REFERENCES.get(cat, (None, None))
-        refs = " / ".join("-" if x is None else f"{x:.2f}" for x in ref)
-        out.append(f"| {cat} | {r['mean_vertex_accuracy']:.3f} | {r['min_vertex_accuracy']:.3f} | "
-                   f"{r['mean_face_accuracy']:.3f} | {TARGETS.get(cat, float('nan')):.2f} | {refs} |")
-    if report.get("options"):
-        cats = list(report["leave_one_mesh_out"])
-        out += ["", "## Options (leave-one-mesh-out, the defaults with some parameters changed)", "",
-                "Mean per-vertex accuracy (difference to the defaults above); `--option NAME=VALUE`, "
-                "repeated to change several.", "",
-                "| option | " + " | ".join(cats) + " |", "|---|" + "---|" * len(cats)]
-        for label, row in report["options"].items():
-            cells = []
-            for cat in cats:
-                if cat not in row:
-                    cells.append("")
+def markdown(report: dict) -> str:
+    out = ["# Segmentation benchmark: Labeled PSB, 14 categories", "",
+           "Leave one mesh out per category (train on 9 meshes, predict the 10th), `VertexSegmenter` with "
+           "`random_state=0`. Vertex: mean per-vertex accuracy (min over meshes); face: area-weighted per-face "
+           "accuracy; RI err: 1 - Rand Index in %, face-based with connected segments as the benchmark's "
+           "segEval computes it; HD, GCE, LCE, CD: Hamming distance, global and local consistency errors, cut "
+           "discrepancy (%). References (Rand Index error %, second-hand from Carrière's thesis): S5+PDs (SGP "
+           "2015: 5 training meshes, Kalogerakis features + signatures) and SB19 (Kalogerakis et al. 2010, 19 "
+           "training meshes). Bold: below both references. Bust, Mech and Bearing name their parts "
+           "inconsistently across meshes (per-vertex accuracy is not well defined there).", ""]
+    for label, run in report["runs"].items():
+        cats = run.get("categories", {})
+        out += [f"## {label}", "", f"Parameters: `{run.get('params', {})}`", ""]
+        if cats:
+            out += ["| category | vertex | min | face | RI err | S5+PDs | SB19 | HD | GCE | LCE | CD | seconds |",
+                    "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+            for c in CATEGORIES:
+                if c not in cats:
                     continue
-                base = report["leave_one_mesh_out"][cat]["mean_vertex_accuracy"]
-                cells.append(f"{row[cat]['mean']:.3f} ({row[cat]['mean'] - base:+.3f})")
-            out.append(f"| {label} | " + " | ".join(cells) + " |")
+                r = cats[c]
+                ri = f"{r['rand_index_error']:.2f}"
+                if r["rand_index_error"] < min(REFERENCES[c]):
+                    ri = f"**{ri}**"
+                out.append(f"| {c}{'' if c in CONSISTENT else ' (names inconsistent)'} | {r['vertex_accuracy']:.3f} | "
+                           f"{r['vertex_min']:.3f} | {r['face_accuracy']:.3f} | {ri} | {REFERENCES[c][0]} | "
+                           f"{REFERENCES[c][1]} | {r['hamming_distance']:.1f} | {r['gce']:.1f} | {r['lce']:.1f} | "
+                           f"{r['cut_discrepancy']:.1f} | {r['seconds']:.0f} |")
+            s = summary(run)
+            out += ["", f"{s['n']} categories: RI error below both references on {len(s['below_both'])} "
+                        f"({', '.join(s['below_both'])}); mean RI error {s['mean_ri']:.2f}%; per-vertex accuracy over the "
+                        f"consistent categories: mean {s['mean_vertex_consistent']:.3f}, lowest "
+                        f"{s['min_vertex_consistent']:.3f}."]
+            kept = [f"{c} {cats[c]['vertex_accuracy']:.3f} (session 9: {v})" for c, v in SESSION9.items() if c in cats]
+            if kept:
+                out.append("Against the session-9 table: " + ", ".join(kept) + ".")
+            out.append("")
+        w = run.get("within_human")
+        if w:
+            out += [f"Within-mesh 5%, Human: mean {w['mean']:.3f}, worst mesh {w['min']:.3f} "
+                    f"({', '.join(f'{v:.3f}' for v in w['per_mesh'])}); RI error {w['rand_index_error']:.2f}%.", ""]
+        j = run.get("whole_job")
+        if j:
+            job = j["job"]
+            out += [f"Whole job on {job['mesh']} ({job['n_vertices']} vertices), median of {len(j['totals'])}: "
+                    f"{np.median(j['totals']):.2f} s (" + ", ".join(f"{k} {v:.2f} s" for k, v in job["seconds"].items()
+                                                                   if k != "total") + f"); fit on nine Armadillos "
+                    f"{j['fit_nine_seconds']:.0f} s (median of {len(j['fits'])}); load average {j['load_average']:.1f}.", ""]
     if report.get("notes"):
-        out += ["", report["notes"].strip()]
-    out += ["", f"## Grid (leave-one-mesh-out, {report['grid_train_size']} training vertices per mesh)", "",
-            *([report["grid_note"], ""] if report.get("grid_note") else []),
-            "| category | normalize | vectorizer | classifier | smoothing | mean | min |", "|---|---|---|---|---|---|---|"]
-    for r in report["grid"]:
-        out.append(f"| {r['category']} | {r['normalize']} | {r['vectorizer']} | {r['classifier']} | "
-                   f"{r['smoothing']} | {r['mean']:.3f} | {r['min']:.3f} |")
-    j = report["whole_job"]
-    if j is None:
-        return "\n".join(out)
-    out += ["", f"## Whole job on one mesh ({j['mesh']}, {j['n_vertices']} vertices)", "",
-            "| stage | seconds |", "|---|---|"]
-    out += [f"| {k} | {v:.2f} |" for k, v in j["seconds"].items()]
-    if "distance_profile" in j:
-        p = j["distance_profile"]
-        out += [f"| predict() end to end with distance_profile={p['levels']} | {p['fused']:.2f} |",
-                f"| same, profiles in a second Dijkstra pass (before) | {p['second pass']:.2f} |"]
-        if "without" in p:
-            out.append(f"| predict() end to end with distance_profile=0 | {p['without']:.2f} |")
-        if "without local shape" in p:
-            out.append(f"| predict() end to end with local_shape=False | {p['without local shape']:.2f} |")
-    load = f" (1-min load average {j['load_average']:.1f} when it ran)" if "load_average" in j else ""
-    out += ["", f"target: < 10 s{load}", ""]
-    h = report.get("whole_job_hand")
-    if h:
-        out += [f"## Whole job where the branch assignment acts ({h['mesh']}, {h['n_vertices']} vertices, "
-                "trained on 3 other hands)", "", "| stage | seconds |", "|---|---|"]
-        out += [f"| {k} | {v:.2f} |" for k, v in h["seconds"].items()]
-        out += ["", f"1-min load average {h['load_average']:.1f} when it ran", ""]
-    return "\n".join(out)
+        out += ["## Notes", "", report["notes"]]
+    return "\n".join(out) + "\n"
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="3 grid rows instead of 9")
-    ap.add_argument("--n-jobs", type=int, default=2)
-    ap.add_argument("--grid-train-size", type=int, default=500)
-    ap.add_argument("--no-grid", action="store_true",
-                    help="skip the grid and keep the grid of the previous results file")
-    ap.add_argument("--notes", type=Path, default=None,
-                    help="a markdown file (e.g. a screening of settings) to include in the results; "
-                         "kept from the previous results file when not given")
-    ap.add_argument("--whole-job-only", action="store_true",
-                    help="only time the whole job again (e.g. on a quiet machine); keep the accuracy "
-                         "tables of the previous results file")
-    ap.add_argument("--option", action="append", default=None, metavar="NAME=VALUE",
-                    help="only leave-one-mesh-out with this VertexSegmenter parameter changed (a Python "
-                         "literal; repeat to change several at once), added to the options table of the "
-                         "previous results file")
-    ap.add_argument("--categories", default=",".join(CATEGORIES),
-                    help="with --option: comma-separated categories (default all)")
-    args = ap.parse_args(argv)
-    if not ROOT.is_dir():
-        print(f"skipped: the Labeled PSB sample is not at {ROOT}")
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--categories", default=",".join(CATEGORIES), help="comma-separated (default: all 14)")
+    p.add_argument("--option", action="append", default=[], metavar="NAME=VALUE",
+                   help="a VertexSegmenter parameter changed from the defaults (repeatable)")
+    p.add_argument("--label", help="the run's name in the results (default: 'defaults' or the options)")
+    p.add_argument("--within", action="store_true", help="also within-mesh 5%% on Human")
+    p.add_argument("--whole-job", action="store_true", help="also time fit and the whole job on Armadillo")
+    p.add_argument("--no-loo", action="store_true", help="skip leave-one-mesh-out")
+    p.add_argument("--fresh", action="store_true", help="recompute categories the results already have")
+    p.add_argument("--notes", type=Path, help="a markdown file whose text becomes the results' notes")
+    p.add_argument("--n-jobs", type=int, default=2)
+    args = p.parse_args(argv)
+    root = psb_root()
+    if root is None:
+        print("bench_segmentation: no Labeled PSB data (../shared/data/labeled_psb or $GTDA_PSB); nothing to do")
         return 0
-    log = lambda s: print(s, flush=True)  # noqa: E731
-    t_start = time.perf_counter()
-    previous = RESULTS / "bench_segmentation.json"
-    if args.whole_job_only:
-        report = previous_report(previous, args, "--whole-job-only")
-        if report is None:
-            return 1
-        data, _ = load_all(["Human", "Hand"], args.n_jobs)
-        report["whole_job"] = timed_whole_job(data["Human"], args.n_jobs, log)
-        report["whole_job_hand"] = timed_hand_job(data["Hand"], args.n_jobs, log)
-        # a full run stopped at the whole job is complete now
-        report["complete"] = report.get("within_mesh") is not None and \
-            set(report["leave_one_mesh_out"]) == set(CATEGORIES)
-        write_results(report)
-        return 0
-    if args.option is not None:
-        return run_option(args, previous, log)
-    data, sig_times = load_all(CATEGORIES, args.n_jobs)
-    log(f"signatures ready ({time.perf_counter() - t_start:.0f}s; cache {CACHE})")
-    seg = VertexSegmenter(random_state=0, n_jobs=args.n_jobs)
-    defaults = {k: v for k, v in seg.get_params(deep=False).items() if k not in ("vectorizer", "classifier")}
-    defaults = ", ".join(f"{k}={v!r}" for k, v in defaults.items()) + \
-        ", vectorizer=default_vectorizer(), classifier=ExtraTrees(300)"
-    report = {"n_jobs": args.n_jobs, "defaults": defaults, "grid_train_size": args.grid_train_size,
-              "signature_times": sig_times, "grid": [], "within_mesh": None,
-              "leave_one_mesh_out": {}, "whole_job": None, "targets": TARGETS, "complete": False}
-    if args.no_grid and previous.exists():  # keep the grid measured by an earlier run
-        old = json.loads(previous.read_text())
-        report["grid"], report["grid_train_size"] = old.get("grid", []), old.get("grid_train_size")
-        report["grid_note"] = "grid from an earlier run (--no-grid): its 'default' labels are the defaults of then"
-    if args.notes is not None:
+    args.root = root
+    args.categories = [c for c in args.categories.split(",") if c]
+    unknown = set(args.categories) - set(CATEGORIES)
+    if unknown:
+        raise SystemExit(f"unknown categories {sorted(unknown)}; expected some of {', '.join(CATEGORIES)}")
+    params = parse_options(args.option)
+    label = args.label or (", ".join(f"{k}={v!r}" for k, v in params.items()) if params else "defaults")
+    report = load_results()
+    if args.notes:
         report["notes"] = args.notes.read_text()
-    elif previous.exists():
-        report["notes"] = json.loads(previous.read_text()).get("notes")
-
-    def save():  # after every stage, so an interrupted run keeps what it measured
-        report["total_seconds"] = time.perf_counter() - t_start
-        write_results(report)
-
-    humans = data["Human"]
-    w = within_mesh([e[0] for e in humans], seg, train_fraction=0.05, random_state=0,
-                    diagrams=[e[2] for e in humans])
-    log(format_table(w))
-    report["within_mesh"] = w.as_dict()
-    save()
-    for cat, entries in data.items():
-        r = leave_one_mesh_out([e[0] for e in entries], seg, diagrams=[e[2] for e in entries])
-        log(format_table(r))
-        report["leave_one_mesh_out"][cat] = r.as_dict()
-        save()
-    report["whole_job"] = timed_whole_job(humans, args.n_jobs, log)
-    report["whole_job_hand"] = timed_hand_job(data["Hand"], args.n_jobs, log)
-    save()
-    if not args.no_grid:
-        for config in grid_configs(args.quick):
-            report["grid"] += run_grid(data, [config], args.grid_train_size, args.n_jobs, log)
-            save()
-    report["complete"] = True
-    save()
-    log(f"saved {RESULTS / 'bench_segmentation.json'} and .md ({report['total_seconds']:.0f}s)")
+    if not args.no_loo:
+        run_categories(args, report, label, params)
+    if args.within:
+        run_within(args, report, label, params)
+    if args.whole_job:
+        run_whole_job(args, report, label, params)
+    write_results(report)
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

@@ -28,6 +28,7 @@ from .protocols import (
     across_meshes,
     format_table,
     leave_one_mesh_out,
+    prepare_cached,
     score_mesh,
     within_mesh,
 )
@@ -48,6 +49,7 @@ __all__ = [
     "MeshScore",
     "ProtocolResult",
     "score_mesh",
+    "prepare_cached",
     "within_mesh",
     "across_meshes",
     "leave_one_mesh_out",

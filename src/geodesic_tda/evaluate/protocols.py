@@ -19,6 +19,7 @@ training and testing. The result, :class:`ProtocolResult`, holds one
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -26,19 +27,22 @@ from typing import Any
 import numpy as np
 from sklearn.base import clone
 
+from .._validation import as_rng
 from .._validation import describe as _describe
-from ..datasets.labels import LabeledMesh
+from ..cache import DiagramCache, cache_key, mesh_hash
+from ..datasets.labels import LabeledMesh, vertex_to_face_labels
 from ..diagrams import DiagramSet
 from ..geometry.scale import mesh_scale
 from ..normalization import normalized
-from ..persistence import MeshGraph
-from ..segmentation import VertexSegmenter
-from .metrics import confusion, face_accuracy, vertex_accuracy
+from ..persistence import MeshGraph, as_graph
+from ..segmentation import PreparedMesh, VertexSegmenter
+from .metrics import confusion, face_accuracy, segmentation_scores, vertex_accuracy
 
 __all__ = [
     "MeshScore",
     "ProtocolResult",
     "score_mesh",
+    "prepare_cached",
     "within_mesh",
     "across_meshes",
     "leave_one_mesh_out",
@@ -77,6 +81,11 @@ class MeshScore:
         Per-part confusion matrix of the test vertices.
     times : dict
         Seconds: ``signatures`` (all vertices of the mesh), ``fit``, ``predict``.
+    segmentation : dict
+        The benchmark's metrics of the predicted segmentation against the truth, over every
+        face of the mesh (:func:`~geodesic_tda.evaluate.segmentation_scores`: Rand Index
+        error, Hamming distance, consistency errors, cut discrepancy); empty where the truth
+        leaves faces unlabelled.
     """
 
     mesh: str
@@ -86,6 +95,12 @@ class MeshScore:
     face_accuracy: float
     confusion: np.ndarray
     times: dict = field(default_factory=dict)
+    segmentation: dict = field(default_factory=dict)
+
+    @property
+    def rand_index_error(self) -> float:
+        """``1 - RI`` of the whole mesh's predicted segmentation (NaN if not scored)."""
+        return float(self.segmentation.get("rand_index_error", np.nan))
 
     def as_dict(self) -> dict:
         d = dict(self.__dict__)
@@ -120,6 +135,10 @@ class ProtocolResult:
         return float(np.mean([s.face_accuracy for s in self.scores]))
 
     @property
+    def mean_rand_index_error(self) -> float:
+        return float(np.mean([s.rand_index_error for s in self.scores]))
+
+    @property
     def confusion(self) -> np.ndarray:
         return np.sum([s.confusion for s in self.scores], axis=0)
 
@@ -132,6 +151,7 @@ class ProtocolResult:
             "mean_vertex_accuracy": self.mean,
             "min_vertex_accuracy": self.min,
             "mean_face_accuracy": self.mean_face,
+            "mean_rand_index_error": self.mean_rand_index_error,
             "confusion": self.confusion.tolist(),
             "meshes": [s.as_dict() for s in self.scores],
         }
@@ -164,14 +184,16 @@ def _as_segmenter(segmenter: Any) -> VertexSegmenter:
 
 class _Cache:
     """Every mesh prepared once (:meth:`VertexSegmenter.prepare`: its graph, all-vertex
-    signatures and per-vertex columns) for segmenters of one set of parameters.
+    signatures and per-vertex columns) for segmenters of one set of parameters, in memory
+    and, with ``store``, on disk (:func:`prepare_cached`).
 
     ``diagrams`` optionally maps ``id(mesh)`` to precomputed raw (not normalized)
     all-vertex diagrams, which are then only normalized."""
 
-    def __init__(self, segmenter: VertexSegmenter, diagrams: dict | None = None):
+    def __init__(self, segmenter: VertexSegmenter, diagrams: dict | None = None, store: Any = None):
         self.seg = segmenter
         self.raw = diagrams or {}
+        self.disk = _as_store(store)
         self.store: dict = {}
 
     def get(self, lm: LabeledMesh):
@@ -181,11 +203,11 @@ class _Cache:
             t = time.perf_counter()
             graph = MeshGraph(lm.mesh)
             raw = self.raw.get(key)
-            if raw is None:
-                prepared = self.seg.prepare(graph)
-            else:
+            if raw is not None:
                 ds = normalized(raw, mesh_scale(graph, self.seg.normalize), self.seg.normalize)
                 prepared = self.seg.prepare_signatures(ds, graph)
+            else:
+                prepared = prepare_cached(self.seg, graph, self.disk)
             self.store[key] = (prepared, time.perf_counter() - t)
         return self.store[key]
 
@@ -195,6 +217,53 @@ class _Cache:
 
     def predict(self, seg: VertexSegmenter, lm: LabeledMesh) -> np.ndarray:
         return seg.classes_[seg.predict_proba_prepared(self.get(lm)[0]).argmax(axis=1)]
+
+
+def _as_store(store: Any) -> DiagramCache | None:
+    if store is None or isinstance(store, DiagramCache):
+        return store
+    if isinstance(store, (str, os.PathLike)):
+        return DiagramCache(store)
+    raise TypeError(f"cache must be a DiagramCache, a folder path or None, got {_describe(store)}")
+
+
+def prepare_cached(segmenter: VertexSegmenter, mesh: Any, cache: Any = None) -> PreparedMesh:
+    """``segmenter.prepare(mesh)``, kept in a :class:`~geodesic_tda.cache.DiagramCache` (or a
+    folder) under the mesh's content and the parameters preparing depends on
+    (:meth:`VertexSegmenter.prepare_params`, and the library version), so a rerun prepares
+    each mesh once. Without a cache, it prepares the mesh.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from geodesic_tda.datasets import make_humanoid
+    >>> from geodesic_tda.evaluate import prepare_cached
+    >>> from geodesic_tda.segmentation import VertexSegmenter
+    >>> seg, lm, folder = VertexSegmenter(local_shape=False), make_humanoid(1000, seed=1), tempfile.mkdtemp()
+    >>> a = prepare_cached(seg, lm, folder)    # computed and stored
+    >>> b = prepare_cached(seg, lm, folder)    # read back
+    >>> bool((a.columns == b.columns).all()), a.signatures == b.signatures, a.groups == b.groups
+    (True, True, True)
+    """
+    graph = as_graph(mesh)
+    store = _as_store(cache)
+    if store is None:
+        return segmenter.prepare(graph)
+    key = cache_key("prepared", mesh_hash(graph.mesh.vertices, graph.mesh.faces), segmenter.prepare_params())
+    ds = store.load_diagrams(key)
+    if ds is not None:
+        meta = dict(ds.metadata)
+        groups = tuple((str(n), int(w)) for n, w in meta.pop("column_groups", []))
+        columns = store.load_features(key) if groups else None
+        if not groups or columns is not None:
+            return PreparedMesh(graph, DiagramSet(ds.pairs, ds.offsets, ds.basepoints, meta), columns, groups)
+    prepared = segmenter.prepare(graph)
+    sig = prepared.signatures
+    store.save_diagrams(key, DiagramSet(sig.pairs, sig.offsets, sig.basepoints,
+                                        {**sig.metadata, "column_groups": [list(g) for g in prepared.groups]}))
+    if prepared.columns is not None:
+        store.save_features(key, prepared.columns)
+    return prepared
 
 
 def _raw_diagrams(meshes: list, diagrams: Any) -> dict | None:
@@ -223,8 +292,10 @@ def _name(lm: LabeledMesh, i: int) -> str:
 def score_mesh(lm: LabeledMesh, pred: Any, test: Any = None, name: str = "", times: dict | None = None) -> MeshScore:
     """The :class:`MeshScore` of per-vertex predictions ``pred`` on ``lm``.
 
-    ``test`` (vertex indices) restricts the scores to those vertices; the
-    face accuracy then covers the faces all of whose vertices are tested.
+    ``test`` (vertex indices) restricts the accuracies to those vertices; the
+    face accuracy then covers the faces all of whose vertices are tested. The benchmark's
+    segmentation metrics (``segmentation``) always cover every face: they compare whole
+    segmentations.
     """
     pred = _labels(pred, "pred")
     y = lm.vertex_labels
@@ -235,6 +306,10 @@ def score_mesh(lm: LabeledMesh, pred: Any, test: Any = None, name: str = "", tim
         vmask = np.zeros(lm.n_vertices, dtype=bool)
         vmask[np.asarray(test, dtype=np.int64)] = True
         fmask = vmask[lm.faces].all(axis=1)
+    truth = lm.face_labels
+    seg_scores = {}
+    if truth is not None and truth.size and truth.min() >= 0 and (pred >= 0).all():
+        seg_scores = segmentation_scores(lm, truth, vertex_to_face_labels(lm, pred)).as_dict()
     return MeshScore(
         mesh=name,
         n_vertices=lm.n_vertices,
@@ -243,6 +318,7 @@ def score_mesh(lm: LabeledMesh, pred: Any, test: Any = None, name: str = "", tim
         face_accuracy=face_accuracy(lm, lm.face_labels, pred, fmask),
         confusion=confusion(np.where(vmask, y, -1), pred, lm.n_parts),
         times=dict(times or {}),
+        segmentation=seg_scores,
     )
 
 
@@ -254,7 +330,7 @@ def _settings(seg: VertexSegmenter, **extra) -> dict:
 
 
 def within_mesh(meshes: Any, segmenter: VertexSegmenter | None = None, *, train_fraction: float = 0.05,
-                random_state: Any = 0, diagrams: Any = None) -> ProtocolResult:
+                random_state: Any = 0, diagrams: Any = None, cache: Any = None) -> ProtocolResult:
     """For each mesh: train on ``train_fraction`` of its vertices, test on the rest.
 
     The training vertices are drawn uniformly (``random_state``); the
@@ -262,6 +338,8 @@ def within_mesh(meshes: Any, segmenter: VertexSegmenter | None = None, *, train_
     1.0) and scored on the other vertices. ``diagrams``: optional
     precomputed all-vertex raw diagrams of each mesh
     (``MeshGraph(mesh).diagrams()``, before normalization), to skip the engine.
+    ``cache``: a :class:`~geodesic_tda.cache.DiagramCache` or folder where each prepared mesh
+    is kept (:func:`prepare_cached`), so reruns prepare each mesh once.
 
     Examples
     --------
@@ -279,8 +357,8 @@ def within_mesh(meshes: Any, segmenter: VertexSegmenter | None = None, *, train_
     seg = clone(_as_segmenter(segmenter)).set_params(train_size=1.0)
     if not 0 < train_fraction < 1:
         raise ValueError(f"train_fraction must be in (0, 1), got {train_fraction!r}")
-    rng = np.random.default_rng(random_state)
-    cache = _Cache(seg, _raw_diagrams(meshes, diagrams))
+    rng = as_rng(random_state)
+    cache = _Cache(seg, _raw_diagrams(meshes, diagrams), cache)
     scores = []
     for i, lm in enumerate(meshes):
         t_sig = cache.get(lm)[1]
@@ -302,16 +380,16 @@ def within_mesh(meshes: Any, segmenter: VertexSegmenter | None = None, *, train_
 
 
 def across_meshes(train: Any, test: Any, segmenter: VertexSegmenter | None = None, *,
-                  diagrams: Any = None, _cache: _Cache | None = None) -> ProtocolResult:
+                  diagrams: Any = None, cache: Any = None, _cache: _Cache | None = None) -> ProtocolResult:
     """Train on the meshes ``train``, score on each mesh of ``test`` (all vertices).
 
     ``diagrams``: optional precomputed raw all-vertex diagrams of
-    ``train + test`` (see :func:`within_mesh`).
+    ``train + test``; ``cache``: where prepared meshes are kept (see :func:`within_mesh`).
     """
     train = _as_labeled(train, "train")
     test = _as_labeled(test, "test")
     seg = clone(_as_segmenter(segmenter))
-    cache = _cache or _Cache(seg, _raw_diagrams(train + test, diagrams))
+    cache = _cache or _Cache(seg, _raw_diagrams(train + test, diagrams), cache)
     names = train[0].part_names
     for i, lm in enumerate(train + test):
         if lm.part_names != names:
@@ -336,11 +414,11 @@ def across_meshes(train: Any, test: Any, segmenter: VertexSegmenter | None = Non
 
 
 def leave_one_mesh_out(meshes: Any, segmenter: VertexSegmenter | None = None, *,
-                       diagrams: Any = None) -> ProtocolResult:
+                       diagrams: Any = None, cache: Any = None) -> ProtocolResult:
     """For each mesh, train on all the others and score on it.
 
-    ``diagrams``: optional precomputed raw all-vertex diagrams of each mesh
-    (see :func:`within_mesh`).
+    ``diagrams``: optional precomputed raw all-vertex diagrams of each mesh; ``cache``: where
+    prepared meshes are kept (see :func:`within_mesh`).
 
     Examples
     --------
@@ -354,13 +432,13 @@ def leave_one_mesh_out(meshes: Any, segmenter: VertexSegmenter | None = None, *,
     >>> len(res.scores), bool(res.mean > 0.5)
     (3, True)
     >>> print(format_table(res).splitlines()[0])
-    leave-one-mesh-out  Humanoid  (per-vertex accuracy; face: area-weighted per-face)
+    leave-one-mesh-out  Humanoid  (per-vertex accuracy; face: area-weighted per-face; RI err: 1 - Rand Index, %)
     """
     meshes = _as_labeled(meshes)
     if len(meshes) < 2:
         raise ValueError(f"leave-one-mesh-out needs at least 2 meshes, got {len(meshes)}")
     seg = clone(_as_segmenter(segmenter))
-    cache = _Cache(seg, _raw_diagrams(meshes, diagrams))
+    cache = _Cache(seg, _raw_diagrams(meshes, diagrams), cache)
     scores = []
     for i in range(len(meshes)):
         rest = meshes[:i] + meshes[i + 1:]
@@ -386,15 +464,17 @@ def format_table(result: ProtocolResult | list, confusion_matrix: bool = False) 
         return "\n\n".join(format_table(r, confusion_matrix) for r in result)
     if not isinstance(result, ProtocolResult):
         raise TypeError(f"result must be a ProtocolResult, got {_describe(result)}")
-    lines = [f"{result.protocol}  {result.category}  (per-vertex accuracy; face: area-weighted per-face)",
-             f"{'mesh':>8} {'vertices':>9} {'tested':>7} {'vertex':>7} {'face':>7} "
+    lines = [f"{result.protocol}  {result.category}  (per-vertex accuracy; face: area-weighted per-face; "
+             f"RI err: 1 - Rand Index, %)",
+             f"{'mesh':>8} {'vertices':>9} {'tested':>7} {'vertex':>7} {'face':>7} {'RI err':>7} "
              f"{'sig s':>6} {'fit s':>6} {'pred s':>6}"]
     for s in result.scores:
         t = s.times
         lines.append(f"{s.mesh:>8} {s.n_vertices:>9} {s.n_test:>7} {s.vertex_accuracy:>7.3f} "
-                     f"{s.face_accuracy:>7.3f} {t.get('signatures', np.nan):>6.1f} "
+                     f"{s.face_accuracy:>7.3f} {100 * s.rand_index_error:>7.2f} {t.get('signatures', np.nan):>6.1f} "
                      f"{t.get('fit', np.nan):>6.1f} {t.get('predict', np.nan):>6.1f}")
-    lines.append(f"{'mean':>8} {'':>9} {'':>7} {result.mean:>7.3f} {result.mean_face:>7.3f}")
+    lines.append(f"{'mean':>8} {'':>9} {'':>7} {result.mean:>7.3f} {result.mean_face:>7.3f} "
+                 f"{100 * result.mean_rand_index_error:>7.2f}")
     lines.append(f"{'min':>8} {'':>9} {'':>7} {result.min:>7.3f}")
     if confusion_matrix:
         names = [n[:8] for n in result.part_names]

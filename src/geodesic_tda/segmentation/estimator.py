@@ -379,6 +379,16 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         ds = normalized(ds, scale, self.normalize)
         return PreparedMesh(graph, ds, *self._columns(graph, ds.basepoints, scale, profile, opts["n_threads"]))
 
+    def prepare_params(self) -> dict:
+        """The parameters :meth:`prepare` depends on, JSON-ready: two segmenters with equal
+        ``prepare_params()`` prepare every mesh identically (a cache key for prepared meshes)."""
+        _check_params(self)
+        opts = {k: v for k, v in _options(self).items() if k != "n_threads"}
+        return {"normalize": self.normalize, "diagram_options": dict(sorted(opts.items())),
+                "distance_profile": int(self.distance_profile), "profile_weights": self.profile_weights,
+                "local_shape": bool(self.local_shape), "global_frame": bool(self.global_frame),
+                "branches": bool(self.branches)}
+
     def prepare_signatures(self, signatures, mesh=None) -> PreparedMesh:
         """Stage 1 from precomputed normalized signatures: their per-vertex columns (the
         distance profiles in a Dijkstra run of their own) on ``mesh``, which is needed when
@@ -429,7 +439,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             raise ValueError(f"neighbourhood={steps!r} averages features over each mesh: prepare it with its graph")
         if isinstance(steps[0], float):
             scale = prepared.signatures.metadata.get("scale") if self.normalize == "diameter" else None
-            return laplacian.heat_operator(graph, steps, scale)
+            key = ("heat", steps, scale)
+            if key not in prepared.operators:  # factorized once per prepared mesh
+                prepared.operators[key] = laplacian.heat_operator(graph, steps, scale)
+            return prepared.operators[key]
         return lambda X: laplacian.neighbourhood_features(graph, X, steps)
 
     def features(self, prepared) -> np.ndarray:

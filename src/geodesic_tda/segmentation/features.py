@@ -19,7 +19,7 @@ signatures and their per-vertex columns between the segmenter's stages.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -118,12 +118,17 @@ class PreparedMesh:
         that are on), None when none is.
     groups : tuple of (str, int)
         The names and widths of the column groups, in order.
+    operators : dict
+        Operators a segmenter set up on this mesh (the neighbourhood averages' factorized
+        systems), kept for the next use; not part of the data (not compared, not copied by
+        :meth:`subset`).
     """
 
     graph: MeshGraph | None
     signatures: DiagramSet
     columns: np.ndarray | None = None
     groups: tuple = ()
+    operators: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def basepoints(self) -> np.ndarray:

@@ -41,6 +41,7 @@ _SUBMODULES = (
 # name -> the submodule that defines it
 _LAZY_NAMES = {
     "VertexSegmenter": "segmentation",
+    "load_segmenter": "segmentation.persist",
     "signatures": "normalization",
     "predict_large": "transfer",
     "decimate": "transfer",

@@ -145,6 +145,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     Relabelling steps exchange two probabilities of a row, so ``predict`` is always the
     argmax of ``predict_proba``. ``fit`` and ``predict`` take lists of meshes, so
     ``GridSearchCV`` splits meshes; :meth:`score` is the mean per-mesh vertex accuracy.
+    :meth:`save` keeps a fitted segmenter in a file, :func:`geodesic_tda.load_segmenter` reads it.
 
     Examples
     --------
@@ -543,6 +544,13 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             keep = y >= 0
             scores.append(float((pred[keep] == y[keep]).mean()) if keep.any() else np.nan)
         return float(np.nanmean(scores))
+
+    def save(self, path):
+        """Write the fitted segmenter to the model file ``path``, atomically; read it back with
+        :func:`geodesic_tda.load_segmenter` (:mod:`.persist` has the format). Returns the path."""
+        from .persist import save_segmenter
+
+        return save_segmenter(self, path)
 
     def _postprocessing(self) -> bool:
         return bool(_smoothing(self) != "none" or self.min_island or self.assign_regions or self.face_vote

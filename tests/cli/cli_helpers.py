@@ -9,6 +9,8 @@ import geodesic_tda as gt
 from geodesic_tda.cli import main
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+#: the options of the model of the ``trained_model`` fixture (small and seeded; one thread: bit-exact)
+MODEL_OPTIONS = ("--train-size", "200", "--seed", "3", "--threads", "1")
 
 
 def write_off(path: Path, mesh) -> Path:

@@ -16,7 +16,7 @@ _HERE = str(Path(__file__).resolve().parent)
 if _HERE not in sys.path:
     sys.path.append(_HERE)
 
-from cli_helpers import write_off  # noqa: E402
+from cli_helpers import MODEL_OPTIONS, write_off  # noqa: E402
 
 import geodesic_tda as gt  # noqa: E402
 from geodesic_tda.datasets import make_humanoid  # noqa: E402
@@ -76,3 +76,28 @@ def terminal(monkeypatch):
     from geodesic_tda.cli import common
 
     monkeypatch.setattr(common, "is_terminal", lambda: True)
+
+
+@pytest.fixture
+def no_training(monkeypatch):
+    """Training or signing a mesh fails the test: every check must come before them."""
+    from geodesic_tda.segmentation import VertexSegmenter
+
+    def refuse(self, *args, **kwargs):
+        raise AssertionError("the work started before every input was checked")
+
+    for name in ("fit", "fit_prepared", "prepare"):
+        monkeypatch.setattr(VertexSegmenter, name, refuse)
+
+
+@pytest.fixture(scope="module")
+def trained_model(labelled_humanoids, tmp_path_factory):
+    """A model file written by ``geodesic-tda train`` on humanoids 0 and 1 (``MODEL_OPTIONS``)."""
+    from geodesic_tda.cli import main
+
+    root, _ = labelled_humanoids
+    path = tmp_path_factory.mktemp("model") / "humanoid.model"
+    code = main(["train", "--train", str(root / "0.off"), "--train", str(root / "1.off"), *MODEL_OPTIONS,
+                 "-o", str(path), "-q"])
+    assert code == 0
+    return path

@@ -8,7 +8,7 @@ import struct
 
 import numpy as np
 import pytest
-from cli_helpers import PNG_MAGIC, assert_usage_error, run, write_off
+from cli_helpers import MODEL_OPTIONS, PNG_MAGIC, assert_usage_error, run, write_off
 
 from geodesic_tda.datasets import make_humanoid
 
@@ -101,7 +101,7 @@ def test_segment_bad_arguments(capsys, labelled_humanoids, tmp_path):
     lonely = write_off(tmp_path / "lonely.off", make_humanoid(1000, seed=9, return_labels=False))
     out = tmp_path / "o.txt"
     assert_usage_error(capsys, ["segment", "--predict", root / "2.off", "-o", out],
-                       "the following arguments are required: --train")
+                       "one of the arguments --train --model is required")
     assert_usage_error(capsys, ["segment", "--train", ":x", "--predict", root / "2.off", "-o", out],
                        "argument --train: must be MESH:LABELS")
     assert_usage_error(capsys, ["segment", "--train", lonely, "--predict", root / "2.off", "-o", out],
@@ -134,17 +134,6 @@ def test_segment_sample_one_point_zero_is_every_vertex(capsys, labelled_humanoid
     np.testing.assert_array_equal(got, vertex_to_face_labels(target, seg.predict(target.mesh)))
 
 
-@pytest.fixture
-def no_training(monkeypatch):
-    """Training fails the test: every check must come before it."""
-    from geodesic_tda.segmentation import VertexSegmenter
-
-    def fit(self, *args, **kwargs):
-        raise AssertionError("training started before every input was checked")
-
-    monkeypatch.setattr(VertexSegmenter, "fit", fit)
-
-
 def test_segment_checks_every_input_before_training(capsys, labelled_humanoids, tmp_path, no_training):
     root, _ = labelled_humanoids
     out = tmp_path / "o.txt"
@@ -172,13 +161,175 @@ def test_segment_quiet_prints_the_accuracy_only(capsys, labelled_humanoids, tmp_
     assert err == ""
     (line,) = out.splitlines()
     assert line.startswith("accuracy against 2_labels.txt: ")
-    # without -q, on a terminal: the account of the work, and a bar for each long step (the
-    # segmenter has no progress hook yet: training and prediction show their name and time)
+    # without -q, on a terminal: the account of the work, and a bar for each long step: the
+    # meshes signed for training counted, the classifier's fit by its name and time, the
+    # prediction's two steps counted
     code, out, err = run(capsys, *base, "-o", tmp_path / "b.txt")
     assert code == 0, err
     assert "read 1 training mesh" in out and "trained on" in out and "written" in out
     assert line in out
-    for step in ("reading", "training", "predicting"):
-        assert step in err, step
+    assert re.search(r"reading: .*0/2", err)
+    assert re.search(r"signing training meshes: .*0/1", err)
+    assert "fitting the classifier: " in err
+    assert re.search(r"predicting 2.off: .*0/2", err)
     assert (tmp_path / "a.txt").read_text() == (tmp_path / "b.txt").read_text()
 
+
+
+# -- segment --model: a model from geodesic-tda train ---------------------------------------------
+def read_vertex_labels(path):
+    import gzip
+
+    data = path.read_bytes()
+    if path.name.endswith(".gz"):
+        data = gzip.decompress(data)
+    return data.decode().splitlines()
+
+
+def test_segment_model_equals_segment_train(capsys, labelled_humanoids, trained_model, tmp_path):
+    from geodesic_tda.datasets import read_face_labels, vertex_to_face_labels
+
+    root, meshes = labelled_humanoids
+    target = meshes[2]
+    by_model, by_training = tmp_path / "model.txt", tmp_path / "train.txt"
+    vertices = tmp_path / "vertices.txt.gz"
+    code, out, err = run(capsys, "segment", "--model", trained_model, "--predict", root / "2.off",
+                         "-o", by_model, "--vertex-labels", vertices, "--threads", "1")
+    assert code == 0, err
+    assert f"read the model {trained_model} (8 parts: head, torso" in out
+    code, _, err = run(capsys, "segment", "--train", root / "0.off", "--train", root / "1.off", *MODEL_OPTIONS,
+                       "--predict", root / "2.off", "-o", by_training)
+    assert code == 0, err
+    assert by_model.read_bytes() == by_training.read_bytes()
+    # the per-vertex file: a part name per vertex, in vertex order, which gives the face file
+    names = read_vertex_labels(vertices)
+    assert len(names) == target.n_vertices
+    assert set(names) <= set(target.part_names)
+    index = np.array([target.part_names.index(n) for n in names])
+    got, _ = read_face_labels(by_model, target.n_faces, target.part_names)
+    np.testing.assert_array_equal(got, vertex_to_face_labels(target, index))
+    assert np.mean(index == target.vertex_labels) > 0.5
+
+
+@pytest.mark.parametrize("option, method, size", [("--sample", "sample", 300), ("--decimate", "decimate", 0.4)])
+def test_segment_model_with_truth_png_and_big_mesh_routes(capsys, labelled_humanoids, trained_model, tmp_path,
+                                                          option, method, size):
+    from geodesic_tda import load_segmenter
+    from geodesic_tda.datasets import read_face_labels, vertex_to_face_labels
+    from geodesic_tda.transfer import predict_large
+
+    root, meshes = labelled_humanoids
+    target = meshes[2]
+    out_labels, png, vertices = tmp_path / "pred.txt", tmp_path / "pred.png", tmp_path / "v.txt"
+    code, out, err = run(capsys, "segment", "--model", trained_model, "--predict", root / "2.off", "-o", out_labels,
+                         "--truth", root / "2_labels.txt", "--png", png, "--vertex-labels", vertices,
+                         "--seed", 5, option, size)
+    assert code == 0, err
+    assert "labels transferred" in out and "accuracy against 2_labels.txt" in out
+    expected = predict_large(load_segmenter(trained_model), target.mesh, method=method, size=size, random_state=5)
+    got, _ = read_face_labels(out_labels, target.n_faces, target.part_names)
+    np.testing.assert_array_equal(got, vertex_to_face_labels(target, expected))
+    assert read_vertex_labels(vertices) == [target.part_names[i] for i in expected]
+    assert png.read_bytes()[:8] == PNG_MAGIC
+
+
+def test_segment_model_saved_without_part_names(capsys, labelled_humanoids, tmp_path):
+    # a model saved from the library without part_names_: labels are written as class numbers
+    from conftest import fast_segmenter
+
+    root, meshes = labelled_humanoids
+    seg = fast_segmenter(train_size=100).fit(meshes[:1])
+    model = seg.save(tmp_path / "plain.model")
+    vertices = tmp_path / "v.txt"
+    code, out, err = run(capsys, "segment", "--model", model, "--predict", root / "2.off", "-o", tmp_path / "o.txt",
+                         "--vertex-labels", vertices)
+    assert code == 0, err
+    assert read_vertex_labels(vertices) == [str(i) for i in seg.predict(meshes[2].mesh)]
+
+
+def test_segment_bad_model_file_is_one_line(capsys, labelled_humanoids, trained_model, tmp_path):
+    import json
+
+    root, _ = labelled_humanoids
+    out, vertices, png = tmp_path / "o.txt", tmp_path / "v.txt", tmp_path / "p.png"
+
+    def refused(model, match):
+        assert_usage_error(capsys, ["segment", "--model", model, "--predict", root / "2.off", "-o", out,
+                                    "--vertex-labels", vertices, "--png", png], match)
+
+    refused(tmp_path / "none.model", "model file not found: ")
+    refused(root / "0_labels.txt", "model file '" + str(root / "0_labels.txt") + "' is not a geodesic-tda model")
+    npz = tmp_path / "arrays.npz"
+    np.savez(npz, a=np.arange(4))
+    refused(npz, "(a zip or numpy .npz archive)")
+    data = trained_model.read_bytes()
+    cut = tmp_path / "cut.model"
+    cut.write_bytes(data[: len(data) // 2])
+    refused(cut, "is truncated or has bytes added")
+    # a model from another version of geodesic-tda: the header rewritten, the pickle kept
+    magic, head, rest = data.split(b"\n", 2)
+    header = json.loads(head)
+    header["versions"]["geodesic_tda"] = "0.0.1"
+    old = tmp_path / "old.model"
+    old.write_bytes(magic + b"\n" + json.dumps(header).encode() + b"\n" + rest)
+    refused(old, "was saved by geodesic-tda 0.0.1, this is ")
+    header["format_version"] = 7
+    old.write_bytes(magic + b"\n" + json.dumps(header).encode() + b"\n" + rest)
+    refused(old, "is a model of format version 7")
+    assert not out.exists() and not vertices.exists() and not png.exists()
+
+
+def test_segment_model_checks_every_input_first(capsys, labelled_humanoids, trained_model, tmp_path, no_training):
+    root, _ = labelled_humanoids
+    out = tmp_path / "o.txt"
+    base = ["segment", "--model", trained_model, "--predict", root / "2.off", "-o", out]
+    # the model file comes first: a bad one is named even when other inputs are missing too
+    text = tmp_path / "not_a_model.txt"
+    text.write_text("hello\n")
+    assert_usage_error(capsys, ["segment", "--model", text, "--predict", tmp_path / "none.off", "-o", out],
+                       "not_a_model.txt' is not a geodesic-tda model")
+    assert_usage_error(capsys, base + ["--train-size", "100"], "--train-size: training option of the segmenter, "
+                                                               "fixed in --model")
+    assert_usage_error(capsys, base + ["--no-face-vote", "--crease", "1"],
+                       "--crease, --no-face-vote: training options of the segmenter")
+    assert_usage_error(capsys, base + ["--train", root / "0.off"], "argument --train: not allowed with argument --model")
+    assert_usage_error(capsys, base + ["--truth", root / "0_labels.txt"], "0_labels.txt")
+    assert_usage_error(capsys, base + ["--vertex-labels", tmp_path / "no" / "v.txt"],
+                       "cannot write --vertex-labels file")
+    assert_usage_error(capsys, base + ["--png", tmp_path / "parts.xyz"], "--png file: cannot write")
+    assert_usage_error(capsys, base + ["--decimate", "3"], "--decimate 3 keeps 3 of the")
+    assert_usage_error(capsys, ["segment", "--model", trained_model, "--predict", tmp_path / "none.off", "-o", out],
+                       "mesh file not found")
+    assert not out.exists()
+
+
+def test_segment_never_overwrites_an_input(capsys, labelled_humanoids, trained_model, tmp_path, no_training):
+    root, _ = labelled_humanoids
+    before = {p: p.read_bytes() for p in (root / "2.off", root / "0_labels.txt", trained_model)}
+    base = ["segment", "--model", trained_model, "--predict", root / "2.off"]
+    assert_usage_error(capsys, base + ["-o", root / "2.off"], "output file '" + str(root / "2.off") + "' is the "
+                                                             "--predict mesh")
+    assert_usage_error(capsys, base + ["-o", trained_model], "is the --model file")
+    assert_usage_error(capsys, base + ["-o", tmp_path / "o.txt", "--truth", root / "2_labels.txt",
+                                       "--vertex-labels", root / "2_labels.txt"], "is the --truth file")
+    assert_usage_error(capsys, base + ["-o", tmp_path / "o.txt", "--vertex-labels", tmp_path / "o.txt"],
+                       "--vertex-labels file '" + str(tmp_path / "o.txt") + "' is also the output file")
+    assert_usage_error(capsys, ["segment", "--train", root / "0.off", "--predict", root / "2.off",
+                                "-o", root / "0_labels.txt"], "is the --train labels file")
+    assert all(p.read_bytes() == data for p, data in before.items())
+    assert not (tmp_path / "o.txt").exists()
+
+
+def test_segment_model_quiet_and_bars(capsys, labelled_humanoids, trained_model, tmp_path, terminal):
+    root, _ = labelled_humanoids
+    base = ["segment", "--model", trained_model, "--predict", root / "2.off", "--truth", root / "2_labels.txt"]
+    code, out, err = run(capsys, *base, "-o", tmp_path / "a.txt", "-q")
+    assert code == 0, err
+    assert err == ""
+    (line,) = out.splitlines()
+    assert line.startswith("accuracy against 2_labels.txt: ")
+    code, out, err = run(capsys, *base, "-o", tmp_path / "b.txt")
+    assert code == 0, err
+    assert "read the model" in out and "trained on" not in out
+    assert re.search(r"predicting 2.off: .*0/2", err) and "signing training meshes" not in err
+    assert (tmp_path / "a.txt").read_bytes() == (tmp_path / "b.txt").read_bytes()

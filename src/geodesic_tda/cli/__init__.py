@@ -6,7 +6,9 @@ Subcommands::
                           [--essential inf|drop|finite] [--min-persistence X]
                           [--threads N] -o OUT.npz
     geodesic-tda demo [--n-vertices 3000] [--out-dir DIR] [--seed S]
-    geodesic-tda segment --train A.off:A_labels.txt [--train ...] --predict B.off -o B_labels.txt
+    geodesic-tda train --train A.off:A_labels.txt [--train ...] -o MODEL
+    geodesic-tda segment (--train A.off:A_labels.txt [--train ...] | --model MODEL)
+                         --predict B.off -o B_labels.txt [--vertex-labels B_vertices.txt]
                          [--png B.png] [--truth B_labels.txt]
                          [--sample N | --decimate N] [--transfer map|nearest|geodesic]
     geodesic-tda evaluate --root DIR --category Human [--protocol within|loo|across] [--ids 1-10]
@@ -19,15 +21,17 @@ of range, a number too large) prints one line ``geodesic-tda <command>: error: .
 on stderr and exits with status 2, without a traceback; every input is checked
 before the work starts, so a failed check writes nothing. Progress bars (tqdm, on
 stderr) are shown on every long step when stderr is a terminal: a counting bar where
-the command can count (basepoints, meshes, experiments, pictures), the step's name
-and elapsed time where it cannot (training and prediction: the segmenter has no
-progress hook yet). ``-q`` prints only the results.
+the command can count (basepoints, meshes signed for training, the steps of a
+prediction, experiments, pictures), the step's name and elapsed time where it cannot
+(fitting the classifier, the protocols, ``--sample``/``--decimate``). ``-q`` prints
+only the results.
 
-One module per command (:mod:`.diagrams`, :mod:`.demo`, :mod:`.segment`,
+One module per command (:mod:`.diagrams`, :mod:`.demo`, :mod:`.train`, :mod:`.segment`,
 :mod:`.evaluate`, :mod:`.mmd`, :mod:`.stability`), each with ``add_parser`` and
 ``run``; :mod:`.common` holds the argument types, file checks, progress and clock,
-:mod:`.segmenter` the options and training files of the commands that train a
-segmenter. A new command is a new module added to ``COMMANDS``.
+:mod:`.segmenter` the options, training files, staged training and prediction and the
+model files of the commands that use a segmenter. A new command is a new module added
+to ``COMMANDS``.
 """
 
 from __future__ import annotations
@@ -37,13 +41,13 @@ import sys
 import warnings
 from collections.abc import Sequence
 
-from . import demo, diagrams, evaluate, mmd, segment, stability
+from . import demo, diagrams, evaluate, mmd, segment, stability, train
 from .common import PROG, Parser, UsageError, one_line
 
 __all__ = ["main", "build_parser", "UsageError"]
 
 # the command modules, in the order of the help
-COMMANDS = (diagrams, demo, segment, evaluate, mmd, stability)
+COMMANDS = (diagrams, demo, train, segment, evaluate, mmd, stability)
 
 
 def _version() -> str:

@@ -38,10 +38,12 @@ __all__ = [
     "threads",
     "existing_file",
     "output_path",
+    "distinct_files",
     "figure_path",
     "output_dir",
     "is_terminal",
     "progress",
+    "live_progress",
     "working",
     "Printer",
     "Clock",
@@ -235,6 +237,26 @@ def output_path(path: str, what: str) -> Path:
     return p
 
 
+def distinct_files(outputs, inputs) -> None:
+    """A :class:`UsageError` when an output file is one of the inputs or another output (a run
+    must not overwrite what it reads); both are ``(what, Path or None)`` pairs."""
+    read = {}
+    for what, p in inputs:
+        if p is not None:
+            read.setdefault(p.resolve(), (what, p))
+    written = {}
+    for what, p in outputs:
+        if p is None:
+            continue
+        key = p.resolve()
+        if key in written:
+            raise UsageError(f"{what} {str(p)!r} is also the {written[key]}: give each output its own file")
+        if key in read:
+            raise UsageError(f"{what} {str(p)!r} is the {read[key][0]} {str(read[key][1])!r}: writing it "
+                             "would overwrite an input")
+        written[key] = what
+
+
 def figure_path(path: str, what: str) -> Path:
     """:func:`output_path`, and a picture format matplotlib writes (from the suffix)."""
     from ..plotting import image_format
@@ -300,16 +322,8 @@ def progress(args, **kwargs):
 
 
 @contextmanager
-def working(args, desc: str, *, every: float = 0.5):
-    """An indeterminate bar (the step's name and the time it has taken, redrawn every
-    ``every`` seconds) for a step the command cannot follow from outside, such as training
-    a segmenter (which has no progress hook yet); on a terminal and without ``--quiet``."""
-    if _bars_off(args):
-        yield
-        return
-    from tqdm import tqdm
-
-    bar = tqdm(total=None, desc=desc, bar_format="{desc}: {elapsed}", file=sys.stderr, leave=False)
+def _ticking(bar, every: float):
+    """Redraw ``bar`` every ``every`` seconds (its clock runs while a step blocks), then close it."""
     stop = threading.Event()
 
     def tick():
@@ -319,11 +333,39 @@ def working(args, desc: str, *, every: float = 0.5):
     ticker = threading.Thread(target=tick, daemon=True)
     ticker.start()
     try:
-        yield
+        yield bar
     finally:
         stop.set()
         ticker.join()
         bar.close()
+
+
+@contextmanager
+def live_progress(args, *, every: float = 0.5, **kwargs):
+    """A counting bar (:func:`progress`) redrawn every ``every`` seconds, for steps that each
+    take a while (signing a mesh): its clock keeps running between updates."""
+    bar = progress(args, **kwargs)
+    if bar.disable:
+        with bar:
+            yield bar
+        return
+    with _ticking(bar, every):
+        yield bar
+
+
+@contextmanager
+def working(args, desc: str, *, every: float = 0.5):
+    """An indeterminate bar (the step's name and the time it has taken, redrawn every
+    ``every`` seconds) for a step the command cannot follow from outside, such as fitting
+    a classifier; on a terminal and without ``--quiet``."""
+    if _bars_off(args):
+        yield
+        return
+    from tqdm import tqdm
+
+    bar = tqdm(total=None, desc=desc, bar_format="{desc}: {elapsed}", file=sys.stderr, leave=False)
+    with _ticking(bar, every):
+        yield
 
 
 class Printer:

@@ -1,15 +1,41 @@
-"""What the commands that train a segmenter share (``segment``, ``evaluate``, and any later
-``train``): the ``--train MESH:LABELS`` pairs, the label files found next to a mesh, the
-part names of several label files in one order, and the segmenter's options."""
+"""What the commands that train or use a segmenter share (``train``, ``segment``,
+``evaluate``): the ``--train MESH:LABELS`` pairs, the label files found next to a mesh, the
+part names of several label files in one order, the segmenter's options, training and
+prediction through the segmenter's stages (so that a bar can count the meshes), and the
+model files of ``train -o`` and ``segment --model``."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from .common import UsageError, int_at_least, nonnegative_float, positive_int
+import numpy as np
 
-__all__ = ["train_pair", "labels_next_to", "part_order", "add_segmenter_options", "make_segmenter"]
+from .common import (
+    UsageError,
+    existing_file,
+    int_at_least,
+    live_progress,
+    load_mesh,
+    nonnegative_float,
+    positive_int,
+    working,
+)
+
+__all__ = [
+    "train_pair",
+    "training_files",
+    "labels_next_to",
+    "part_order",
+    "read_training",
+    "add_segmenter_options",
+    "segmenter_options_given",
+    "make_segmenter",
+    "fit",
+    "predict",
+    "load_model",
+    "model_part_names",
+]
 
 # quantile levels of the distance profile: a feature column each
 MAX_PROFILE = 1000
@@ -23,6 +49,16 @@ def train_pair(text: str) -> tuple[str, str | None]:
             raise argparse.ArgumentTypeError(f"must be MESH:LABELS, e.g. 1.off:1_labels.txt, got {text!r}")
         return mesh, labels
     return text, None
+
+
+def training_files(train) -> list[tuple[Path, Path]]:
+    """The ``--train`` pairs as checked (mesh file, labels file) paths."""
+    pairs = []
+    for mesh_text, labels_text in train:
+        mp = existing_file(mesh_text, "mesh file")
+        lp = existing_file(labels_text, "labels file") if labels_text else labels_next_to(mp)
+        pairs.append((mp, lp))
+    return pairs
 
 
 def labels_next_to(mesh_path: Path) -> Path:
@@ -49,6 +85,31 @@ def part_order(names_seen: list[tuple[str, ...]]) -> tuple[str, ...]:
         if set(union) <= set(canonical):
             return tuple(n for n in canonical if n in union)
     return union
+
+
+def read_training(pairs, bar=None):
+    """The training meshes of ``pairs`` as LabeledMesh, their labels indices into one list of
+    part names (:func:`part_order`); ``bar`` is advanced by one per mesh read.
+
+    Returns
+    -------
+    (list of LabeledMesh, tuple of str)
+    """
+    from ..datasets import LabeledMesh, read_face_labels
+
+    meshes, parsed = [], []
+    for mp, lp in pairs:
+        m = load_mesh(str(mp))
+        meshes.append(m)
+        parsed.append(read_face_labels(lp, m.n_faces))
+        if bar is not None:
+            bar.update(1)
+    names = part_order([nm for _, nm in parsed])
+    train = []
+    for m, (fl, nm) in zip(meshes, parsed):
+        remap = np.array([names.index(n) for n in nm], dtype=np.int64)
+        train.append(LabeledMesh(m, remap[fl], names))
+    return train, names
 
 
 def add_segmenter_options(p, train_size_help: str) -> None:
@@ -85,6 +146,19 @@ def add_segmenter_options(p, train_size_help: str) -> None:
                         "(VertexSegmenter face_vote=False)")
 
 
+# the options of add_segmenter_options: (dest, flag, value when not given)
+_OPTIONS = (("train_size", "--train-size", None), ("distance_profile", "--distance-profile", None),
+            ("area_profile", "--no-area-profile", True), ("local_shape", "--no-local-shape", True),
+            ("global_frame", "--no-global-frame", True), ("assign_regions", "--no-assign-regions", True),
+            ("assign_branches", "--no-assign-branches", True), ("branch_layout", "--branch-layout", None),
+            ("crease", "--crease", None), ("face_vote", "--no-face-vote", True))
+
+
+def segmenter_options_given(args) -> list[str]:
+    """The segmenter options (:func:`add_segmenter_options`) given on the command line."""
+    return [flag for dest, flag, unset in _OPTIONS if getattr(args, dest) != unset]
+
+
 def make_segmenter(args):
     """The VertexSegmenter of the segment and evaluate commands' options."""
     from ..segmentation import VertexSegmenter
@@ -102,3 +176,75 @@ def make_segmenter(args):
     if args.crease is not None:
         options["smoothing_crease"] = args.crease
     return VertexSegmenter(**options)
+
+
+def fit(args, segmenter, train, names=None):
+    """Fit ``segmenter`` on the LabeledMesh list ``train`` as ``segmenter.fit(train)`` does,
+    through its stages: a bar counts the meshes signed (:meth:`VertexSegmenter.prepare`),
+    then :meth:`VertexSegmenter.fit_prepared`. ``names`` (one per mesh) label the bar.
+    Without neighbourhood averages, ``fit`` signs only the sampled vertices: then it is
+    called as it is, under an indeterminate bar.
+
+    Returns
+    -------
+    segmenter
+    """
+    if not segmenter.neighbourhood:
+        with working(args, "training"):
+            return segmenter.fit(train)
+    prepared = []
+    with live_progress(args, total=len(train), unit="mesh", desc="signing training meshes") as bar:
+        for i, m in enumerate(train):
+            if names is not None:
+                bar.set_postfix_str(str(names[i]))
+            prepared.append(segmenter.prepare(m))
+            bar.update(1)
+    with working(args, "fitting the classifier"):
+        return segmenter.fit_prepared(prepared, [m.vertex_labels for m in train])
+
+
+def predict(args, segmenter, mesh, name: str = "") -> np.ndarray:
+    """The part label of every vertex of ``mesh``, as ``segmenter.predict(mesh)``, through
+    its stages under a bar of two steps: the signatures
+    (:meth:`VertexSegmenter.prepare`), then classification and post-processing
+    (:meth:`VertexSegmenter.predict_proba_prepared`)."""
+    desc = f"predicting {name}" if name else "predicting"
+    with live_progress(args, total=2, unit="step", desc=desc) as bar:
+        bar.set_postfix_str("signatures", refresh=False)
+        prepared = segmenter.prepare(mesh)
+        bar.update(1)
+        bar.set_postfix_str("classification and post-processing")
+        proba = segmenter.predict_proba_prepared(prepared)
+        bar.update(1)
+    return np.asarray(segmenter.classes_)[proba.argmax(axis=1)]
+
+
+def load_model(path: str):
+    """The segmenter of the model file ``path`` (``geodesic-tda train -o``), checked: a
+    :class:`UsageError` when there is no such file, a ModelFormatError (a ValueError) when
+    it is not a model this version reads."""
+    from ..segmentation.persist import load_segmenter
+
+    p = existing_file(path, "model file")
+    segmenter = load_segmenter(p)
+    model_part_names(segmenter, p)
+    return segmenter
+
+
+def model_part_names(segmenter, path=None) -> tuple[str, ...]:
+    """The name of each class index of a segmenter: its ``part_names_`` (set by ``train``),
+    or the class numbers themselves for a model saved without names."""
+    from ..datasets.labels import as_part_names
+
+    classes = np.asarray(segmenter.classes_)
+    names = getattr(segmenter, "part_names_", None)
+    if names is None:
+        return tuple(str(i) for i in range(int(classes.max()) + 1))
+    where = f"model file {str(path)!r}" if path is not None else "the segmenter"
+    try:
+        names = as_part_names(names)
+    except (TypeError, ValueError) as exc:
+        raise UsageError(f"{where} has bad part names: {exc}") from None
+    if not np.issubdtype(classes.dtype, np.integer) or classes.min() < 0 or classes.max() >= len(names):
+        raise UsageError(f"{where} has classes {classes.tolist()} but {len(names)} part names")
+    return names

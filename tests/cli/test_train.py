@@ -1,0 +1,114 @@
+"""``geodesic-tda train``: the model written is the library's segmenter fitted on the same
+meshes with the same options, with the part names; every bad argument is one line and
+writes nothing; the staged training and prediction of the command line equal ``fit`` and
+``predict``. (``train`` then ``segment --model`` equals ``segment --train``: test_segment.py.)"""
+
+from __future__ import annotations
+
+import argparse
+import re
+
+import numpy as np
+from cli_helpers import assert_usage_error, run
+
+from geodesic_tda import load_segmenter
+from geodesic_tda.datasets import LabeledMesh
+from geodesic_tda.segmentation import VertexSegmenter
+
+
+def library_training(meshes):
+    """The training meshes as the command line reads them: labels from the face files."""
+    return [LabeledMesh(m.mesh, m.face_labels, m.part_names) for m in meshes]
+
+
+def test_train_writes_the_library_segmenter(labelled_humanoids, trained_model):
+    _, meshes = labelled_humanoids
+    seg = load_segmenter(trained_model)
+    assert seg.part_names_ == meshes[0].part_names  # the humanoid's part order, the PSB names
+    params = seg.get_params(deep=False)
+    assert (params["train_size"], params["random_state"], params["n_jobs"]) == (200, 3, 1)
+    reference = VertexSegmenter(train_size=200, random_state=3, n_jobs=1).fit(library_training(meshes[:2]))
+    np.testing.assert_array_equal(seg.classes_, reference.classes_)
+    for a, b in zip(seg.train_vertices_, reference.train_vertices_):
+        np.testing.assert_array_equal(a, b)
+    # fitted through the stages, predicting as fit() then predict() (one thread: bit-exact)
+    target = meshes[2].mesh
+    assert np.array_equal(seg.predict_proba(target), reference.predict_proba(target))
+
+
+def test_train_options_reach_the_segmenter(capsys, labelled_humanoids, tmp_path):
+    root, meshes = labelled_humanoids
+    model = tmp_path / "m.model"
+    code, out, err = run(capsys, "train", "--train", f"{root / '1.off'}:{root / '1_labels.txt'}", "-o", model,
+                         "--train-size", 80, "--no-face-vote", "--no-assign-regions", "--crease", 1.5,
+                         "--branch-layout", 0, "--distance-profile", 5, "--no-local-shape", "--seed", 11)
+    assert code == 0, err
+    assert re.search(r"read 1 training mesh \(\d+ vertices, parts: head, torso", out)
+    assert "trained on 80 vertices" in out
+    assert f"written {model} (" in out and f"geodesic-tda segment --model {model} --predict MESH" in out
+    p = load_segmenter(model).get_params(deep=False)
+    assert (p["train_size"], p["face_vote"], p["assign_regions"], p["smoothing_crease"], p["branch_layout"],
+            p["distance_profile"], p["local_shape"], p["random_state"]) == (80, False, False, 1.5, 0.0, 5, False, 11)
+
+
+def test_train_bad_arguments_write_nothing(capsys, labelled_humanoids, tmp_path, no_training):
+    root, _ = labelled_humanoids
+    model = tmp_path / "m.model"
+    good = ["--train", root / "0.off"]
+    assert_usage_error(capsys, ["train", "-o", model], "the following arguments are required: --train")
+    assert_usage_error(capsys, ["train", *good], "the following arguments are required: -o/--output")
+    assert_usage_error(capsys, ["train", *good, "--train", tmp_path / "none.off", "-o", model], "mesh file not found")
+    assert_usage_error(capsys, ["train", *good, "--train", f"{root / '1.off'}:{tmp_path / 'none.txt'}", "-o", model],
+                       "labels file not found")
+    assert_usage_error(capsys, ["train", *good, "-o", tmp_path / "no" / "m.model"],
+                       "cannot write output file '" + str(tmp_path / "no" / "m.model") + "': directory")
+    assert_usage_error(capsys, ["train", *good, "-o", tmp_path], "is a directory: give a file name")
+    assert_usage_error(capsys, ["train", *good, "-o", root / "0_labels.txt"],
+                       "is the --train labels file")
+    assert_usage_error(capsys, ["train", *good, "--train-size", "0", "-o", model], "argument --train-size")
+    assert_usage_error(capsys, ["train", *good, "--threads", "0", "-o", model], "argument --threads")
+    assert not model.exists()
+    assert (root / "0_labels.txt").read_text().startswith("head")
+
+
+def test_train_bad_label_file_is_one_line(capsys, labelled_humanoids, tmp_path):
+    root, _ = labelled_humanoids
+    model = tmp_path / "m.model"
+    # labels of another mesh: the face count does not match (found while reading, before training)
+    assert_usage_error(capsys, ["train", "--train", f"{root / '0.off'}:{root / '1_labels.txt'}", "-o", model],
+                       "1_labels.txt")
+    assert not model.exists()
+
+
+def test_train_bars_and_quiet(capsys, labelled_humanoids, tmp_path, terminal):
+    root, _ = labelled_humanoids
+    base = ["train", "--train", root / "0.off", "--train", root / "1.off", "--train-size", 60, "--threads", 1]
+    code, out, err = run(capsys, *base, "-o", tmp_path / "a.model", "-q")
+    assert code == 0, err
+    assert out == "" and err == ""
+    code, out, err = run(capsys, *base, "-o", tmp_path / "b.model")
+    assert code == 0, err
+    # a bar counting the training meshes signed (named as they go), then the classifier's fit
+    assert re.search(r"signing training meshes: .*0/2", err)
+    assert "0.off" in err and "1.off" in err
+    assert "fitting the classifier: " in err
+    assert "written" in out
+    assert (tmp_path / "a.model").read_bytes() == (tmp_path / "b.model").read_bytes()
+
+
+def test_staged_fit_and_predict_equal_fit_and_predict(labelled_humanoids):
+    """The command line's fit (prepare each mesh, then fit_prepared) and predict (prepare,
+    then predict_proba_prepared) are the library's fit and predict, label for label."""
+    from conftest import fast_segmenter
+
+    from geodesic_tda.cli import segmenter as staged
+
+    _, meshes = labelled_humanoids
+    args = argparse.Namespace(quiet=True)
+    train, target = library_training(meshes[:2]), meshes[2].mesh
+    for options in ({}, {"neighbourhood": ()}):  # without averages, fit signs only the sample
+        ours = staged.fit(args, fast_segmenter(random_state=4, **options), train, ["a", "b"])
+        theirs = fast_segmenter(random_state=4, **options).fit(train)
+        for a, b in zip(ours.train_vertices_, theirs.train_vertices_):
+            np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(staged.predict(args, ours, target), theirs.predict(target))

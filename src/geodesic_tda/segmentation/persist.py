@@ -166,7 +166,7 @@ def save_segmenter(segmenter, path: str | os.PathLike) -> Path:
     >>> from geodesic_tda.datasets import make_humanoid_dataset
     >>> from geodesic_tda.segmentation import VertexSegmenter
     >>> from geodesic_tda.segmentation.persist import load_segmenter, save_segmenter
-    >>> train, test = make_humanoid_dataset(2, n_vertices=800, seed=1)
+    >>> train, test = make_humanoid_dataset(2, n_vertices=1000, seed=1)
     >>> seg = VertexSegmenter(classifier=ExtraTreesClassifier(20, random_state=0),
     ...                       train_size=200, random_state=0, n_jobs=1).fit([train])
     >>> path = save_segmenter(seg, pathlib.Path(tempfile.mkdtemp()) / "humanoid.model")

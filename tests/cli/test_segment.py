@@ -245,6 +245,15 @@ def test_segment_model_saved_without_part_names(capsys, labelled_humanoids, tmp_
                          "--vertex-labels", vertices)
     assert code == 0, err
     assert read_vertex_labels(vertices) == [str(i) for i in seg.predict(meshes[2].mesh)]
+    # part names that do not fit the classes, or that a PSB label file cannot hold
+    base = ["segment", "--predict", root / "2.off", "-o", tmp_path / "bad.txt"]
+    seg.part_names_ = ("head",)
+    assert_usage_error(capsys, base + ["--model", seg.save(tmp_path / "few.model")],
+                       "few.model' has classes [0, 1, 2, 3, 4, 5, 6, 7] but 1 part names")
+    seg.part_names_ = ("upper arm",) + meshes[0].part_names[1:]
+    assert_usage_error(capsys, base + ["--model", seg.save(tmp_path / "spaces.model")],
+                       "spaces.model' has bad part names: part_names must be non-empty strings without spaces")
+    assert not (tmp_path / "bad.txt").exists()
 
 
 def test_segment_bad_model_file_is_one_line(capsys, labelled_humanoids, trained_model, tmp_path):

@@ -342,3 +342,40 @@ def test_segment_model_quiet_and_bars(capsys, labelled_humanoids, trained_model,
     assert "read the model" in out and "trained on" not in out
     assert re.search(r"predicting 2.off: .*0/2", err) and "signing training meshes" not in err
     assert (tmp_path / "a.txt").read_bytes() == (tmp_path / "b.txt").read_bytes()
+
+
+def test_segment_html_page_and_rand_index(capsys, labelled_humanoids, trained_model, tmp_path):
+    import json
+
+    from geodesic_tda.datasets import read_face_labels
+    from geodesic_tda.evaluate import rand_index_error
+
+    root, meshes = labelled_humanoids
+    target = meshes[2]
+    page, labels = tmp_path / "2.html", tmp_path / "2.txt"
+    code, out, err = run(capsys, "segment", "--model", trained_model, "--predict", root / "2.off", "-o", labels,
+                         "--truth", root / "2_labels.txt", "--html", page)
+    assert code == 0, err
+    text = page.read_text(encoding="utf-8")
+    assert text.startswith("<!DOCTYPE html>") and str(page) in out
+    assert "<script src=" not in text.lower().replace(" ", "")  # plotly is embedded, nothing fetched
+    for name in target.part_names:
+        assert json.dumps(name) in text or f">{name}<" in text  # the legend
+    # the Rand Index error printed is the metric's, of the written labels against the truth
+    predicted, _ = read_face_labels(labels, target.n_faces, target.part_names)
+    m = re.search(r"Rand Index error \(the segmentation benchmark's, face-based\): ([0-9.]+)%", out)
+    assert m and abs(float(m.group(1)) - 100 * rand_index_error(target, target.face_labels, predicted)) < 0.006
+
+
+def test_segment_html_without_plotly_fails_before_work(capsys, labelled_humanoids, trained_model, tmp_path,
+                                                        monkeypatch, no_training):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "plotly" else real(name, *a))
+    root, _ = labelled_humanoids
+    out = tmp_path / "2.txt"
+    code, _, err = run(capsys, "segment", "--model", trained_model, "--predict", root / "2.off", "-o", out,
+                       "--html", tmp_path / "2.html")
+    assert code == 2 and 'pip install "geodesic-tda[html]"' in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()

@@ -63,6 +63,9 @@ def add_parser(sub, common) -> None:
                    help="also write the predicted part of every vertex: one part name per line, in the "
                         "mesh file's vertex order (.gz to compress)")
     p.add_argument("--png", metavar="FIG.png", help="also draw the predicted parts")
+    p.add_argument("--html", metavar="PAGE.html",
+                   help="also write an interactive page of the predicted parts (beside the true ones with "
+                        "--truth) to turn around in a browser, offline (needs plotly: geodesic-tda[html])")
     p.add_argument("--truth", metavar="LABELS.txt", help="the true labels of the predicted mesh: print the accuracy")
     add_segmenter_options(p, "training vertices sampled per mesh (default: the segmenter's)")
     big = p.add_mutually_exclusive_group()
@@ -129,13 +132,20 @@ def run(args, out) -> int:
     output = output_path(args.output, "output file")
     vertex_output = output_path(args.vertex_labels, "--vertex-labels file") if args.vertex_labels else None
     png = figure_path(args.png, "--png file") if args.png else None
+    page = output_path(args.html, "--html file") if args.html else None
+    if page is not None:
+        import importlib.util
+
+        if importlib.util.find_spec("plotly") is None:
+            raise UsageError('--html needs plotly: pip install "geodesic-tda[html]" (or pip install "plotly>=5")')
     target_path = existing_file(args.predict, "mesh file")
     truth_path = existing_file(args.truth, "--truth labels file") if args.truth else None
     pairs = training_files(args.train) if segmenter is None else []
     inputs = [("--predict mesh", target_path), ("--truth file", truth_path),
               ("--model file", model_path)]
     inputs += [(what, f) for pair in pairs for what, f in zip(("--train mesh", "--train labels file"), pair)]
-    distinct_files([("output file", output), ("--vertex-labels file", vertex_output), ("--png file", png)], inputs)
+    distinct_files([("output file", output), ("--vertex-labels file", vertex_output), ("--png file", png),
+                    ("--html file", page)], inputs)
     method = "sample" if args.sample is not None else "decimate" if args.decimate is not None else None
     size = args.sample if method == "sample" else args.decimate
 
@@ -182,6 +192,8 @@ def run(args, out) -> int:
     vertex_acc = _scores(say, target, vertex_labels, face_labels, truth, truth_path, extra)
     if png is not None:
         _draw(say, target, target_path, face_labels, names, truth, extra, vertex_acc, png)
+    if page is not None:
+        _page(say, target, target_path, face_labels, names, truth, extra, vertex_acc, page)
     return 0
 
 
@@ -210,6 +222,17 @@ def _write_labels(say, target, vertex_labels, names, output, vertex_output) -> n
     return face_labels
 
 
+def _page(say, target, target_path, face_labels, names, truth, extra, vertex_acc, page) -> None:
+    """Write the interactive page of the predicted parts (beside the true ones with ``--truth``)."""
+    from ..plotting.interactive import save_html
+
+    title = f"{target_path.name}: predicted parts"
+    if vertex_acc is not None:
+        title += f" ({100 * vertex_acc:.1f}% of vertices right)"
+    save_html(page, target, face_labels, truth=truth, part_names=list(names) + extra, title=title)
+    say.step(f"written {page} (an interactive page: open it in a browser)")
+
+
 def _scores(say, target, vertex_labels, face_labels, truth, truth_path, extra):
     """Print the accuracy against ``--truth`` (None without it); returns the per-vertex
     accuracy. Other measures of a segmentation (``--metric``) go here."""
@@ -225,6 +248,10 @@ def _scores(say, target, vertex_labels, face_labels, truth, truth_path, extra):
     area_acc = float(areas[right].sum() / areas.sum()) if areas.sum() > 0 else float(np.mean(right))
     say.result(f"accuracy against {truth_path.name}: {100 * vertex_acc:.1f}% of vertices, "
                f"{100 * float(np.mean(right)):.1f}% of faces, {100 * area_acc:.1f}% of the area")
+    from ..evaluate.metrics import rand_index_error
+
+    say.result(f"Rand Index error (the segmentation benchmark's, face-based): "
+               f"{100 * rand_index_error(target, truth, face_labels):.2f}%")
     if extra:
         say.result(f"  (parts not in the training labels, never predicted: {', '.join(extra)})")
     return vertex_acc

@@ -14,6 +14,7 @@ each importing only those before it in this list:
 * :mod:`.relabel`: :func:`remove_islands`, :func:`region_counts`, :func:`assign_regions`,
   :func:`attach_branch_parts`, :func:`face_vote`;
 * :mod:`.alignment`: orienting the principal frame by the parts;
+* :mod:`.persist`: :func:`save_segmenter`, :func:`load_segmenter` (a fitted model in a file);
 * :mod:`.estimator`: :class:`VertexSegmenter`.
 
 The scale normalization (:func:`mesh_scale`, :func:`signatures`) and the surface operators
@@ -50,6 +51,7 @@ from .assignment import (
 )
 from .estimator import VertexSegmenter
 from .features import FeatureLayout, PersistentPoints, PreparedMesh, default_vectorizer
+from .persist import load_segmenter, save_segmenter
 from .relabel import assign_regions, attach_branch_parts, face_vote, region_counts, remove_islands
 from .smoothing import SMOOTHINGS, smooth_probabilities
 
@@ -78,4 +80,6 @@ __all__ = [
     "heat_features",
     "cotangent_laplacian",
     "VertexSegmenter",
+    "save_segmenter",
+    "load_segmenter",
 ]

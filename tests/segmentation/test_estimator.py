@@ -272,3 +272,41 @@ def test_segmenter_errors(humans):
         profiled.predict_proba_signatures(sig)
     with pytest.raises(ValueError, match="must hold the signature of every vertex"):
         seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)
+
+
+def test_max_vertices_works_on_a_decimated_copy(humans, tmp_path):
+    # a mesh above max_vertices is signed and classified on its quadric-decimated copy; the
+    # probabilities reach every vertex through the collapse map and are post-processed there
+    from geodesic_tda.evaluate import prepare_cached
+    from geodesic_tda.geometry import decimate
+    from geodesic_tda.segmentation.features import majority_labels
+
+    seg = fast(max_vertices=700).fit(humans[:2])
+    lm = humans[2]
+    prepared = seg.prepare(lm)
+    dec = decimate(lm.mesh, 700)
+    assert prepared.graph.n_vertices == dec.n_vertices and prepared.complete
+    np.testing.assert_array_equal(prepared.vertex_map, dec.vertex_map)
+    assert prepared.mesh_graph.n_vertices == lm.n_vertices
+    whole = clone(seg).set_params(max_vertices=None)  # the copy (701 vertices) as it is
+    direct = seg.classify(seg.features(whole.prepare(dec.mesh)))
+    np.testing.assert_array_equal(seg.classify_prepared(prepared), direct[dec.vertex_map])
+    P = seg.predict_proba(lm)
+    assert P.shape == (lm.n_vertices, seg.classes_.size)
+    np.testing.assert_array_equal(P, seg.postprocess(lm, direct[dec.vertex_map]))
+    assert (seg.predict(lm) == lm.vertex_labels).mean() > 0.7
+    # training rows are the copies' vertices, each with the majority label of its vertices
+    train = humans[0]
+    small = seg.prepare(train)
+    y = majority_labels(train.vertex_labels, small.vertex_map, small.graph.n_vertices)
+    assert set(seg.train_vertices_[0]) <= set(range(small.graph.n_vertices)) and (y >= 0).all()
+    # a mesh no bigger than max_vertices is prepared as it is; the cache keeps the copy
+    assert fast(max_vertices=10_000).prepare(lm).vertex_map is None
+    a = prepare_cached(seg, lm, tmp_path)
+    b = prepare_cached(seg, lm, tmp_path)
+    np.testing.assert_array_equal(b.vertex_map, a.vertex_map)
+    np.testing.assert_array_equal(b.graph.mesh.faces, a.graph.mesh.faces)
+    np.testing.assert_array_equal(seg.predict_proba_prepared(b), P)
+    for bad in (3, 1.5, True):
+        with pytest.raises(ValueError, match="max_vertices must be an int >= 4 or None"):
+            fast(max_vertices=bad).fit(humans[:1])

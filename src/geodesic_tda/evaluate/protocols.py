@@ -254,15 +254,25 @@ def prepare_cached(segmenter: VertexSegmenter, mesh: Any, cache: Any = None) -> 
     if ds is not None:
         meta = dict(ds.metadata)
         groups = tuple((str(n), int(w)) for n, w in meta.pop("column_groups", []))
+        decimated = meta.pop("decimated", False)
         columns = store.load_features(key) if groups else None
-        if not groups or columns is not None:
-            return PreparedMesh(graph, DiagramSet(ds.pairs, ds.offsets, ds.basepoints, meta), columns, groups)
+        small = [store.load_features(f"{key}-{part}") for part in ("vertices", "faces", "map")] if decimated else []
+        if (not groups or columns is not None) and all(a is not None for a in small):
+            ds = DiagramSet(ds.pairs, ds.offsets, ds.basepoints, meta)
+            if not decimated:
+                return PreparedMesh(graph, ds, columns, groups)
+            return PreparedMesh(MeshGraph(small[0], small[1]), ds, columns, groups, graph, small[2])
     prepared = segmenter.prepare(graph)
     sig = prepared.signatures
     store.save_diagrams(key, DiagramSet(sig.pairs, sig.offsets, sig.basepoints,
-                                        {**sig.metadata, "column_groups": [list(g) for g in prepared.groups]}))
+                                        {**sig.metadata, "column_groups": [list(g) for g in prepared.groups],
+                                         "decimated": prepared.vertex_map is not None}))
     if prepared.columns is not None:
         store.save_features(key, prepared.columns)
+    if prepared.vertex_map is not None:  # the decimated copy the rows are of
+        small = prepared.graph.mesh
+        for part, a in (("vertices", small.vertices), ("faces", small.faces), ("map", prepared.vertex_map)):
+            store.save_features(f"{key}-{part}", a)
     return prepared
 
 

@@ -7,6 +7,7 @@ The modules, each importing only those above it in this list:
 * :mod:`.laplacian`: :func:`walk_matrix`, :func:`neighbourhood_features`,
   :func:`cotangent_laplacian`, :func:`heat_operator`, :func:`heat_features`;
 * :mod:`.crease`: :func:`crease_strength`, :func:`crease_log_factor`;
+* :mod:`.decimate`: :func:`decimate` (quadric edge collapse, with the map of each vertex);
 * :mod:`.shape`: :func:`local_shape_features`, :func:`frame_features`, surface samples and
   normals;
 * :mod:`.branches`: the shape as a trunk with branches seen from its centre
@@ -23,6 +24,7 @@ from .branches import (
     shape_centre,
 )
 from .crease import crease_log_factor, crease_strength
+from .decimate import DECIMATION_BACKENDS, Decimation, decimate, vertex_count
 from .laplacian import (
     TINY_WEIGHT,
     as_heat_radii,
@@ -53,6 +55,10 @@ __all__ = [
     "heat_features",
     "heat_operator",
     "as_heat_radii",
+    "DECIMATION_BACKENDS",
+    "Decimation",
+    "decimate",
+    "vertex_count",
     "crease_strength",
     "crease_log_factor",
     "frame_features",

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
+import warnings
 from typing import Any
 
 import numpy as np
@@ -14,10 +16,11 @@ from .._validation import as_choice, as_n_threads, as_proba, as_rng, describe
 from ..datasets.labels import LabeledMesh
 from ..diagrams import DiagramSet
 from ..geometry import laplacian
+from ..geometry.decimate import decimate
 from ..geometry.scale import NORMALIZATIONS, mesh_scale
 from ..mesh import Mesh
 from ..normalization import normalized
-from ..persistence import MeshGraph, as_graph
+from ..persistence import MeshGraph, SeveralComponentsWarning, as_graph
 from . import alignment, assignment, features, relabel, smoothing
 from .features import FeatureLayout, PreparedMesh
 
@@ -122,6 +125,12 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     face_vote : bool, default True
         Last, each vertex takes the area-weighted majority label of its faces
         (:func:`~geodesic_tda.segmentation.face_vote`), the rule of per-face ground truth.
+    max_vertices : int or None, default None
+        A mesh with more vertices is signed and classified on a quadric-decimated copy of
+        that many (:func:`~geodesic_tda.geometry.decimate`; training labels by majority over
+        each small vertex's original vertices), the probabilities brought back to every
+        vertex through the collapse map and post-processed on the mesh itself: the cost of
+        the all-vertex signatures grows as ``n^2 log n``; None signs every vertex.
 
     Attributes
     ----------
@@ -170,7 +179,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
                  distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
-                 branch_layout=0.2, profile_weights="area", smoothing_crease=3.0):
+                 branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -195,6 +204,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.branch_layout = branch_layout
         self.profile_weights = profile_weights
         self.smoothing_crease = smoothing_crease
+        self.max_vertices = max_vertices
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):
@@ -295,15 +305,19 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             if not isinstance(prep, PreparedMesh):
                 raise TypeError(f"{name.format(i)} must be a PreparedMesh (VertexSegmenter.prepare), got {describe(prep)}")
             self._check_signatures(prep.signatures, name.format(i))
-            y = _as_label_array(y, len(prep.signatures), f"labels[{i}]")
-            idx = _sample(self, y, rng, i)
+            if prep.vertex_map is None:
+                y = y_rows = _as_label_array(y, len(prep.signatures), f"labels[{i}]")
+            else:  # the rows are a decimated copy's: each takes the majority label of its vertices
+                y = _as_label_array(y, len(prep.vertex_map), f"labels[{i}]")
+                y_rows = features.majority_labels(y, prep.vertex_map, len(prep.signatures))
+            idx = _sample(self, y_rows, rng, i)
             if steps:
                 _check_complete(prep, name.format(i))
             else:
                 prep = prep.subset(idx)
             if prep.columns is None and _has_columns(self):
                 prep = self.prepare_signatures(prep.signatures, prep.graph)
-            samples.append((prep, y[idx], idx if steps else None))
+            samples.append((prep, y_rows[idx], idx if steps else None))
             chosen.append(prep.basepoints[idx] if steps else prep.basepoints)
             ys.append(y)
         return self._fit_samples(samples, rng, chosen, ys)
@@ -350,7 +364,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.classes_ = np.asarray(clf.classes_)
         self.n_features_ = X.shape[1]
         self.train_vertices_ = chosen
-        graphs = [p.graph for p, _, _ in samples]
+        graphs = [p.mesh_graph for p, _, _ in samples]
         index = [_class_index(self.classes_, y) for y in labels]
         if self.assign_regions:
             self.region_counts_ = relabel.median_region_counts(graphs, index, self.classes_.size)
@@ -363,9 +377,20 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def prepare(self, mesh, basepoints=None, *, n_threads=None) -> PreparedMesh:
         """Stage 1: the normalized signatures of ``basepoints`` (default every vertex) of
         ``mesh`` and their per-vertex columns, the distance profiles read off the
-        signatures' own Dijkstra runs."""
+        signatures' own Dijkstra runs. With ``max_vertices``, a mesh with more vertices is
+        prepared on a quadric-decimated copy of that many (every vertex, when
+        ``basepoints`` is None), whose vertex map the prepared mesh keeps."""
         _check_params(self)
         graph = as_graph(mesh)
+        if basepoints is None and self.max_vertices is not None and graph.n_vertices > self.max_vertices:
+            dec = decimate(graph.mesh, int(self.max_vertices))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", SeveralComponentsWarning)
+                small = self._prepare(MeshGraph(dec.mesh), None, n_threads)
+            return dataclasses.replace(small, source=graph, vertex_map=dec.vertex_map)
+        return self._prepare(graph, basepoints, n_threads)
+
+    def _prepare(self, graph, basepoints, n_threads) -> PreparedMesh:
         opts = _options(self)
         if n_threads is not None:
             opts["n_threads"] = as_n_threads(n_threads)
@@ -388,7 +413,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return {"normalize": self.normalize, "diagram_options": dict(sorted(opts.items())),
                 "distance_profile": int(self.distance_profile), "profile_weights": self.profile_weights,
                 "local_shape": bool(self.local_shape), "global_frame": bool(self.global_frame),
-                "branches": bool(self.branches)}
+                "branches": bool(self.branches),
+                "max_vertices": None if self.max_vertices is None else int(self.max_vertices)}
 
     def prepare_signatures(self, signatures, mesh=None) -> PreparedMesh:
         """Stage 1 from precomputed normalized signatures: their per-vertex columns (the
@@ -519,16 +545,23 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             return [self.predict_proba(m) for m in mesh]
         return self.predict_proba_prepared(self.prepare(mesh))
 
-    def predict_proba_prepared(self, prepared):
-        """Class probabilities of a prepared mesh: :meth:`features`, :meth:`classify`, then,
-        when any post-processing is on, :meth:`postprocess` (which needs every vertex)."""
+    def classify_prepared(self, prepared) -> np.ndarray:
+        """The classifier's probabilities of a prepared mesh's rows (:meth:`features`, then
+        :meth:`classify`); of a decimated copy, brought to every vertex of the mesh itself
+        through its vertex map."""
         P = self.classify(self.features(prepared))
+        return P if prepared.vertex_map is None else P[prepared.vertex_map]
+
+    def predict_proba_prepared(self, prepared):
+        """Class probabilities of a prepared mesh: :meth:`classify_prepared`, then, when any
+        post-processing is on, :meth:`postprocess` over the mesh (which needs every vertex)."""
+        P = self.classify_prepared(prepared)
         if prepared.graph is None or not self._postprocessing():
             return P
         if not prepared.complete:
             raise ValueError("smoothing and island removal need the signatures of every vertex, in vertex "
                              "order (or smoothing='none', min_island=0)")
-        return self.postprocess(prepared.graph, P)
+        return self.postprocess(prepared.mesh_graph, P)
 
     def predict_proba_signatures(self, signatures, mesh=None):
         """Class probabilities from precomputed signatures of one mesh; post-processed when
@@ -617,6 +650,9 @@ def _check_params(seg) -> None:
     if seg.align_frame and not seg.global_frame:
         raise ValueError("align_frame=True orients the frame coordinates of global_frame=True; "
                          "set global_frame=True or align_frame=False")
+    mv = seg.max_vertices
+    if mv is not None and (isinstance(mv, bool) or not isinstance(mv, numbers.Integral) or mv < 4):
+        raise ValueError(f"max_vertices must be an int >= 4 or None, got {describe(mv)}")
     dp = seg.distance_profile
     if isinstance(dp, bool) or not isinstance(dp, numbers.Integral) or dp < 0:
         raise ValueError(f"distance_profile must be an int >= 0 (quantile levels; 0: off), got {dp!r}")

@@ -33,6 +33,7 @@ from ..persistence import MeshGraph
 from ..vectorize import DiagramSelector, Landscape, PersistentPoints
 
 __all__ = [
+    "majority_labels",
     "default_vectorizer",
     "FeatureLayout",
     "PreparedMesh",
@@ -118,6 +119,11 @@ class PreparedMesh:
         that are on), None when none is.
     groups : tuple of (str, int)
         The names and widths of the column groups, in order.
+    source : MeshGraph or None
+        When the segmenter worked on a decimated copy of a big mesh (its ``max_vertices``):
+        the graph of the mesh itself; ``graph`` is then the copy's.
+    vertex_map : ndarray of int64, or None
+        With ``source``: the vertex of the copy each vertex of the mesh went to.
     operators : dict
         Operators a segmenter set up on this mesh (the neighbourhood averages' factorized
         systems), kept for the next use; not part of the data (not compared, not copied by
@@ -128,7 +134,14 @@ class PreparedMesh:
     signatures: DiagramSet
     columns: np.ndarray | None = None
     groups: tuple = ()
+    source: MeshGraph | None = None
+    vertex_map: np.ndarray | None = field(default=None, compare=False)
     operators: dict = field(default_factory=dict, compare=False, repr=False)
+
+    @property
+    def mesh_graph(self) -> MeshGraph | None:
+        """The graph of the mesh itself: ``source`` when the rows are of a decimated copy."""
+        return self.graph if self.source is None else self.source
 
     @property
     def basepoints(self) -> np.ndarray:
@@ -146,7 +159,29 @@ class PreparedMesh:
         """The rows ``index`` (positions into the basepoints)."""
         index = np.asarray(index)
         return PreparedMesh(self.graph, self.signatures.subset(index),
-                            None if self.columns is None else self.columns[index], self.groups)
+                            None if self.columns is None else self.columns[index], self.groups, self.source,
+                            self.vertex_map)
+
+
+def majority_labels(labels: np.ndarray, vertex_map: np.ndarray, n: int) -> np.ndarray:
+    """The label of each of ``n`` small vertices from the labels of the vertices that went to
+    it (``vertex_map``: each original vertex's small vertex): the most common one, ties to
+    the smaller label; ``-1`` where none of them is labelled.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.segmentation.features import majority_labels
+    >>> majority_labels(np.array([2, 2, 1, -1, -1, 0, 1]), np.array([0, 0, 0, 1, 1, 2, 2]), 3).tolist()
+    [2, -1, 0]
+    """
+    keep = labels >= 0
+    if not keep.any():
+        return np.full(n, -1, dtype=np.int64)
+    k = int(labels[keep].max()) + 1
+    votes = np.zeros((n, k), dtype=np.int64)
+    np.add.at(votes, (vertex_map[keep], labels[keep]), 1)
+    return np.where(votes.sum(axis=1) > 0, votes.argmax(axis=1), -1).astype(np.int64)
 
 
 def profile_weight_values(graph: MeshGraph, profile_weights: str | None) -> np.ndarray | None:

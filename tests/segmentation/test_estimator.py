@@ -310,3 +310,22 @@ def test_max_vertices_works_on_a_decimated_copy(humans, tmp_path):
     for bad in (3, 1.5, True):
         with pytest.raises(ValueError, match="max_vertices must be an int >= 4 or None"):
             fast(max_vertices=bad).fit(humans[:1])
+
+
+def test_fit_matches_part_names_across_meshes(humans):
+    # meshes that order their part names differently train together: labels go by name
+    from geodesic_tda.datasets import LabeledMesh
+
+    a, b = humans[0], humans[1]
+    order = list(reversed(b.part_names))
+    relabel = np.array([order.index(n) for n in b.part_names])
+    b2 = LabeledMesh(b.mesh, relabel[b.face_labels], order, vertex_labels=relabel[b.vertex_labels])
+    plain = fast().fit([a, b])
+    mixed = fast().fit([a, b2])
+    assert plain.part_names_ == mixed.part_names_ == a.part_names
+    np.testing.assert_array_equal(mixed.predict(humans[2]), plain.predict(humans[2]))
+    # a name only one mesh has joins the vocabulary after the first mesh's names
+    c = LabeledMesh(b.mesh, b.face_labels, [n if n != "foot" else "paw" for n in b.part_names], b.vertex_labels)
+    seg = fast().fit([a, c])
+    assert seg.part_names_ == a.part_names + ("paw",)
+    assert set(seg.classes_) == set(range(len(a.part_names) + 1))

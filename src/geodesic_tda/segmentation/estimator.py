@@ -141,6 +141,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         The named column groups of a feature row.
     train_vertices_ : list of ndarray
         The vertices sampled from each training mesh.
+    part_names_ : tuple of str
+        When fit on LabeledMesh inputs (or set by ``geodesic-tda train``): the name of each
+        class index.
     region_counts_ : ndarray
         With ``assign_regions``: regions per class.
     branch_counts_, branch_purity_, branch_layout_ : ndarray, float, ndarray
@@ -215,22 +218,27 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         meshes : list of Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
         labels : list of array_like of int, optional
             One label per vertex of each mesh, ``-1`` for vertices not to train on;
-            default the ``vertex_labels`` of LabeledMesh inputs.
+            default the ``vertex_labels`` of LabeledMesh inputs, matched across meshes by part
+            name (``part_names_``: the first mesh's names, then those others add).
 
         Returns
         -------
         self
         """
         _check_params(self)
-        meshes, labels = _meshes_and_labels(meshes, labels)
+        meshes, labels, names = _meshes_and_labels(meshes, labels)
         graphs = [as_graph(m) for m in meshes]
         labels = [_as_label_array(y, g.n_vertices, f"labels[{i}]") for i, (g, y) in enumerate(zip(graphs, labels))]
         if _steps(self.neighbourhood):  # neighbourhood averages need every vertex's row
-            return self.fit_prepared([self.prepare(g) for g in graphs], labels)
-        rng = as_rng(self.random_state)
-        chosen = [_sample(self, y, rng, i) for i, y in enumerate(labels)]  # only these are signed
-        samples = [(self.prepare(g, idx), y[idx], None) for g, y, idx in zip(graphs, labels, chosen)]
-        return self._fit_samples(samples, rng, chosen, labels)
+            self.fit_prepared([self.prepare(g) for g in graphs], labels)
+        else:
+            rng = as_rng(self.random_state)
+            chosen = [_sample(self, y, rng, i) for i, y in enumerate(labels)]  # only these are signed
+            samples = [(self.prepare(g, idx), y[idx], None) for g, y, idx in zip(graphs, labels, chosen)]
+            self._fit_samples(samples, rng, chosen, labels)
+        if names is not None:
+            self.part_names_ = names
+        return self
 
     def fit_prepared(self, prepared, labels):
         """Train on meshes already through :meth:`prepare`, sampled as :meth:`fit` samples.
@@ -582,7 +590,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def score(self, meshes, labels=None, sample_weight=None):
         """Mean over ``meshes`` of the per-vertex accuracy (vertices labelled ``-1`` ignored)."""
-        meshes, labels = _meshes_and_labels(meshes, labels)
+        meshes, labels, _ = _meshes_and_labels(meshes, labels)
         scores = []
         for i, (m, y) in enumerate(zip(meshes, labels)):
             pred = self.predict(m)
@@ -703,6 +711,22 @@ def _needs_mesh(seg) -> str:
     return ""
 
 
+def _shared_vocabulary(meshes) -> tuple[list, tuple]:
+    """The vertex labels of LabeledMesh inputs over one vocabulary of part names: the first
+    mesh's names, then each name another mesh adds, in order; labels remapped by name, so
+    meshes that name or order their parts differently train together."""
+    names = list(meshes[0].part_names)
+    for m in meshes[1:]:
+        names += [n for n in m.part_names if n not in names]
+    index = {n: i for i, n in enumerate(names)}
+    labels = []
+    for m in meshes:
+        own = np.array([index[n] for n in m.part_names] + [-1], dtype=np.int64)
+        y = np.asarray(m.vertex_labels, dtype=np.int64)
+        labels.append(own[np.where(y >= 0, y, len(m.part_names))])
+    return labels, tuple(names)
+
+
 def _meshes_and_labels(meshes, labels):
     if isinstance(meshes, (Mesh, LabeledMesh, MeshGraph)) or (
         isinstance(meshes, tuple) and len(meshes) == 2 and not isinstance(meshes[0], (Mesh, LabeledMesh))
@@ -717,11 +741,11 @@ def _meshes_and_labels(meshes, labels):
     if labels is None:
         if not all(isinstance(m, LabeledMesh) for m in meshes):
             raise ValueError("labels are required unless every mesh is a LabeledMesh")
-        labels = [m.vertex_labels for m in meshes]
+        return (meshes, *_shared_vocabulary(meshes))
     labels = list(labels)
     if len(labels) != len(meshes):
         raise ValueError(f"got {len(meshes)} meshes but {len(labels)} label arrays")
-    return meshes, labels
+    return meshes, labels, None
 
 
 def _as_label_array(labels: Any, n: int, name: str) -> np.ndarray:

@@ -21,7 +21,7 @@ if(GTDA_SANITIZE)
 endif()
 
 # The pure C++ core: no Python headers.
-add_library(gtda_core STATIC cpp/src/graph.cpp cpp/src/persistence.cpp cpp/src/vectorize.cpp
+add_library(gtda_core STATIC cpp/src/graph.cpp cpp/src/fmm.cpp cpp/src/persistence.cpp cpp/src/vectorize.cpp
             cpp/src/shape.cpp)
 target_include_directories(gtda_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 target_link_libraries(gtda_core PUBLIC Threads::Threads)

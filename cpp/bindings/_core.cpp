@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "geodesic_tda/fmm.hpp"
 #include "geodesic_tda/graph.hpp"
 #include "geodesic_tda/persistence.hpp"
 #include "geodesic_tda/shape.hpp"
@@ -76,8 +77,15 @@ gtda::Essential parse_essential(const std::string& s) {
     throw std::invalid_argument("essential must be 'inf', 'drop' or 'finite', got '" + s + "'");
 }
 
+gtda::Metric parse_metric(const std::string& s) {
+    if (s == "graph") return gtda::Metric::Graph;
+    if (s == "fmm") return gtda::Metric::Fmm;
+    throw std::invalid_argument("metric must be 'graph' or 'fmm', got '" + s + "'");
+}
+
 std::shared_ptr<MeshGraph> build(const DoubleArray& vertices, const IndexArray& faces,
-                                 bool reorder) {
+                                 bool reorder, const std::string& metric) {
+    const gtda::Metric which = parse_metric(metric);
     if (vertices.ndim() != 2 || vertices.shape(1) != 3)
         throw std::invalid_argument("vertices must have shape (n, 3)");
     if (faces.ndim() != 2 || faces.shape(1) != 3)
@@ -86,17 +94,31 @@ std::shared_ptr<MeshGraph> build(const DoubleArray& vertices, const IndexArray& 
     const int64_t* f = faces.data();
     const int64_t n = vertices.shape(0), m = faces.shape(0);
     py::gil_scoped_release release;
-    return std::make_shared<MeshGraph>(gtda::build_mesh_graph(v, n, f, m, reorder));
+    auto g = std::make_shared<MeshGraph>(gtda::build_mesh_graph(v, n, f, m, reorder));
+    if (which == gtda::Metric::Fmm) gtda::enable_fmm(*g, v, f, m);
+    return g;
 }
 
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
+    m.def("_set_fmm_kind", [](int k) { gtda::g_fmm_kind = k; });
     m.doc() = "C++ core of geodesic_tda: mesh edge graph, Dijkstra, H0 persistence.";
 
     py::class_<MeshGraph, std::shared_ptr<MeshGraph>>(m, "Graph",
                                                       "Edge graph of a triangle mesh (C++).")
-        .def(py::init(&build), py::arg("vertices"), py::arg("faces"), py::arg("reorder") = true)
+        .def(py::init(&build), py::arg("vertices"), py::arg("faces"), py::arg("reorder") = true,
+             py::arg("metric") = "graph")
+        .def_property_readonly(
+            "metric", [](const MeshGraph& g) { return g.metric == gtda::Metric::Fmm ? "fmm" : "graph"; },
+            "The metric of every query: 'graph' (edge paths) or 'fmm' (fast marching on the triangles).")
+        .def_property_readonly(
+            "fmm_obtuse",
+            [](const MeshGraph& g) {
+                const int64_t obtuse = g.fmm ? g.fmm->n_obtuse : 0, split = g.fmm ? g.fmm->n_split : 0;
+                return py::make_tuple(obtuse, split);
+            },
+            "(obtuse corners, of which split by an unfolded corner) of the fast-marching triangles.")
         .def_property_readonly("n_vertices", [](const MeshGraph& g) { return g.n; })
         .def_property_readonly("n_edges", [](const MeshGraph& g) { return g.n_edges; })
         .def_property_readonly("n_components", [](const MeshGraph& g) { return g.n_components; })

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "geodesic_tda/dijkstra.hpp"
+#include "geodesic_tda/fmm.hpp"
 #include "geodesic_tda/union_find.hpp"
 
 namespace gtda {
@@ -16,13 +18,31 @@ namespace {
 constexpr int64_t kBlock = 16;  // basepoints per scheduling block
 using Dijkstra = DijkstraWorkspace;
 
+// One run from internal vertex `source` in g's metric: Dijkstra, or fast
+// marching through the same queue (fmm.hpp). `fmm` is g's FmmRelax, or null.
+template <bool RecordUpper>
+void run_metric(const MeshGraph& g, Dijkstra& dj, FmmRelax* fmm, int32_t source) {
+    if (fmm != nullptr)
+        dj.run<RecordUpper>(g, source, fmm);
+    else
+        dj.run<RecordUpper>(g, source);
+}
+
+// g's relaxation for run_metric (its own, as it has no state but the stencils).
+std::unique_ptr<FmmRelax> relax_of(const MeshGraph& g) {
+    if (g.metric != Metric::Fmm) return nullptr;
+    if (!g.fmm) throw std::logic_error("a fast-marching graph without its stencils");
+    return std::make_unique<FmmRelax>(*g.fmm);
+}
+
 struct Workspace {
     Dijkstra dijkstra;
     H0Workspace h0;
+    std::unique_ptr<FmmRelax> fmm;  // null for the graph metric
     std::vector<double> finite;  // this basepoint's finite pairs
     std::vector<int64_t> idx;
     std::vector<double> cdf;  // the weighted distance profile's scratch
-    explicit Workspace(const MeshGraph& g) : dijkstra(g), h0(g.n) {}
+    explicit Workspace(const MeshGraph& g) : dijkstra(g), h0(g.n), fmm(relax_of(g)) {}
 };
 
 void check_basepoints(const MeshGraph& g, const std::vector<int64_t>& basepoints) {
@@ -159,7 +179,7 @@ DiagramBatch compute_diagrams(const MeshGraph& g, const std::vector<int64_t>& ba
         k, kBlock, n_threads, [&]() { return Workspace(g); },
         [&](Workspace& ws, int64_t i) {
             const int32_t src = g.inv[static_cast<size_t>(basepoints[i])];
-            ws.dijkstra.run<true>(g, src);
+            run_metric<true>(g, ws.dijkstra, ws.fmm.get(), src);
             ws.finite.clear();
             const double eb = ws.h0.run(g, ws.dijkstra, opt.min_persistence, ws.finite);
             if (profile_levels != nullptr)
@@ -207,13 +227,17 @@ void compute_distances(const MeshGraph& g, const std::vector<int64_t>& basepoint
     check_basepoints(g, basepoints);
     const int64_t k = static_cast<int64_t>(basepoints.size());
     const int64_t n = g.n;
-    parallel_blocks<Dijkstra>(
-        k, kBlock, n_threads, [&]() { return Dijkstra(g.n); },
-        [&](Dijkstra& ws, int64_t i) {
-            ws.run(g, g.inv[static_cast<size_t>(basepoints[i])]);
+    struct State {
+        Dijkstra dijkstra;
+        std::unique_ptr<FmmRelax> fmm;
+    };
+    parallel_blocks<State>(
+        k, kBlock, n_threads, [&]() { return State{Dijkstra(g.n), relax_of(g)}; },
+        [&](State& ws, int64_t i) {
+            run_metric<false>(g, ws.dijkstra, ws.fmm.get(), g.inv[static_cast<size_t>(basepoints[i])]);
             double* row = out + i * n;
-            for (int32_t v = 0; v < g.n; ++v) row[g.perm[v]] = ws.nodes[v].d;
-            ws.reset();
+            for (int32_t v = 0; v < g.n; ++v) row[g.perm[v]] = ws.dijkstra.nodes[v].d;
+            ws.dijkstra.reset();
         });
 }
 
@@ -228,12 +252,13 @@ void compute_distance_profiles(const MeshGraph& g, const std::vector<int64_t>& b
     const double* wp = w.empty() ? nullptr : w.data();
     struct State {
         Dijkstra dijkstra;
+        std::unique_ptr<FmmRelax> fmm;
         std::vector<double> cdf;
     };
     parallel_blocks<State>(
-        k, kBlock, n_threads, [&]() { return State{Dijkstra(g.n), {}}; },
+        k, kBlock, n_threads, [&]() { return State{Dijkstra(g.n), relax_of(g), {}}; },
         [&](State& ws, int64_t i) {
-            ws.dijkstra.run(g, g.inv[static_cast<size_t>(basepoints[i])]);
+            run_metric<false>(g, ws.dijkstra, ws.fmm.get(), g.inv[static_cast<size_t>(basepoints[i])]);
             profile_row(ws.dijkstra, levels, out + static_cast<size_t>(i) * width, wp, ws.cdf);
             ws.dijkstra.reset();
         });

@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "geodesic_tda/graph.hpp"
@@ -38,6 +39,13 @@ struct Node {
     uint16_t open;  // 1 until popped (for run<true>)
     uint16_t link;  // the graph's link mask of the vertex (a copy, at hand when it pops)
 };
+
+// Dijkstra's own relaxation: along the edges. run() takes another through
+// its `relax` argument (fmm.hpp's triangle updates), which then does all the
+// work at a popped vertex v: lowering tentative values (never below d(v):
+// the queue pops in order only then), queueing what it lowered, and the H0
+// records (record_runs) when asked.
+struct EdgeRelax {};
 
 class DijkstraWorkspace {
   public:
@@ -76,9 +84,33 @@ class DijkstraWorkspace {
     const uint32_t* upper() const { return upper_.get(); }
     size_t upper_end = 0;
 
+    // The H0 records of a popped vertex v whose row nb[0 .. deg) (1 <= deg <=
+    // 16) has the unfinished neighbours `open` (bit i: nb[i]) and the link
+    // mask `link` (graph.hpp): one record for the first of each run of
+    // unfinished neighbours joined in turn along v's link (the sweep finds
+    // the rest of a run connected to it already, as they all entered before
+    // v, with the edges between them). A closed link all unfinished is one
+    // run; no unfinished neighbour, a birth: v itself. The first record is
+    // written without a branch (most rows hold one run): an empty mask reads
+    // the row's last entry. Returns the stream's new end.
+    static uint32_t* record_runs(uint64_t open, int64_t deg, uint16_t link, const int32_t* nb, int32_t v,
+                                 uint32_t* up) {
+        const uint64_t before = (open << 1) | (open >> (deg - 1));  // bit i: neighbour i - 1's
+        uint64_t first = open & ~(before & link);
+        first |= open & (0 - open) & (0 - static_cast<uint64_t>(first == 0));
+        constexpr uint64_t kTop = uint64_t{1} << 63;
+        const int64_t i0 = std::min<int64_t>(__builtin_ctzll(first | kTop), deg - 1);
+        *up++ = first != 0 ? static_cast<uint32_t>(nb[i0]) : static_cast<uint32_t>(v);
+        for (uint64_t more = first & (first - 1); more != 0; more &= more - 1)
+            *up++ = static_cast<uint32_t>(nb[__builtin_ctzll(more)]);
+        up[-1] |= kLast;
+        return up;
+    }
+
     // Runs from internal vertex `source`; call reset() before the next run.
-    template <bool RecordUpper = false>
-    void run(const MeshGraph& g, int32_t source) {
+    // `relax`: see EdgeRelax (null: along the edges).
+    template <bool RecordUpper = false, class Relax = EdgeRelax>
+    void run(const MeshGraph& g, int32_t source, Relax* relax = nullptr) {
         const int64_t* row = g.row.data();
         const int32_t* col = g.col.data();
         const double* w = g.w.data();
@@ -165,6 +197,10 @@ class DijkstraWorkspace {
                 else
                     sift_up(static_cast<size_t>(tag), Entry{du, u}, nd);
             };
+            if constexpr (!std::is_same_v<Relax, EdgeRelax>) {
+                relax->template step<RecordUpper>(g, v, dv, nd, enqueue, up);
+                continue;
+            }
             const int64_t begin = row[v], end = row[v + 1], deg = end - begin;
             if (!RecordUpper || deg > 16 || deg == 0) {  // the improved ones listed
                 // (and, for H0 at a hub or an isolated source, every
@@ -209,22 +245,7 @@ class DijkstraWorkspace {
                 nu.d = better ? alt : nu.d;
                 improved |= static_cast<uint64_t>(better) << (e - begin);
             }
-            // One record for the first of each run of unfinished neighbours
-            // joined in turn along v's link (graph.hpp): the sweep finds the
-            // rest of a run connected to it already, as they all entered
-            // before v, with the edges between them. A closed link all
-            // unfinished is one run; no unfinished neighbour, a birth: v
-            // itself. The first record is written without a branch (most rows
-            // hold one run): an empty mask reads the row's last entry.
-            const uint64_t before = (open << 1) | (open >> (deg - 1));  // bit i: neighbour i - 1's
-            uint64_t first = open & ~(before & nd[v].link);
-            first |= open & (0 - open) & (0 - static_cast<uint64_t>(first == 0));
-            constexpr uint64_t kTop = uint64_t{1} << 63;
-            const int64_t i0 = std::min<int64_t>(__builtin_ctzll(first | kTop), deg - 1);
-            *up++ = first != 0 ? static_cast<uint32_t>(col[begin + i0]) : static_cast<uint32_t>(v);
-            for (uint64_t more = first & (first - 1); more != 0; more &= more - 1)
-                *up++ = static_cast<uint32_t>(col[begin + __builtin_ctzll(more)]);
-            up[-1] |= kLast;
+            up = record_runs(open, deg, nd[v].link, col + begin, v, up);
             for (; improved != 0; improved &= improved - 1)
                 enqueue(col[begin + __builtin_ctzll(improved)]);
         }

@@ -8,9 +8,18 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace gtda {
+
+// How the distance d_x from a basepoint is measured (fmm.hpp).
+enum class Metric : uint8_t {
+    Graph,  // shortest paths along the edges (Dijkstra)
+    Fmm,    // first-order fast marching on the triangles (Kimmel-Sethian)
+};
+
+struct FmmStencils;  // fmm.hpp
 
 struct MeshGraph {
     int32_t n = 0;                 // vertices
@@ -45,6 +54,11 @@ struct MeshGraph {
     // with their lengths.
     std::vector<int64_t> edges;    // 2 * n_edges, row-major (i, j)
     std::vector<double> edge_length;
+
+    // The metric every query uses; with Metric::Fmm, the triangle updates
+    // (set by enable_fmm, fmm.hpp).
+    Metric metric = Metric::Graph;
+    std::shared_ptr<const FmmStencils> fmm;
 };
 
 // Build the graph. `vertices` is n x 3 row-major, `faces` m x 3 row-major.

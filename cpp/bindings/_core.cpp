@@ -102,7 +102,6 @@ std::shared_ptr<MeshGraph> build(const DoubleArray& vertices, const IndexArray& 
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
-    m.def("_set_fmm_kind", [](int k) { gtda::g_fmm_kind = k; });
     m.doc() = "C++ core of geodesic_tda: mesh edge graph, Dijkstra, H0 persistence.";
 
     py::class_<MeshGraph, std::shared_ptr<MeshGraph>>(m, "Graph",

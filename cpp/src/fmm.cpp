@@ -55,27 +55,30 @@ class Builder {
     }
 
     FmmStencils build(double& reach) {
-        // stencils gathered as (self, stencil), then laid out by self
-        std::vector<std::pair<int32_t, FmmStencil>> all;
-        all.reserve(6 * faces_.size());
+        const size_t n = static_cast<size_t>(g_.n);
         FmmStencils out;
+        out.tri.assign(2 * g_.col.size(), FmmTriangle{0.0, 0.0f, 0.0f});
+        out.masks.assign(n, 0);
+        std::vector<std::pair<int32_t, FmmExtra>> extra;  // (vertex, update), laid out by vertex below
         reach = 0.0;
-        auto emit = [&](int32_t c, int32_t p, int32_t q, Vec pp, Vec qp) {
+        // The updates of C from (C; P, Q), P and Q at pp and qp (unfolded
+        // places for a virtual corner): at Q for when Q pops after P, at P
+        // for the reverse. Degenerate triangles make none.
+        auto emit = [&](int32_t c, int32_t p, int32_t q, Vec pp, Vec qp, bool real) {
             const Vec cv = pos_[static_cast<size_t>(c)];
-            const Vec e1 = pp - cv, e2 = qp - cv;
-            const double l2 = dot(pp - qp, pp - qp);
-            const double area2 = norm(cross(e1, e2));
-            if (!(l2 > 0.0) || !(area2 > 0.0) || !std::isfinite(area2 / l2)) return;  // degenerate
-            const double x = dot(e1, e2) / l2;
-            const double ap = dot(e1, pp - qp) / l2;  // (P - C).(P - Q)
-            const double aq = dot(e2, qp - pp) / l2;  // (Q - C).(Q - P)
-            const float b = static_cast<float>(area2 / l2);
-            // at Q (popped after P): A = P, B = Q; at P: the reverse
-            all.emplace_back(q, FmmStencil{c, p, l2, static_cast<float>(ap), b, static_cast<float>(aq),
-                                           static_cast<float>(x), -1});
-            all.emplace_back(p, FmmStencil{c, q, l2, static_cast<float>(aq), b, static_cast<float>(ap),
-                                           static_cast<float>(x), -1});
-            reach = std::max({reach, norm(e1), norm(e2)});
+            const Vec pq = qp - pp;
+            const double len = norm(pq);
+            if (!(len > 0.0)) return;
+            const double hc = norm(cross(pp - cv, qp - cv)) / len;
+            const Vec u = (1.0 / len) * pq;
+            const double q0 = dot(cv - 0.5 * (pp + qp), u);  // towards Q
+            if (!(hc > 0.0) || !(hc < 1e300) || !(std::fabs(q0) < 1e300)) return;
+            const FmmTriangle towards_q{0.5 * len, static_cast<float>(q0), static_cast<float>(hc)};
+            FmmTriangle towards_p = towards_q;
+            towards_p.q0 = static_cast<float>(-q0);
+            place(out, extra, q, c, p, towards_q, real);
+            place(out, extra, p, c, q, towards_p, real);
+            reach = std::max({reach, norm(pp - cv), norm(qp - cv)});
         };
         for (size_t f = 0; f < faces_.size(); ++f) {
             for (int k = 0; k < 3; ++k) {
@@ -83,7 +86,7 @@ class Builder {
                 const Vec cv = pos_[static_cast<size_t>(c)], av = pos_[static_cast<size_t>(a)],
                           bv = pos_[static_cast<size_t>(b)];
                 if (dot(av - cv, bv - cv) >= 0.0) {
-                    emit(c, a, b, av, bv);
+                    emit(c, a, b, av, bv, true);
                     continue;
                 }
                 ++out.n_obtuse;
@@ -91,32 +94,22 @@ class Builder {
                 Vec dv{};
                 if (unfold(static_cast<int64_t>(f), c, a, b, d, dv)) {
                     ++out.n_split;
-                    emit(c, a, d, av, dv);
-                    emit(c, d, b, dv, bv);
+                    emit(c, a, d, av, dv, false);
+                    emit(c, d, b, dv, bv, false);
                     const double len = norm(dv - cv);  // the virtual edge D -> C
-                    all.emplace_back(d, FmmStencil{c, -1, len, 0.0f, 0.0f, 0.0f, 0.0f, -1});
+                    extra.emplace_back(d, FmmExtra{c, -1, FmmTriangle{len, 0.0f, 0.0f}});
                     reach = std::max(reach, len);
                 } else {
-                    emit(c, a, b, av, bv);
+                    emit(c, a, b, av, bv, true);
                 }
             }
         }
-        // lay out by self; the target's position in the self's row for rows of <= 64
-        const size_t n = static_cast<size_t>(g_.n);
-        out.row.assign(n + 1, 0);
-        for (const auto& e : all) ++out.row[static_cast<size_t>(e.first) + 1];
-        for (size_t v = 0; v < n; ++v) out.row[v + 1] += out.row[v];
-        out.s.resize(all.size());
-        std::vector<int64_t> fill(out.row.begin(), out.row.end() - 1);
-        for (auto& e : all) {
-            FmmStencil st = e.second;
-            const int32_t self = e.first;
-            const int64_t b = g_.row[static_cast<size_t>(self)], deg = g_.row[static_cast<size_t>(self) + 1] - b;
-            if (deg <= 64)
-                for (int64_t i = 0; i < deg; ++i)
-                    if (g_.col[static_cast<size_t>(b + i)] == st.target) st.pos = static_cast<int32_t>(i);
-            out.s[static_cast<size_t>(fill[static_cast<size_t>(self)]++)] = st;
-        }
+        out.extra_row.assign(n + 1, 0);
+        for (const auto& e : extra) ++out.extra_row[static_cast<size_t>(e.first) + 1];
+        for (size_t v = 0; v < n; ++v) out.extra_row[v + 1] += out.extra_row[v];
+        out.extra.resize(extra.size());
+        std::vector<int64_t> fill(out.extra_row.begin(), out.extra_row.end() - 1);
+        for (const auto& e : extra) out.extra[static_cast<size_t>(fill[static_cast<size_t>(e.first)]++)] = e.second;
         return out;
     }
 
@@ -125,6 +118,36 @@ class Builder {
     std::vector<Vec> pos_;                       // internal order
     std::vector<std::array<int32_t, 3>> faces_;  // proper faces, internal indices
     std::vector<std::pair<uint64_t, int64_t>> edge_faces_;  // (edge key, face), sorted
+
+    // Files the update of c at s (popped after `other`): in s's triangle
+    // table when it is from a real face (s, other, c) of s's link (row of
+    // <= 16), else in its list (a virtual corner's update never takes a
+    // real face's place, even where the same three vertices make one).
+    void place(FmmStencils& out, std::vector<std::pair<int32_t, FmmExtra>>& extra, int32_t s, int32_t c,
+               int32_t other, const FmmTriangle& t, bool real) const {
+        const int64_t b = g_.row[static_cast<size_t>(s)], deg = g_.row[static_cast<size_t>(s) + 1] - b;
+        if (real && deg <= 16) {
+            int64_t ic = -1, io = -1;
+            for (int64_t i = 0; i < deg; ++i) {
+                const int32_t u = g_.col[static_cast<size_t>(b + i)];
+                if (u == c) ic = i;
+                if (u == other) io = i;
+            }
+            const uint32_t link = g_.link[static_cast<size_t>(s)];
+            auto prev = [&](int64_t i) { return i == 0 ? deg - 1 : i - 1; };
+            if (ic >= 0 && io >= 0 && io == prev(ic) && (link >> ic & 1u)) {  // c = nb[i], other = nb[i - 1]
+                out.tri[static_cast<size_t>(2 * (b + ic))] = t;
+                out.masks[static_cast<size_t>(s)] |= 1u << ic;
+                return;
+            }
+            if (ic >= 0 && io >= 0 && ic == prev(io) && (link >> io & 1u)) {  // c = nb[i - 1], other = nb[i]
+                out.tri[static_cast<size_t>(2 * (b + io) + 1)] = t;
+                out.masks[static_cast<size_t>(s)] |= 1u << (16 + io);
+                return;
+            }
+        }
+        extra.emplace_back(s, FmmExtra{c, other, t});
+    }
 
     static uint64_t key(int32_t a, int32_t b) {
         if (a > b) std::swap(a, b);

@@ -1,37 +1,42 @@
-// First-order fast marching on a triangle mesh (Kimmel & Sethian, "Computing
-// geodesic paths on manifolds", PNAS 1998), run by Dijkstra's queue
-// (dijkstra.hpp) with a relaxation of its own.
+// First-order fast marching on a triangle mesh, run by Dijkstra's queue
+// (dijkstra.hpp) with a relaxation of its own (Kimmel & Sethian, "Computing
+// geodesic paths on manifolds", PNAS 1998, for the scheme and the splitting
+// of obtuse angles; the update is the virtual point source of Novotni &
+// Klein, "Computing geodesic distances on triangular meshes", WSCG 2002).
 //
 // A vertex C is updated from a triangle (C; A, B) once A and B are final:
-// the smallest value over the segment AB of T(P) + |PC|, T linear between
-// T(A) and T(B) (a planar wave through A and B), where that minimum lies
-// inside the segment; at an end it is an edge update, which every popped
-// vertex also makes along its edges. An angle of C larger than 90 degrees
-// would let the wave reach C before the later of A and B, so such a
-// triangle is split by a virtual corner D: the triangles across AB are
-// unfolded into C's plane until one's far corner D falls in the cone of the
-// directions at C within 90 degrees of both CA and CB, and C is updated from
-// (C; A, D) and (C; D, B) instead. Where no D is found within a few
-// triangles (a boundary, a non-manifold edge), the obtuse triangle itself is
-// kept.
+// unfolded into the triangle's plane, the point S on the far side of AB from
+// C with |SA| = T(A) and |SB| = T(B) is where the distance would come from if
+// it came from one point, and T(C) = |SC| where the segment SC crosses AB.
+// Elsewhere (and where no such S exists) the answer is an edge update, which
+// every popped vertex also makes along its edges. Exact where the surface is
+// flat around the source, this is first order on curved surfaces as the
+// planar wave of Kimmel and Sethian is (which measured 3 to 10 times less
+// accurate on scanned meshes: benchmarks/results/bench_geodesic.md).
 //
-// Every update is stored at the vertex whose pop makes it (a "stencil"):
-// (C; A, B) at A, to be made when A pops after B, and at B for the other
-// order. It is computed from the earlier-popped corner's value T(A) and the
-// difference T(B) - T(A) >= 0 (shift invariant, so well conditioned far
-// from the source), and never returns less than T(B), the value being
-// popped: accepted values stay non-decreasing (what the H0 sweep and the
-// queue rely on) even where rounding or an unsplit obtuse angle would make
-// an update non-causal. Equal values give the same number from both stencils
-// of a triangle (the formula is then symmetric in its corners) and the
-// geometry is computed symmetrically in the corners too, so results do not
-// depend on the order of vertices, faces or a face's corners, nor on which of
-// two tied vertices pops first.
+// An angle of C larger than 90 degrees would let the distance reach C before
+// the later of A and B, so such a triangle is split by a virtual corner D:
+// the triangles across AB are unfolded into C's plane until one's far corner
+// D falls in the cone of the directions at C within 90 degrees of both CA and
+// CB, and C is updated from (C; A, D) and (C; D, B) instead, and along the
+// virtual edge DC. Where no D is found within a few triangles (a boundary, a
+// non-manifold edge), the obtuse triangle itself is kept.
+//
+// Every update is stored at the vertex whose pop makes it: (C; A, B) at A,
+// to be made when A pops after B, and at B for the other order. It never
+// returns less than T(B), the value being popped: accepted values stay
+// non-decreasing (which the H0 sweep and the queue rely on) even where
+// rounding or an unsplit obtuse angle would make an update non-causal. The
+// update is a symmetric function of its two corners when their values are
+// equal, and the geometry is computed symmetrically in the corners, so
+// results depend neither on the order of vertices, faces or a face's
+// corners, nor on which of two tied vertices pops first.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -40,28 +45,34 @@
 
 namespace gtda {
 
-// The update of `target` C from (C; A, B) made when B (the vertex whose list
-// holds it) pops after A (`other`). With L = |AB| and lengths relative to
-// L^2: a = (A - C).(A - B), c = (B - C).(B - A), x = (A - C).(B - C), b =
-// twice the area of ABC. For delta = T(B) - T(A) in [0, L), the wave gives
-// T(C) = T(A) + s with s = a delta + b sqrt(L^2 - delta^2), valid when it
-// comes through the segment: c s + x delta >= 0 and a s - (a + x) delta >= 0.
-//
-// A stencil with other = -1 is a virtual edge instead: the update of C by
-// T(B) + l2, l2 then the unfolded length |CB|.
-struct FmmStencil {
-    int32_t target;  // C (internal index)
-    int32_t other;   // A (internal index), or -1
-    double l2;       // L^2 (or a virtual edge's length)
-    float a, b, c, x;
-    int32_t pos;  // C's position in B's row when B has at most 64 neighbours, else -1
+// The geometry of the update of C from (C; A, B), A the earlier-popped
+// corner, in the frame of AB: origin at its midpoint, axis towards B.
+struct FmmTriangle {
+    double half;  // |AB| / 2 (a virtual edge: its length)
+    float q0;     // C's coordinate along the axis
+    float hc;     // C's distance from line AB (> 0)
+};
+
+// An update kept in a list: (C; A, B) with A = `other`, or with other = -1 a
+// virtual edge B -> C of length tri.half.
+struct FmmExtra {
+    int32_t target;
+    int32_t other;
+    FmmTriangle tri;
 };
 
 struct FmmStencils {
-    std::vector<int64_t> row;         // stencils of internal vertex v: s[row[v] .. row[v+1])
-    std::vector<FmmStencil> s;
-    int64_t n_obtuse = 0;             // obtuse corners of proper faces
-    int64_t n_split = 0;              // ... of which split by an unfolded corner
+    // The updates at v from the triangles (v, nb[i - 1], nb[i]) of its link
+    // (graph.hpp; rows of up to 16): tri[2 (row[v] + i)] updates nb[i] (when
+    // nb[i - 1] is final), tri[2 (row[v] + i) + 1] updates nb[i - 1]; bit i
+    // of the low (high) half of masks[v] says the first (second) is there.
+    std::vector<FmmTriangle> tri;
+    std::vector<uint32_t> masks;
+    // Every other update at v: extra[extra_row[v] .. extra_row[v + 1]).
+    std::vector<int64_t> extra_row;
+    std::vector<FmmExtra> extra;
+    int64_t n_obtuse = 0;  // obtuse corners of proper faces
+    int64_t n_split = 0;   // ... of which split by an unfolded corner
 };
 
 // Gives g the fast-marching metric: builds its stencils from the mesh
@@ -69,42 +80,36 @@ struct FmmStencils {
 // widens its queue's ring if a virtual corner reaches farther than an edge.
 void enable_fmm(MeshGraph& g, const double* vertices, const int64_t* faces, int64_t n_faces);
 
-// The update of one stencil for T(A) = da, T(B) = db >= da: the planar
-// wave's value where it comes through AB, at least db; +inf where it does
-// not (an edge update is then the answer).
-inline double fmm_update(const FmmStencil& st, double da, double db) {
-    const double delta = db - da;
-    const double rest = st.l2 - delta * delta;
-    if (!(rest > 0.0)) return std::numeric_limits<double>::infinity();
-    const double a = st.a, c = st.c, x = st.x;
-    const double s = a * delta + static_cast<double>(st.b) * std::sqrt(rest);
-    if (c * s + x * delta < 0.0 || a * s - (a + x) * delta < 0.0) return std::numeric_limits<double>::infinity();
-    return std::max(da + s, db);
-}
-
-inline int g_fmm_kind = 0;  // EXPERIMENT
-inline double fmm_update_circle(const FmmStencil& st, double da, double db) {
-    const double inf = std::numeric_limits<double>::infinity();
-    const double delta = db - da;
-    const double L = std::sqrt(st.l2);
-    const double half = 0.5 * L;
-    const double m = delta * (2.0 * da + delta) / (2.0 * L);
-    const double hs2 = (da - half + m) * (da + half - m);
-    if (!(hs2 >= 0.0)) return inf;
-    const double hs = std::sqrt(hs2);
-    const double hc = static_cast<double>(st.b) * L;
-    const double q = 0.5 * (static_cast<double>(st.a) - static_cast<double>(st.c)) * L + m;
-    const double xm = q * (hs / (hs + hc)) - m;
-    if (!(std::fabs(xm) <= half)) return inf;
-    const double hh = hc + hs;
-    return std::max(std::sqrt(q * q + hh * hh), db);
+// T(C) from T(A) = da <= T(B) = db: |SC| where SC crosses AB, at least db;
+// +inf where it does not or there is no S (an edge update is then the
+// answer). Branch-free: whether SC crosses AB is as good as random.
+inline double fmm_update(const FmmTriangle& t, double da, double db) {
+    const double m = (db - da) * (da + db) * (0.25 / t.half);  // -(S's coordinate)
+    const double hs2 = (da - t.half + m) * (da + t.half - m);
+    const double hs = std::sqrt(std::max(hs2, 0.0)), hc = t.hc;
+    const double q = static_cast<double>(t.q0) + m;  // C's coordinate - S's
+    const double h = hs + hc;                         // > 0
+    // SC meets the axis at q hs / h - m: inside the segment?
+    const bool through = hs2 >= 0.0 && std::fabs(q * hs - m * h) <= t.half * h;
+    const double d = std::max(std::sqrt(q * q + h * h), db);
+    // through ? d : inf, as bit operations (compilers branch on the ternary)
+    uint64_t bits, inf;
+    const double infinity = std::numeric_limits<double>::infinity();
+    std::memcpy(&bits, &d, sizeof bits);
+    std::memcpy(&inf, &infinity, sizeof inf);
+    const uint64_t keep = 0 - static_cast<uint64_t>(through);
+    bits = (bits & keep) | (inf & ~keep);
+    double out;
+    std::memcpy(&out, &bits, sizeof out);
+    return out;
 }
 
 // The relaxation of a popped vertex for DijkstraWorkspace::run (EdgeRelax):
-// edge updates, then the stencils of the vertex, then the H0 records.
+// edge updates, the triangle updates whose other corner is final and whose
+// target is not, then the H0 records.
 class FmmRelax {
   public:
-    explicit FmmRelax(const FmmStencils& st) : st_(&st) {}
+    explicit FmmRelax(const FmmStencils& st) : st_(&st), fire_(16) {}
 
     template <bool RecordUpper, class Enqueue>
     void step(const MeshGraph& g, int32_t v, double dv, Node* nd, Enqueue& enqueue, uint32_t*& up) {
@@ -112,36 +117,42 @@ class FmmRelax {
         const int64_t begin = g.row[v], end = g.row[v + 1], deg = end - begin;
         const int32_t* nb = g.col.data() + begin;
         const double* w = g.w.data() + begin;
-        if (RecordUpper) nd[v].open = 0;
-        const FmmStencil* s = st_->s.data() + st_->row[v];
-        const FmmStencil* s_end = st_->s.data() + st_->row[v + 1];
+        nd[v].open = 0;  // the triangle updates read it in every run
+        const FmmTriangle* tri = st_->tri.data() + 2 * begin;
+        __builtin_prefetch(tri);  // read after the edges: start on it now
+        __builtin_prefetch(tri + 4);
+        __builtin_prefetch(tri + 8);
         if (deg <= 64) {  // improved and unfinished neighbours as bit masks
             uint64_t improved = 0, open = 0;
             for (int64_t i = 0; i < deg; ++i) {
                 Node& nu = nd[nb[i]];
                 const double alt = dv + w[i];
-                if (RecordUpper) open |= static_cast<uint64_t>(nu.open) << i;
+                open |= static_cast<uint64_t>(nu.open) << i;
                 const bool better = alt < nu.d;
                 nu.d = better ? alt : nu.d;
                 improved |= static_cast<uint64_t>(better) << i;
             }
-            for (; s != s_end; ++s) {
-                double t;
-                if (s->other >= 0) {
-                    const Node& na = nd[s->other];
-                    if (na.tag != DJ::kDone) continue;
-                    t = g_fmm_kind ? fmm_update_circle(*s, na.d, dv) : fmm_update(*s, na.d, dv);
-                } else {
-                    t = dv + s->l2;  // along a virtual edge
+            if (deg <= 16) {
+                const uint32_t mk = st_->masks[static_cast<size_t>(v)];
+                const uint64_t before = (open << 1) | (open >> (deg - 1));  // bit i: nb[i - 1] unfinished
+                for (uint64_t f = open & ~before & (mk & 0xFFFFu); f != 0; f &= f - 1) {
+                    const int64_t i = __builtin_ctzll(f), j = i == 0 ? deg - 1 : i - 1;
+                    const double t = fmm_update(tri[2 * i], nd[nb[j]].d, dv);
+                    Node& nc = nd[nb[i]];
+                    const bool better = t < nc.d;
+                    nc.d = better ? t : nc.d;
+                    improved |= static_cast<uint64_t>(better) << i;
                 }
-                Node& nc = nd[s->target];
-                if (!(t < nc.d)) continue;  // a finished target has d <= dv <= t
-                nc.d = t;
-                if (s->pos >= 0)
-                    improved |= uint64_t{1} << s->pos;
-                else
-                    enqueue(s->target);
+                for (uint64_t f = before & ~open & (mk >> 16); f != 0; f &= f - 1) {
+                    const int64_t i = __builtin_ctzll(f), j = i == 0 ? deg - 1 : i - 1;
+                    const double t = fmm_update(tri[2 * i + 1], nd[nb[i]].d, dv);
+                    Node& nc = nd[nb[j]];
+                    const bool better = t < nc.d;
+                    nc.d = better ? t : nc.d;
+                    improved |= static_cast<uint64_t>(better) << j;
+                }
             }
+            extras(v, dv, nd, enqueue);
             if (RecordUpper) {
                 if (deg == 0) {
                     *up++ = static_cast<uint32_t>(v) | DJ::kLast;
@@ -158,7 +169,7 @@ class FmmRelax {
             for (; improved != 0; improved &= improved - 1) enqueue(nb[__builtin_ctzll(improved)]);
             return;
         }
-        // a hub: records for each unfinished neighbour; improved ones queued as they come
+        // a hub: a record for each unfinished neighbour; the improved queued as they come
         uint32_t* first = up;
         for (int64_t i = 0; i < deg; ++i) {
             Node& nu = nd[nb[i]];
@@ -173,24 +184,41 @@ class FmmRelax {
             if (up == first) *up++ = static_cast<uint32_t>(v);
             up[-1] |= DJ::kLast;
         }
-        for (; s != s_end; ++s) {
-            double t;
-            if (s->other >= 0) {
-                const Node& na = nd[s->other];
-                if (na.tag != DJ::kDone) continue;
-                t = g_fmm_kind ? fmm_update_circle(*s, na.d, dv) : fmm_update(*s, na.d, dv);
-            } else {
-                t = dv + s->l2;
-            }
-            Node& nc = nd[s->target];
-            if (!(t < nc.d)) continue;
-            nc.d = t;
-            enqueue(s->target);
-        }
+        extras(v, dv, nd, enqueue);
     }
 
   private:
     const FmmStencils* st_;
+
+    std::vector<int32_t> fire_;  // extras(): the updates to make
+
+    // The listed updates of v whose target is unfinished and whose other
+    // corner is final: picked without a branch (as good as random), then made.
+    template <class Enqueue>
+    void extras(int32_t v, double dv, Node* nd, Enqueue& enqueue) {
+        const int64_t lo = st_->extra_row[static_cast<size_t>(v)], hi = st_->extra_row[static_cast<size_t>(v) + 1];
+        if (lo == hi) return;
+        const FmmExtra* e = st_->extra.data() + lo;
+        const size_t count = static_cast<size_t>(hi - lo);
+        if (fire_.size() < count) fire_.resize(count);
+        int32_t* fire = fire_.data();
+        size_t n_fire = 0;
+        for (size_t k = 0; k < count; ++k) {
+            const int32_t o = e[k].other;
+            const bool ready = (o < 0) | (nd[o < 0 ? v : o].open == 0);  // v itself is finished
+            fire[n_fire] = static_cast<int32_t>(k);
+            n_fire += static_cast<size_t>(ready & (nd[e[k].target].open != 0));
+        }
+        for (size_t k = 0; k < n_fire; ++k) {
+            const FmmExtra& x = e[fire[k]];
+            Node& nc = nd[x.target];
+            const double t = x.other >= 0 ? fmm_update(x.tri, nd[x.other].d, dv) : dv + x.tri.half;
+            if (t < nc.d) {
+                nc.d = t;
+                enqueue(x.target);
+            }
+        }
+    }
 };
 
 }  // namespace gtda

@@ -10,16 +10,20 @@ import typing
 import numpy
 import numpy.typing
 
-__all__: list[str] = ['Graph', 'landscapes', 'persistence_images', 'silhouettes']
+__all__: list[str] = ['Graph', 'landscapes', 'local_shape', 'persistence_images', 'silhouettes']
 class Graph:
     """
     Edge graph of a triangle mesh (C++).
     """
-    def __init__(self, vertices: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], faces: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], reorder: bool = True) -> None:
+    def __init__(self, vertices: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], faces: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], reorder: bool = True, metric: str = 'graph') -> None:
         ...
-    def diagrams(self, basepoints: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], n_threads: typing.SupportsInt | typing.SupportsIndex = 1, essential: str = 'inf', min_persistence: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_pairs: typing.SupportsInt | typing.SupportsIndex = -1) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int64]]:
+    def diagrams(self, basepoints: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], n_threads: typing.SupportsInt | typing.SupportsIndex = 1, essential: str = 'inf', min_persistence: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_pairs: typing.SupportsInt | typing.SupportsIndex = -1, profile_levels: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, profile_weights: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> tuple:
         """
-        H0 diagrams of -d_x for each basepoint: (pairs (N, 2), offsets (k + 1,)).
+        H0 diagrams of -d_x for each basepoint: (pairs (N, 2), offsets (k + 1,)), and with profile_levels the distance profiles (k, L + 1) of the same Dijkstra runs.
+        """
+    def distance_profiles(self, basepoints: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], levels: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], n_threads: typing.SupportsInt | typing.SupportsIndex = 1, weights: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Quantiles of d_x over the reached vertices at `levels`, then their mean: (k, L + 1); with `weights` (n,), weighted (inverted-cdf quantiles, weighted mean).
         """
     def distances(self, basepoints: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], n_threads: typing.SupportsInt | typing.SupportsIndex = 1) -> numpy.typing.NDArray[numpy.float64]:
         """
@@ -41,6 +45,16 @@ class Graph:
         (E, 2) int64 edges (i < j) in original vertex indices, sorted.
         """
     @property
+    def fmm_obtuse(self) -> tuple[int, int]:
+        """
+        (obtuse corners, of which split by an unfolded corner) of the fast-marching triangles.
+        """
+    @property
+    def metric(self) -> str:
+        """
+        The metric of every query: 'graph' (edge paths) or 'fmm' (fast marching on the triangles).
+        """
+    @property
     def n_components(self) -> int:
         ...
     @property
@@ -58,7 +72,7 @@ def landscapes(pairs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], o
     """
     Landscapes (times sqrt 2) on a non-decreasing grid: (k, num_landscapes * R) float64.
     """
-def local_shape(queries: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], point_normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], radii: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], cos_cone: typing.SupportsFloat | typing.SupportsIndex, facing: typing.SupportsFloat | typing.SupportsIndex, min_dist: typing.SupportsFloat | typing.SupportsIndex, n_nearest: typing.SupportsInt | typing.SupportsIndex, n_threads: typing.SupportsInt | typing.SupportsIndex = 1) -> tuple:
+def local_shape(queries: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], point_normals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], radii: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], cos_cone: typing.SupportsFloat | typing.SupportsIndex, facing: typing.SupportsFloat | typing.SupportsIndex, min_dist: typing.SupportsFloat | typing.SupportsIndex, n_nearest: typing.SupportsInt | typing.SupportsIndex, n_threads: typing.SupportsInt | typing.SupportsIndex = 1) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     """
     Ball moments (n, R, 10) of the samples around each query and inward-cone thickness (n, 2: nearest, median of the n_nearest nearest; NaN if none).
     """

@@ -219,7 +219,7 @@ def _cmd_diagrams(args, out) -> int:
         raise UsageError("give --basepoints or --n-basepoints, not both")
     t0 = time.perf_counter()
     mesh = _load_mesh(str(mesh_path))
-    graph = MeshGraph(mesh)
+    graph = MeshGraph(mesh, metric=args.metric)
     t_graph = time.perf_counter() - t0
     n = graph.n_vertices
     if args.basepoints is not None:
@@ -248,7 +248,7 @@ def _cmd_diagrams(args, out) -> int:
             bar.update(len(ds))
     result = DiagramSet.concatenate(parts)
     t_diagrams = time.perf_counter() - t1
-    result.metadata.update(mesh=str(mesh_path), n_vertices=n, n_edges=graph.n_edges)
+    result.metadata.update(mesh=str(mesh_path), n_vertices=n, n_edges=graph.n_edges, metric=graph.metric)
     result.save(output)
     finite = int(np.isfinite(result.pairs[:, 1]).sum())
     print(
@@ -678,6 +678,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the basepoint's class: keep as (-max d, inf), drop it, or close it at 0 (default inf)")
     p.add_argument("--min-persistence", type=_nonnegative_float, default=0.0, metavar="X",
                    help="drop pairs with death - birth <= X (default 0)")
+    p.add_argument("--metric", choices=("graph", "fmm"), default="graph",
+                   help="distances along the edges, or by fast marching on the triangles (default graph)")
     p.add_argument("--threads", type=_threads, default=None, metavar="N", help="threads (default: all cores)")
     p.add_argument("-o", "--output", required=True, metavar="OUT.npz", help="output file")
     p.set_defaults(run=_cmd_diagrams)

@@ -42,7 +42,7 @@ from ._validation import (
 from .cache import DiagramCache, array_hash, cache_key, library_version, mesh_hash
 from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
-from .persistence import MeshGraph, SeveralComponentsWarning
+from .persistence import METRICS, MeshGraph, SeveralComponentsWarning
 
 __all__ = ["compute_dataset", "DatasetResult", "compute_to_disk", "DiagramStore"]
 
@@ -93,6 +93,30 @@ def _diagram_options(options: dict) -> dict:
     return out
 
 
+def _metric_option(options: dict) -> str | None:
+    """Pop and check ``options["metric"]`` (None when absent)."""
+    if "metric" not in options:
+        return None
+    metric = options.pop("metric")
+    if not isinstance(metric, str):
+        raise TypeError(f"metric must be a string, one of {', '.join(map(repr, METRICS))}; "
+                        f"got {type(metric).__name__} {metric!r}")
+    return as_choice(metric, METRICS, "metric")
+
+
+def _metric_of(graph_metric: str | None, option: str | None, what: str) -> str:
+    """The metric of one mesh: its graph's, the ``metric`` option's, or "graph"."""
+    if graph_metric is not None and option is not None and graph_metric != option:
+        raise ValueError(f"{what} is a MeshGraph with metric={graph_metric!r} but metric={option!r} "
+                         "was given: give one or the other")
+    return graph_metric or option or "graph"
+
+
+def _keyed(params: dict, metric: str) -> dict:
+    """Cache-key parameters with the metric (left out for "graph": keys made before it existed stay valid)."""
+    return params if metric == "graph" else {**params, "metric": metric}
+
+
 def _check_flag(value: Any, name: str) -> bool:
     if not isinstance(value, (bool, np.bool_)):
         raise TypeError(f"{name} must be True or False, got {value!r}")
@@ -101,20 +125,21 @@ def _check_flag(value: Any, name: str) -> bool:
 
 # ------------------------------------------------------------------------- worker side
 class _MeshData:
-    """The arrays a worker needs to rebuild a mesh's graph (picklable, unlike MeshGraph)."""
+    """What a worker needs to rebuild a mesh's graph: its arrays and metric."""
 
-    __slots__ = ("key", "vertices", "faces")
+    __slots__ = ("key", "vertices", "faces", "metric")
 
-    def __init__(self, key: str, vertices: np.ndarray, faces: np.ndarray):
-        self.key = key
+    def __init__(self, key: str, vertices: np.ndarray, faces: np.ndarray, metric: str = "graph"):
+        self.key = key  # unique per mesh and metric
         self.vertices = vertices
         self.faces = faces
+        self.metric = metric
 
     def __getstate__(self):
-        return (self.key, self.vertices, self.faces)
+        return (self.key, self.vertices, self.faces, self.metric)
 
     def __setstate__(self, state):
-        self.key, self.vertices, self.faces = state
+        self.key, self.vertices, self.faces, self.metric = state
 
 
 _GRAPHS: OrderedDict[str, MeshGraph] = OrderedDict()
@@ -132,7 +157,7 @@ def _graph_for(data: _MeshData) -> MeshGraph:
         with warnings.catch_warnings():
             # reported once per mesh by the caller, from the returned n_components
             warnings.simplefilter("ignore", SeveralComponentsWarning)
-            graph = MeshGraph(Mesh(data.vertices, data.faces))
+            graph = MeshGraph(Mesh(data.vertices, data.faces), metric=data.metric)
         _GRAPHS[data.key] = graph
         while len(_GRAPHS) > _GRAPHS_MAX:
             _GRAPHS.popitem(last=False)
@@ -171,7 +196,8 @@ class _Job:
         return parts[0] if len(parts) == 1 else DiagramSet.concatenate(parts)
 
 
-def _as_mesh_list(meshes_or_paths: Any) -> list[Mesh]:
+def _as_mesh_list(meshes_or_paths: Any) -> tuple[list[Mesh], list[str | None]]:
+    """The meshes, and the metric of those given as a MeshGraph (None for the others)."""
     single = (str, os.PathLike, Mesh, MeshGraph)
     if isinstance(meshes_or_paths, single) or hasattr(meshes_or_paths, "faces"):
         raise TypeError(
@@ -183,8 +209,9 @@ def _as_mesh_list(meshes_or_paths: Any) -> list[Mesh]:
             "meshes_or_paths must be a sequence of meshes (Mesh, trimesh, (vertices, faces), "
             f"MeshGraph) or mesh file paths, got {type(meshes_or_paths).__name__}"
         )
-    out = []
+    out, metrics = [], []
     for i, m in enumerate(meshes_or_paths):
+        metrics.append(m.metric if isinstance(m, MeshGraph) else None)
         if isinstance(m, MeshGraph):
             out.append(m.mesh)
             continue
@@ -194,7 +221,7 @@ def _as_mesh_list(meshes_or_paths: Any) -> list[Mesh]:
             raise type(exc)(f"meshes_or_paths[{i}]: {exc}") from None
     if not out:
         raise ValueError("meshes_or_paths is empty: give at least one mesh")
-    return out
+    return out, metrics
 
 
 def _per_mesh_basepoints(basepoints: Any, meshes: list[Mesh]) -> list[np.ndarray]:
@@ -313,15 +340,17 @@ def compute_dataset(
 
     Each mesh's basepoints are cut into chunks of ``chunk_size``; chunks are
     the tasks, so a big mesh spreads over several workers. Results are
-    identical to ``MeshGraph(mesh).diagrams(basepoints, **diagram_options)``
-    whatever the backend, ``n_jobs``, ``chunk_size`` or ``n_threads``.
+    identical to ``MeshGraph(mesh, metric=metric).diagrams(basepoints,
+    **diagram_options)`` whatever the backend, ``n_jobs``, ``chunk_size`` or
+    ``n_threads``.
 
     Parameters
     ----------
     meshes_or_paths : sequence
         Meshes (:class:`~geodesic_tda.mesh.Mesh`, ``trimesh.Trimesh``,
-        ``(vertices, faces)``, :class:`~geodesic_tda.persistence.MeshGraph`)
-        or mesh file paths. All are loaded (and checked) before any work.
+        ``(vertices, faces)``, :class:`~geodesic_tda.persistence.MeshGraph`,
+        whose metric it keeps) or mesh file paths. All are loaded (and
+        checked) before any work.
     basepoints : sequence, optional
         ``None`` (default): every vertex of every mesh. Otherwise one entry per
         mesh, each ``None``, a vertex index or an array of them.
@@ -355,7 +384,10 @@ def compute_dataset(
         Show tqdm bars over meshes and chunks.
     **diagram_options
         ``essential``, ``min_persistence``, ``max_pairs``: as in
-        :meth:`MeshGraph.diagrams <geodesic_tda.persistence.MeshGraph.diagrams>`.
+        :meth:`MeshGraph.diagrams <geodesic_tda.persistence.MeshGraph.diagrams>`;
+        ``metric`` (``"graph"`` or ``"fmm"``): as in
+        :class:`~geodesic_tda.persistence.MeshGraph`, for the meshes not
+        given as a graph (default ``"graph"``).
 
     Returns
     -------
@@ -381,6 +413,8 @@ def compute_dataset(
     >>> sets[1] == gt.MeshGraph(2 * v, f).diagrams()
     True
     """
+    diagram_options = dict(diagram_options)
+    metric_option = _metric_option(diagram_options)
     options = _diagram_options(diagram_options)
     chunk_size = as_positive_int(chunk_size, "chunk_size")
     progress = _check_flag(progress, "progress")
@@ -404,23 +438,25 @@ def compute_dataset(
         n_threads = as_n_threads(n_threads)
     cache = DiagramCache(cache_dir) if cache_dir is not None else None
 
-    meshes = _as_mesh_list(meshes_or_paths)
+    meshes, graph_metrics = _as_mesh_list(meshes_or_paths)
+    metrics = [_metric_of(gm, metric_option, f"meshes_or_paths[{i}]") for i, gm in enumerate(graph_metrics)]
     bps = _per_mesh_basepoints(basepoints, meshes)
 
     jobs: list[_Job] = []
     results: list[DiagramSet | None] = [None] * len(meshes)
     hashes = []
-    for i, (m, bp) in enumerate(zip(meshes, bps)):
+    for i, (m, bp, metric) in enumerate(zip(meshes, bps, metrics)):
         h = mesh_hash(m.vertices, m.faces)
         hashes.append(h)
         key = None
         if cache is not None:
-            key = cache_key("diagrams", h, {**options, "basepoints": array_hash(bp)})
+            key = cache_key("diagrams", h, _keyed({**options, "basepoints": array_hash(bp)}, metric))
             hit = cache.load_diagrams(key)
             if hit is not None:
                 results[i] = hit
                 continue
-        jobs.append(_Job(i, _MeshData(h, m.vertices, m.faces), bp, key, chunk_size))
+        data_key = h if metric == "graph" else f"{h}:{metric}"
+        jobs.append(_Job(i, _MeshData(data_key, m.vertices, m.faces, metric), bp, key, chunk_size))
 
     tasks = [
         ((job, c), (job.data, bp, options, n_threads))
@@ -470,10 +506,10 @@ def compute_dataset(
             )
     if vectorizer is None:
         return results
-    return _vectorize(results, hashes, bps, options, vectorizer, cache)
+    return _vectorize(results, hashes, bps, options, vectorizer, cache, metrics)
 
 
-def _vectorize(results, hashes, bps, options, vectorizer, cache):
+def _vectorize(results, hashes, bps, options, vectorizer, cache, metrics):
     import joblib
     from sklearn.base import clone
     from sklearn.exceptions import NotFittedError
@@ -488,11 +524,12 @@ def _vectorize(results, hashes, bps, options, vectorizer, cache):
         fitted = vectorizer
     fingerprint = joblib.hash(fitted)
     features = []
-    for ds, h, bp in zip(results, hashes, bps):
+    for ds, h, bp, metric in zip(results, hashes, bps, metrics):
         key = X = None
         if cache is not None:
             key = cache_key(
-                "features", h, {**options, "basepoints": array_hash(bp), "vectorizer": fingerprint}
+                "features", h,
+                _keyed({**options, "basepoints": array_hash(bp), "vectorizer": fingerprint}, metric),
             )
             X = cache.load_features(key)
         if X is None:
@@ -551,7 +588,9 @@ def compute_to_disk(
         into time-limited sessions, e.g. batch jobs with a wall-time limit.
     **diagram_options
         ``essential``, ``min_persistence``, ``max_pairs`` of
-        :meth:`MeshGraph.diagrams <geodesic_tda.persistence.MeshGraph.diagrams>`.
+        :meth:`MeshGraph.diagrams <geodesic_tda.persistence.MeshGraph.diagrams>`;
+        ``metric`` as in :class:`~geodesic_tda.persistence.MeshGraph` when
+        ``mesh`` is not a graph (a graph keeps its own).
 
     Returns
     -------
@@ -571,6 +610,8 @@ def compute_to_disk(
     >>> store.load() == gt.MeshGraph(v, f).diagrams()
     True
     """
+    diagram_options = dict(diagram_options)
+    metric_option = _metric_option(diagram_options)
     options = _diagram_options(diagram_options)
     chunk_size = as_positive_int(chunk_size, "chunk_size")
     n_threads = as_n_threads(n_threads)
@@ -580,7 +621,11 @@ def compute_to_disk(
         max_chunks = as_positive_int(max_chunks, "max_chunks")
     if not isinstance(out_dir, (str, os.PathLike)):
         raise TypeError(f"out_dir must be a path, got {type(out_dir).__name__}")
-    graph = mesh if isinstance(mesh, MeshGraph) else MeshGraph(as_mesh(mesh))
+    if isinstance(mesh, MeshGraph):
+        _metric_of(mesh.metric, metric_option, "mesh")
+        graph = mesh
+    else:
+        graph = MeshGraph(as_mesh(mesh), metric=metric_option or "graph")
     bp = as_basepoints(basepoints, graph.n_vertices)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
@@ -588,7 +633,7 @@ def compute_to_disk(
     out.mkdir(parents=True, exist_ok=True)
 
     h = mesh_hash(graph.mesh.vertices, graph.mesh.faces)
-    params = {**options, "basepoints": array_hash(bp), "chunk_size": chunk_size}
+    params = _keyed({**options, "basepoints": array_hash(bp), "chunk_size": chunk_size}, graph.metric)
     key = cache_key("store", h, params)
     n_chunks = -(-bp.size // chunk_size)
     manifest = {
@@ -600,7 +645,7 @@ def compute_to_disk(
         "n_diagrams": int(bp.size),
         "chunk_size": chunk_size,
         "n_chunks": n_chunks,
-        "options": options,
+        "options": _keyed(options, graph.metric),
         "version": library_version(),
         "chunks": [_chunk_name(i) for i in range(n_chunks)],
         "complete": False,

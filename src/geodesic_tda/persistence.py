@@ -4,8 +4,14 @@ Conventions
 -----------
 * The edge graph has one undirected edge per distinct vertex pair of the
   faces (a face with a repeated vertex contributes its distinct pairs only),
-  weighted by the Euclidean length of the edge. Geodesic distances are graph
-  distances on it.
+  weighted by the Euclidean length of the edge.
+* A graph's ``metric`` says how ``d_x`` is measured, for every query:
+  ``"graph"`` (the default), shortest paths along the edges (Dijkstra);
+  ``"fmm"``, first-order fast marching on the triangles (Kimmel-Sethian,
+  with a virtual-source update and obtuse angles split by unfolding), close
+  to the surface's own geodesic distance whatever the triangulation. Either
+  way the diagram is that of ``-d_x`` on the edge graph's lower-star
+  filtration.
 * The diagram of a basepoint ``x`` is the 0-dimensional persistence diagram
   of the sublevel-set filtration of ``f = -d_x`` (vertex value ``-d_x(v)``,
   edge value the larger of its two ends), with the elder rule. Components are
@@ -41,9 +47,11 @@ from ._validation import (
 from .diagrams import DiagramSet
 from .mesh import Mesh, as_mesh
 
-__all__ = ["MeshGraph", "as_graph", "geodesic_diagrams", "SeveralComponentsWarning"]
+__all__ = ["MeshGraph", "as_graph", "geodesic_diagrams", "SeveralComponentsWarning", "METRICS"]
 
 _ESSENTIAL = ("inf", "drop", "finite")
+#: The metrics a :class:`MeshGraph` can measure ``d_x`` in.
+METRICS = ("graph", "fmm")
 
 
 class SeveralComponentsWarning(UserWarning):
@@ -62,6 +70,12 @@ class MeshGraph:
     reorder : bool, default True
         Reorder vertices internally (reverse Cuthill-McKee) for memory
         locality; results are mapped back and do not depend on it.
+    metric : {"graph", "fmm"}, default "graph"
+        How every query measures the distance ``d_x``: along the edges, or
+        by fast marching on the triangles (a few times slower, and within
+        about 1% of the exact surface distance on scanned meshes where
+        edge paths are 5% long). A property of the graph, so that all that
+        is built on one graph (diagrams, profiles, distances) agrees.
 
     Examples
     --------
@@ -76,14 +90,26 @@ class MeshGraph:
     array([[0., 1., 1., 1.]])
     >>> g.diagrams([1])[0]  # vertices 2 and 3 are born together and merge at once
     array([[-1.41421356,         inf]])
+
+    On a flat square cut into two triangles along a diagonal, the path
+    between the other two corners goes round by the edges, or straight
+    across the diagonal by fast marching:
+
+    >>> sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
+    >>> halves = [[0, 1, 2], [0, 2, 3]]
+    >>> gt.MeshGraph(sq, halves).distances([1]).round(4)
+    array([[1., 0., 1., 2.]])
+    >>> gt.MeshGraph(sq, halves, metric="fmm").distances([1]).round(4)
+    array([[1.    , 0.    , 1.    , 1.4142]])
     """
 
-    def __init__(self, mesh: Any, faces: Any = None, *, reorder: bool = True):
+    def __init__(self, mesh: Any, faces: Any = None, *, reorder: bool = True, metric: str = "graph"):
         self.mesh: Mesh = as_mesh(mesh, faces)
         if not isinstance(reorder, (bool, np.bool_)):
             raise TypeError(f"reorder must be True or False, got {reorder!r}")
         self._reorder = bool(reorder)
-        self._graph = _core.Graph(self.mesh.vertices, self.mesh.faces, self._reorder)
+        self._metric = _as_metric(metric)
+        self._graph = _core.Graph(self.mesh.vertices, self.mesh.faces, self._reorder, self._metric)
         if self._graph.n_components > 1:
             warnings.warn(
                 f"the mesh has {self._graph.n_components} connected components: each "
@@ -95,9 +121,14 @@ class MeshGraph:
     def __reduce__(self):
         # Pickled as its mesh; the C++ graph is rebuilt on unpickling (it is
         # cheap next to any query), without repeating the components warning.
-        return (_rebuild_graph, (self.mesh.vertices, self.mesh.faces, self._reorder))
+        return (_rebuild_graph, (self.mesh.vertices, self.mesh.faces, self._reorder, self._metric))
 
     # -- structure ---------------------------------------------------------------
+    @property
+    def metric(self) -> str:
+        """``"graph"`` or ``"fmm"``: how every query measures distances (read-only)."""
+        return self._metric
+
     @property
     def n_vertices(self) -> int:
         return int(self._graph.n_vertices)
@@ -139,14 +170,15 @@ class MeshGraph:
         return csr_matrix((np.concatenate([w, w]), (rows, cols)), shape=(n, n))
 
     def __repr__(self) -> str:
+        metric = f", metric={self._metric!r}" if self._metric != "graph" else ""
         return (
             f"MeshGraph({self.n_vertices} vertices, {self.n_edges} edges, "
-            f"{self.n_components} component{'s' if self.n_components != 1 else ''})"
+            f"{self.n_components} component{'s' if self.n_components != 1 else ''}{metric})"
         )
 
     # -- queries -----------------------------------------------------------------
     def distances(self, basepoints: Any = None, *, n_threads: int | None = None) -> np.ndarray:
-        """Geodesic (edge-graph) distances from each basepoint.
+        """Geodesic distances from each basepoint, in the graph's :attr:`metric`.
 
         Returns a ``(k, n_vertices)`` float64 array, ``np.inf`` where a vertex
         is unreachable. ``basepoints=None`` means every vertex (beware: that is
@@ -170,6 +202,7 @@ class MeshGraph:
         whatever the triangulation's density: row ``b`` is then
         ``np.quantile(d, levels, weights=w, method="inverted_cdf")`` and
         ``np.average(d, weights=w)`` (``w`` of the reached vertices).
+        Distances are in the graph's :attr:`metric`.
 
         Parameters
         ----------
@@ -240,7 +273,8 @@ class MeshGraph:
         min_persistence: float = 0.0,
         max_pairs: int | None = None,
     ) -> DiagramSet:
-        """H0 persistence diagrams of ``-d_x`` for each basepoint ``x``.
+        """H0 persistence diagrams of ``-d_x`` for each basepoint ``x`` (``d_x`` in
+        the graph's :attr:`metric`).
 
         Parameters
         ----------
@@ -303,6 +337,8 @@ class MeshGraph:
             bp, as_n_threads(n_threads), essential, min_persistence, max_pairs_c, levels, w
         )
         meta = {"essential": essential, "min_persistence": min_persistence}
+        if self._metric != "graph":
+            meta["metric"] = self._metric
         if max_pairs is not None:
             meta["max_pairs"] = max_pairs_c
         return DiagramSet(out[0], out[1], bp, meta), (out[2] if levels is not None else None)
@@ -350,10 +386,17 @@ def as_graph(mesh: Any, name: str = "mesh") -> MeshGraph:
     return MeshGraph(as_mesh(mesh, name=name))
 
 
-def _rebuild_graph(vertices: np.ndarray, faces: np.ndarray, reorder: bool) -> MeshGraph:
+def _rebuild_graph(vertices: np.ndarray, faces: np.ndarray, reorder: bool, metric: str = "graph") -> MeshGraph:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SeveralComponentsWarning)
-        return MeshGraph(vertices, faces, reorder=reorder)
+        return MeshGraph(vertices, faces, reorder=reorder, metric=metric)
+
+
+def _as_metric(metric: Any) -> str:
+    if not isinstance(metric, str):
+        raise TypeError(f"metric must be a string, one of {', '.join(map(repr, METRICS))}; "
+                        f"got {type(metric).__name__} {metric!r}")
+    return as_choice(metric, METRICS, "metric")
 
 
 def _diagram_options(
@@ -367,9 +410,9 @@ def _diagram_options(
 
 
 def geodesic_diagrams(
-    vertices: Any, faces: Any = None, basepoints: Any = None, **options: Any
+    vertices: Any, faces: Any = None, basepoints: Any = None, *, metric: str = "graph", **options: Any
 ) -> DiagramSet:
-    """One-shot convenience: ``MeshGraph(vertices, faces).diagrams(basepoints, **options)``.
+    """One-shot convenience: ``MeshGraph(vertices, faces, metric=metric).diagrams(basepoints, **options)``.
 
     Examples
     --------
@@ -387,4 +430,4 @@ def geodesic_diagrams(
     array([[-3.41421356,         inf],
            [-2.        , -1.41421356]])
     """
-    return MeshGraph(vertices, faces).diagrams(basepoints, **options)
+    return MeshGraph(vertices, faces, metric=metric).diagrams(basepoints, **options)

@@ -132,7 +132,7 @@ class FmmRelax {
                 nu.d = better ? alt : nu.d;
                 improved |= static_cast<uint64_t>(better) << i;
             }
-            if (deg <= 16) {
+            if (deg >= 2 && deg <= 16) {  // a triangle needs two neighbours
                 const uint32_t mk = st_->masks[static_cast<size_t>(v)];
                 const uint64_t before = (open << 1) | (open >> (deg - 1));  // bit i: nb[i - 1] unfinished
                 for (uint64_t f = open & ~before & (mk & 0xFFFFu); f != 0; f &= f - 1) {

@@ -57,7 +57,7 @@ class Builder {
     FmmStencils build(double& reach) {
         const size_t n = static_cast<size_t>(g_.n);
         FmmStencils out;
-        out.tri.assign(2 * g_.col.size(), FmmTriangle{0.0, 0.0f, 0.0f});
+        out.tri.assign(2 * g_.col.size(), FmmCorner{0.0f, 0.0f});
         out.masks.assign(n, 0);
         std::vector<std::pair<int32_t, FmmExtra>> extra;  // (vertex, update), laid out by vertex below
         reach = 0.0;
@@ -73,9 +73,10 @@ class Builder {
             const Vec u = (1.0 / len) * pq;
             const double q0 = dot(cv - 0.5 * (pp + qp), u);  // towards Q
             if (!(hc > 0.0) || !(hc < 1e300) || !(std::fabs(q0) < 1e300)) return;
-            const FmmTriangle towards_q{0.5 * len, static_cast<float>(q0), static_cast<float>(hc)};
+            // len: the bits of the edge's g.w (the same sums), which the table's updates use
+            const FmmTriangle towards_q{0.5 * len, {static_cast<float>(q0), static_cast<float>(hc)}};
             FmmTriangle towards_p = towards_q;
-            towards_p.q0 = static_cast<float>(-q0);
+            towards_p.c.q0 = static_cast<float>(-q0);
             place(out, extra, q, c, p, towards_q, real);
             place(out, extra, p, c, q, towards_p, real);
             reach = std::max({reach, norm(pp - cv), norm(qp - cv)});
@@ -97,7 +98,7 @@ class Builder {
                     emit(c, a, d, av, dv, false);
                     emit(c, d, b, dv, bv, false);
                     const double len = norm(dv - cv);  // the virtual edge D -> C
-                    extra.emplace_back(d, FmmExtra{c, -1, FmmTriangle{len, 0.0f, 0.0f}});
+                    extra.emplace_back(d, FmmExtra{c, -1, FmmTriangle{len, {0.0f, 0.0f}}});
                     reach = std::max(reach, len);
                 } else {
                     emit(c, a, b, av, bv, true);
@@ -136,12 +137,12 @@ class Builder {
             const uint32_t link = g_.link[static_cast<size_t>(s)];
             auto prev = [&](int64_t i) { return i == 0 ? deg - 1 : i - 1; };
             if (ic >= 0 && io >= 0 && io == prev(ic) && (link >> ic & 1u)) {  // c = nb[i], other = nb[i - 1]
-                out.tri[static_cast<size_t>(2 * (b + ic))] = t;
+                out.tri[static_cast<size_t>(2 * (b + ic))] = t.c;
                 out.masks[static_cast<size_t>(s)] |= 1u << ic;
                 return;
             }
             if (ic >= 0 && io >= 0 && ic == prev(io) && (link >> io & 1u)) {  // c = nb[i - 1], other = nb[i]
-                out.tri[static_cast<size_t>(2 * (b + io) + 1)] = t;
+                out.tri[static_cast<size_t>(2 * (b + io) + 1)] = t.c;
                 out.masks[static_cast<size_t>(s)] |= 1u << (16 + io);
                 return;
             }

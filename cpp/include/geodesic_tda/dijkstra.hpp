@@ -198,7 +198,8 @@ class DijkstraWorkspace {
                     sift_up(static_cast<size_t>(tag), Entry{du, u}, nd);
             };
             if constexpr (!std::is_same_v<Relax, EdgeRelax>) {
-                relax->template step<RecordUpper>(g, v, dv, nd, enqueue, up);
+                // with the vertex likely to pop next (the bucket's next entry), for prefetching
+                relax->template step<RecordUpper>(g, v, dv, nd, enqueue, up, pos < n_cb ? cb[pos].v : v);
                 continue;
             }
             const int64_t begin = row[v], end = row[v + 1], deg = end - begin;

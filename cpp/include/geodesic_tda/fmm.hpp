@@ -47,10 +47,13 @@ namespace gtda {
 
 // The geometry of the update of C from (C; A, B), A the earlier-popped
 // corner, in the frame of AB: origin at its midpoint, axis towards B.
+struct FmmCorner {
+    float q0;  // C's coordinate along the axis
+    float hc;  // C's distance from line AB (> 0)
+};
 struct FmmTriangle {
-    double half;  // |AB| / 2 (a virtual edge: its length)
-    float q0;     // C's coordinate along the axis
-    float hc;     // C's distance from line AB (> 0)
+    double half;  // |AB| / 2, bitwise half the edge's g.w (a virtual edge: its length)
+    FmmCorner c;
 };
 
 // An update kept in a list: (C; A, B) with A = `other`, or with other = -1 a
@@ -66,7 +69,8 @@ struct FmmStencils {
     // (graph.hpp; rows of up to 16): tri[2 (row[v] + i)] updates nb[i] (when
     // nb[i - 1] is final), tri[2 (row[v] + i) + 1] updates nb[i - 1]; bit i
     // of the low (high) half of masks[v] says the first (second) is there.
-    std::vector<FmmTriangle> tri;
+    // |AB| is the edge's length (g.w), read with it.
+    std::vector<FmmCorner> tri;
     std::vector<uint32_t> masks;
     // Every other update at v: extra[extra_row[v] .. extra_row[v + 1]).
     std::vector<int64_t> extra_row;
@@ -83,14 +87,14 @@ void enable_fmm(MeshGraph& g, const double* vertices, const int64_t* faces, int6
 // T(C) from T(A) = da <= T(B) = db: |SC| where SC crosses AB, at least db;
 // +inf where it does not or there is no S (an edge update is then the
 // answer). Branch-free: whether SC crosses AB is as good as random.
-inline double fmm_update(const FmmTriangle& t, double da, double db) {
-    const double m = (db - da) * (da + db) * (0.25 / t.half);  // -(S's coordinate)
-    const double hs2 = (da - t.half + m) * (da + t.half - m);
+inline double fmm_update(double half, FmmCorner t, double da, double db) {
+    const double m = (db - da) * (da + db) * (0.25 / half);  // -(S's coordinate)
+    const double hs2 = (da - half + m) * (da + half - m);
     const double hs = std::sqrt(std::max(hs2, 0.0)), hc = t.hc;
     const double q = static_cast<double>(t.q0) + m;  // C's coordinate - S's
     const double h = hs + hc;                         // > 0
     // SC meets the axis at q hs / h - m: inside the segment?
-    const bool through = hs2 >= 0.0 && std::fabs(q * hs - m * h) <= t.half * h;
+    const bool through = hs2 >= 0.0 && std::fabs(q * hs - m * h) <= half * h;
     const double d = std::max(std::sqrt(q * q + h * h), db);
     // through ? d : inf, as bit operations (compilers branch on the ternary)
     uint64_t bits, inf;
@@ -103,6 +107,9 @@ inline double fmm_update(const FmmTriangle& t, double da, double db) {
     std::memcpy(&out, &bits, sizeof out);
     return out;
 }
+inline double fmm_update(const FmmTriangle& t, double da, double db) {
+    return fmm_update(t.half, t.c, da, db);
+}
 
 // The relaxation of a popped vertex for DijkstraWorkspace::run (EdgeRelax):
 // edge updates, the triangle updates whose other corner is final and whose
@@ -112,16 +119,22 @@ class FmmRelax {
     explicit FmmRelax(const FmmStencils& st) : st_(&st), fire_(16) {}
 
     template <bool RecordUpper, class Enqueue>
-    void step(const MeshGraph& g, int32_t v, double dv, Node* nd, Enqueue& enqueue, uint32_t*& up) {
+    void step(const MeshGraph& g, int32_t v, double dv, Node* nd, Enqueue& enqueue, uint32_t*& up, int32_t next) {
         using DJ = DijkstraWorkspace;
         const int64_t begin = g.row[v], end = g.row[v + 1], deg = end - begin;
         const int32_t* nb = g.col.data() + begin;
         const double* w = g.w.data() + begin;
         nd[v].open = 0;  // the triangle updates read it in every run
-        const FmmTriangle* tri = st_->tri.data() + 2 * begin;
-        __builtin_prefetch(tri);  // read after the edges: start on it now
-        __builtin_prefetch(tri + 4);
-        __builtin_prefetch(tri + 8);
+        const FmmCorner* tri = st_->tri.data() + 2 * begin;
+        {  // what the likely next vertex reads (the tables are read out of cache on big meshes)
+            const int64_t nx = g.row[next];
+            const char* t = reinterpret_cast<const char*>(st_->tri.data() + 2 * nx);
+            __builtin_prefetch(t);
+            __builtin_prefetch(t + 64);
+            __builtin_prefetch(g.col.data() + nx);
+            __builtin_prefetch(g.w.data() + nx);
+            __builtin_prefetch(st_->extra.data() + st_->extra_row[next]);
+        }
         if (deg <= 64) {  // improved and unfinished neighbours as bit masks
             uint64_t improved = 0, open = 0;
             for (int64_t i = 0; i < deg; ++i) {
@@ -137,7 +150,7 @@ class FmmRelax {
                 const uint64_t before = (open << 1) | (open >> (deg - 1));  // bit i: nb[i - 1] unfinished
                 for (uint64_t f = open & ~before & (mk & 0xFFFFu); f != 0; f &= f - 1) {
                     const int64_t i = __builtin_ctzll(f), j = i == 0 ? deg - 1 : i - 1;
-                    const double t = fmm_update(tri[2 * i], nd[nb[j]].d, dv);
+                    const double t = fmm_update(0.5 * w[j], tri[2 * i], nd[nb[j]].d, dv);
                     Node& nc = nd[nb[i]];
                     const bool better = t < nc.d;
                     nc.d = better ? t : nc.d;
@@ -145,7 +158,7 @@ class FmmRelax {
                 }
                 for (uint64_t f = before & ~open & (mk >> 16); f != 0; f &= f - 1) {
                     const int64_t i = __builtin_ctzll(f), j = i == 0 ? deg - 1 : i - 1;
-                    const double t = fmm_update(tri[2 * i + 1], nd[nb[i]].d, dv);
+                    const double t = fmm_update(0.5 * w[i], tri[2 * i + 1], nd[nb[i]].d, dv);
                     Node& nc = nd[nb[j]];
                     const bool better = t < nc.d;
                     nc.d = better ? t : nc.d;

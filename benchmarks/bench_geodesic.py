@@ -315,6 +315,11 @@ def _markdown(res: dict) -> str:
                 f"{r['fmm_1t_ms_per_bp']:.3f} | {r['ratio_1t']:.2f}x ({r['ratio_1t_min']:.2f}x) | "
                 f"{r['graph_2t_ms_per_bp']:.3f} | {r['fmm_2t_ms_per_bp']:.3f} | {r['ratio_2t']:.2f}x "
                 f"({r['ratio_2t_min']:.2f}x) | {1e3 * r['build_s']['graph']:.1f} / {1e3 * r['build_s']['fmm']:.1f} |")
+        speedup = np.median([r["graph_1t_ms_per_bp"] / r["graph_2t_ms_per_bp"] for r in c["rows"]])
+        if speedup < 1.5:
+            lines += ["", f"- In this run 2 threads ran the graph metric only {speedup:.2f}x faster than 1 (median "
+                          "over meshes): other work held the second core, so the 2-thread times are those of "
+                          "about one core."]
         lines += ["", f"- 5k all-vertex diagrams on 2 threads, graph built too (median of repeats): graph "
                       f"{c['all_5k_2t_s']['graph']:.2f} s, fmm {c['all_5k_2t_s']['fmm']:.2f} s "
                       f"(fastest {c['all_5k_2t_s_min']['fmm']:.2f} s).", ""]

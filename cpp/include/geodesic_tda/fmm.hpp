@@ -20,7 +20,10 @@
 // D falls in the cone of the directions at C within 90 degrees of both CA and
 // CB, and C is updated from (C; A, D) and (C; D, B) instead, and along the
 // virtual edge DC. Where no D is found within a few triangles (a boundary, a
-// non-manifold edge), the obtuse triangle itself is kept.
+// non-manifold edge), the obtuse triangle itself is kept. What no split
+// mends: a sliver whose nearly flat corner C is nearer the source than the
+// corner across its long side gets no causal update, hence an edge update
+// (measured: a few percent at worst on a flat grid, locally).
 //
 // Every update is stored at the vertex whose pop makes it: (C; A, B) at A,
 // to be made when A pops after B, and at B for the other order. It never
@@ -46,7 +49,9 @@
 namespace gtda {
 
 // The geometry of the update of C from (C; A, B), A the earlier-popped
-// corner, in the frame of AB: origin at its midpoint, axis towards B.
+// corner, in the frame of AB: origin at its midpoint, axis towards B. In
+// floats: a relative 6e-8 of the triangle's size, far below the scheme's
+// error, for half the memory the queue's runs read.
 struct FmmCorner {
     float q0;  // C's coordinate along the axis
     float hc;  // C's distance from line AB (> 0)

@@ -72,10 +72,10 @@ class MeshGraph:
         locality; results are mapped back and do not depend on it.
     metric : {"graph", "fmm"}, default "graph"
         How every query measures the distance ``d_x``: along the edges, or
-        by fast marching on the triangles (a few times slower, and within
-        about 1% of the exact surface distance on scanned meshes where
-        edge paths are 5% long). A property of the graph, so that all that
-        is built on one graph (diagrams, profiles, distances) agrees.
+        by fast marching on the triangles (a few times slower, close to the
+        surface's own geodesic distance whatever the triangulation, where
+        edge paths run long by how the edges zigzag). A property of the
+        graph, so that all that is built on one graph agrees.
 
     Examples
     --------

@@ -21,7 +21,7 @@ if(GTDA_SANITIZE)
 endif()
 
 # The pure C++ core: no Python headers.
-add_library(gtda_core STATIC cpp/src/graph.cpp cpp/src/persistence.cpp cpp/src/vectorize.cpp
+add_library(gtda_core STATIC cpp/src/graph.cpp cpp/src/fmm.cpp cpp/src/persistence.cpp cpp/src/vectorize.cpp
             cpp/src/shape.cpp)
 target_include_directories(gtda_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 target_link_libraries(gtda_core PUBLIC Threads::Threads)
@@ -45,6 +45,9 @@ if(GTDA_BUILD_TESTS)
   add_executable(test_vectorize cpp/tests/test_vectorize.cpp)
   target_link_libraries(test_vectorize PRIVATE gtda_core)
   add_test(NAME test_vectorize COMMAND test_vectorize)
+  add_executable(test_fmm cpp/tests/test_fmm.cpp)
+  target_link_libraries(test_fmm PRIVATE gtda_core)
+  add_test(NAME test_fmm COMMAND test_fmm)
   add_executable(test_shape cpp/tests/test_shape.cpp)
   target_link_libraries(test_shape PRIVATE gtda_core)
   add_test(NAME test_shape COMMAND test_shape)

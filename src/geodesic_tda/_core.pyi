@@ -15,7 +15,7 @@ class Graph:
     """
     Edge graph of a triangle mesh (C++).
     """
-    def __init__(self, vertices: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], faces: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], reorder: bool = True) -> None:
+    def __init__(self, vertices: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], faces: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], reorder: bool = True, metric: str = 'graph') -> None:
         ...
     def diagrams(self, basepoints: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], n_threads: typing.SupportsInt | typing.SupportsIndex = 1, essential: str = 'inf', min_persistence: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_pairs: typing.SupportsInt | typing.SupportsIndex = -1, profile_levels: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, profile_weights: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> tuple:
         """
@@ -43,6 +43,16 @@ class Graph:
     def edges(self) -> numpy.typing.NDArray[numpy.int64]:
         """
         (E, 2) int64 edges (i < j) in original vertex indices, sorted.
+        """
+    @property
+    def fmm_obtuse(self) -> tuple[int, int]:
+        """
+        (obtuse corners, of which split by an unfolded corner) of the fast-marching triangles.
+        """
+    @property
+    def metric(self) -> str:
+        """
+        The metric of every query: 'graph' (edge paths) or 'fmm' (fast marching on the triangles).
         """
     @property
     def n_components(self) -> int:

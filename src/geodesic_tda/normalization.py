@@ -17,7 +17,7 @@ from .persistence import as_graph
 __all__ = ["signatures", "normalized"]
 
 
-def signatures(mesh: Any, basepoints: Any = None, *, normalize: str = "diameter",
+def signatures(mesh: Any, basepoints: Any = None, *, normalize: str = "diameter", metric: str | None = None,
                **diagram_options: Any) -> DiagramSet:
     """The scale-normalized geodesic persistence diagrams of ``basepoints``.
 
@@ -33,6 +33,9 @@ def signatures(mesh: Any, basepoints: Any = None, *, normalize: str = "diameter"
     basepoints : array_like of int, optional
         Default every vertex.
     normalize : {"diameter", "area", "none"}, default "diameter"
+    metric : {"graph", "fmm"}, optional
+        How distances are measured (:class:`~geodesic_tda.MeshGraph`); default the given
+        graph's, or ``"graph"``.
     **diagram_options
         ``n_threads``, ``essential``, ``min_persistence``, ``max_pairs`` of
         :meth:`MeshGraph.diagrams` (``min_persistence`` is in the units of the
@@ -53,7 +56,7 @@ def signatures(mesh: Any, basepoints: Any = None, *, normalize: str = "diameter"
     >>> bool(np.allclose(b * np.sqrt(1.5 + np.sqrt(3) / 2), a))
     True
     """
-    graph = as_graph(mesh)
+    graph = as_graph(mesh, metric=metric)
     return normalized(graph.diagrams(basepoints, **diagram_options), mesh_scale(graph, normalize), normalize)
 
 

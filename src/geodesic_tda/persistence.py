@@ -367,12 +367,13 @@ class MeshGraph:
             yield self.diagrams(bp[lo : lo + chunk_size], **options)
 
 
-def as_graph(mesh: Any, name: str = "mesh") -> MeshGraph:
+def as_graph(mesh: Any, name: str = "mesh", metric: str | None = None) -> MeshGraph:
     """``mesh`` as a :class:`MeshGraph`: a graph is returned as it is, anything
     :func:`~geodesic_tda.as_mesh` takes (a :class:`Mesh`, a labelled mesh, a
     ``trimesh.Trimesh``, ``(vertices, faces)``) is built into one.
 
-    ``name`` is the argument's name in the error raised for anything else.
+    With ``metric``, the graph measures in it: a graph of another metric is built again on
+    its mesh. ``name`` is the argument's name in the error raised for anything else.
 
     Examples
     --------
@@ -380,10 +381,18 @@ def as_graph(mesh: Any, name: str = "mesh") -> MeshGraph:
     >>> g = gt.persistence.as_graph(([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]]))
     >>> gt.persistence.as_graph(g) is g, g.n_edges
     (True, 3)
+    >>> gt.persistence.as_graph(g, metric="fmm").metric, gt.persistence.as_graph(g, metric="graph") is g
+    ('fmm', True)
     """
+    if metric is not None:
+        metric = _as_metric(metric)
     if isinstance(mesh, MeshGraph):
-        return mesh
-    return MeshGraph(as_mesh(mesh, name=name))
+        if metric is None or mesh.metric == metric:
+            return mesh
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SeveralComponentsWarning)  # said when it was built
+            return MeshGraph(mesh.mesh, metric=metric)
+    return MeshGraph(as_mesh(mesh, name=name), metric="graph" if metric is None else metric)
 
 
 def _rebuild_graph(vertices: np.ndarray, faces: np.ndarray, reorder: bool, metric: str = "graph") -> MeshGraph:

@@ -329,3 +329,22 @@ def test_fit_matches_part_names_across_meshes(humans):
     seg = fast().fit([a, c])
     assert seg.part_names_ == a.part_names + ("paw",)
     assert set(seg.classes_) == set(range(len(a.part_names) + 1))
+
+
+def test_segmenter_metric_fmm(humans):
+    # metric="fmm": signatures, profiles and scale measured by fast marching; the graph of a
+    # given MeshGraph of the other metric is rebuilt; signatures of the other metric refused
+    from geodesic_tda.normalization import signatures as sigs
+
+    seg = fast(metric="fmm").fit(humans[:2])
+    lm = humans[2]
+    prepared = seg.prepare(MeshGraph(lm.mesh))
+    assert prepared.graph.metric == "fmm" and prepared.signatures.metadata["metric"] == "fmm"
+    expected = sigs(MeshGraph(lm.mesh, metric="fmm"))
+    assert prepared.signatures == expected
+    assert (seg.predict(lm) == lm.vertex_labels).mean() > 0.7
+    assert seg.prepare_params()["metric"] == "fmm" != fast().prepare_params()["metric"]
+    with pytest.raises(ValueError, match="measures distances with metric='graph' but the segmenter has metric='fmm'"):
+        seg.predict_proba_signatures(sigs(lm), lm)
+    with pytest.raises(ValueError, match="metric must be one of 'graph', 'fmm'"):
+        fast(metric="heat").fit(humans[:1])

@@ -20,7 +20,7 @@ from ..geometry.decimate import decimate
 from ..geometry.scale import NORMALIZATIONS, mesh_scale
 from ..mesh import Mesh
 from ..normalization import normalized
-from ..persistence import MeshGraph, SeveralComponentsWarning, as_graph
+from ..persistence import METRICS, MeshGraph, SeveralComponentsWarning, as_graph
 from . import alignment, assignment, features, relabel, smoothing
 from .features import FeatureLayout, PreparedMesh
 
@@ -125,6 +125,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     face_vote : bool, default True
         Last, each vertex takes the area-weighted majority label of its faces
         (:func:`~geodesic_tda.segmentation.face_vote`), the rule of per-face ground truth.
+    metric : {"graph", "fmm"}, default "graph"
+        How the geodesic distances of the signatures, the profiles, the scale and the branches
+        are measured (:class:`~geodesic_tda.MeshGraph`'s ``metric``): along the edges, or by
+        fast marching on the triangles (the surface's distance, much less dependent on the
+        triangulation; about twice the cost).
     max_vertices : int or None, default None
         A mesh with more vertices is signed and classified on a quadric-decimated copy of
         that many (:func:`~geodesic_tda.geometry.decimate`; training labels by majority over
@@ -182,7 +187,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
                  distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
-                 branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None):
+                 branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
+                 metric="graph"):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -208,6 +214,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.profile_weights = profile_weights
         self.smoothing_crease = smoothing_crease
         self.max_vertices = max_vertices
+        self.metric = metric
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):
@@ -227,7 +234,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         """
         _check_params(self)
         meshes, labels, names = _meshes_and_labels(meshes, labels)
-        graphs = [as_graph(m) for m in meshes]
+        graphs = [as_graph(m, metric=self.metric) for m in meshes]
         labels = [_as_label_array(y, g.n_vertices, f"labels[{i}]") for i, (g, y) in enumerate(zip(graphs, labels))]
         if _steps(self.neighbourhood):  # neighbourhood averages need every vertex's row
             self.fit_prepared([self.prepare(g) for g in graphs], labels)
@@ -298,7 +305,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         for i, ds in enumerate(signatures):
             self._check_signatures(ds, f"signatures[{i}]")
         # the per-vertex columns are computed later, of the sampled rows only where that suffices
-        prepared = [PreparedMesh(as_graph(meshes[i]) if why else None, ds) for i, ds in enumerate(signatures)]
+        prepared = [PreparedMesh(as_graph(meshes[i], metric=self.metric) if why else None, ds)
+                    for i, ds in enumerate(signatures)]
         return self._fit_rows(prepared, labels, "signatures[{}]")
 
     def _fit_rows(self, prepared, labels, name):
@@ -389,12 +397,12 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         prepared on a quadric-decimated copy of that many (every vertex, when
         ``basepoints`` is None), whose vertex map the prepared mesh keeps."""
         _check_params(self)
-        graph = as_graph(mesh)
+        graph = as_graph(mesh, metric=self.metric)
         if basepoints is None and self.max_vertices is not None and graph.n_vertices > self.max_vertices:
             dec = decimate(graph.mesh, int(self.max_vertices))
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", SeveralComponentsWarning)
-                small = self._prepare(MeshGraph(dec.mesh), None, n_threads)
+                small = self._prepare(MeshGraph(dec.mesh, metric=self.metric), None, n_threads)
             return dataclasses.replace(small, source=graph, vertex_map=dec.vertex_map)
         return self._prepare(graph, basepoints, n_threads)
 
@@ -422,7 +430,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 "distance_profile": int(self.distance_profile), "profile_weights": self.profile_weights,
                 "local_shape": bool(self.local_shape), "global_frame": bool(self.global_frame),
                 "branches": bool(self.branches),
-                "max_vertices": None if self.max_vertices is None else int(self.max_vertices)}
+                "max_vertices": None if self.max_vertices is None else int(self.max_vertices),
+                "metric": self.metric}
 
     def prepare_signatures(self, signatures, mesh=None) -> PreparedMesh:
         """Stage 1 from precomputed normalized signatures: their per-vertex columns (the
@@ -434,7 +443,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             if why:
                 raise ValueError(f"{why}: pass the mesh, predict_proba_signatures(signatures, mesh)")
             return PreparedMesh(None, signatures)
-        graph = as_graph(mesh)
+        graph = as_graph(mesh, metric=self.metric)
         if not _has_columns(self):
             return PreparedMesh(graph, signatures)
         scale = signatures.metadata.get("scale")
@@ -507,7 +516,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         small islands, whole regions, detached branch parts and the face vote relabelled,
         each relabelling by swapping two probabilities of a row."""
         check_is_fitted(self, "classifier_")
-        graph = as_graph(mesh)
+        graph = as_graph(mesh, metric=self.metric)
         P = as_proba(proba, graph.n_vertices, self.classes_.size)
         steps = self.acting_steps()
         if "branches" in steps:  # each branch's assigned label becomes its argmax before smoothing
@@ -616,6 +625,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         got = ds.metadata.get("normalize")
         if got is not None and got != self.normalize:
             raise ValueError(f"{name} was normalized with {got!r} but the segmenter has normalize={self.normalize!r}")
+        metric = ds.metadata.get("metric", "graph")
+        if got is not None and metric != self.metric:
+            raise ValueError(f"{name} measures distances with metric={metric!r} but the segmenter has "
+                             f"metric={self.metric!r}")
 
 
 # -- parameters and inputs -------------------------------------------------------------------
@@ -658,6 +671,7 @@ def _check_params(seg) -> None:
     if seg.align_frame and not seg.global_frame:
         raise ValueError("align_frame=True orients the frame coordinates of global_frame=True; "
                          "set global_frame=True or align_frame=False")
+    as_choice(seg.metric, METRICS, "metric")
     mv = seg.max_vertices
     if mv is not None and (isinstance(mv, bool) or not isinstance(mv, numbers.Integral) or mv < 4):
         raise ValueError(f"max_vertices must be an int >= 4 or None, got {describe(mv)}")

@@ -117,3 +117,25 @@ def test_segmenter_heat_neighbourhood_columns(humans):
     np.testing.assert_allclose(walk.features(walked), neighbourhood_features(graph, walk.vectors(walked), (2, 5)),
                                rtol=1e-12)
     assert (seg.predict(humans[2]) == humans[2].vertex_labels).mean() > 0.7
+
+
+def test_features_are_kept_for_the_same_fitted_vectorizer(humans):
+    # a prepared mesh keeps its last feature rows with the state of the vectorizer they came
+    # from: a frozen vectorizer fit again gives the same rows without recomputing them; a
+    # refitted one (another state) recomputes them
+    from sklearn.frozen import FrozenEstimator
+
+    from geodesic_tda.segmentation import default_vectorizer
+
+    lm = humans[2]
+    vec = default_vectorizer().fit(signatures(humans[0]))
+    a = fast(vectorizer=FrozenEstimator(vec)).fit(humans[:2])
+    b = fast(vectorizer=FrozenEstimator(vec), random_state=1).fit(humans[:2])
+    prepared = a.prepare(lm)
+    X = a.features(prepared)
+    assert b.features(prepared) is X and not X.flags.writeable
+    np.testing.assert_array_equal(X, a.averaging(prepared)(a.vectors(prepared)))
+    c = fast().fit(humans[:2])  # the default vectorizer, fit on other samples
+    Y = c.features(prepared)
+    assert Y is not X and Y.shape == X.shape
+    np.testing.assert_array_equal(Y, c.averaging(prepared)(c.vectors(prepared)))

@@ -491,10 +491,20 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def features(self, prepared) -> np.ndarray:
         """Stage 2: the feature rows (:meth:`vectors` with their :meth:`averaging`), laid out
-        as ``feature_layout_``; with ``neighbourhood`` the prepared mesh must hold every vertex."""
+        as ``feature_layout_``, read-only; with ``neighbourhood`` the prepared mesh must hold
+        every vertex. The prepared mesh keeps the last rows with the fitted vectorizer they
+        came from, so segmenters whose vectorizer ends up in the same state (a frozen
+        vectorizer, ``sklearn.frozen.FrozenEstimator``, fit across folds) compute them once."""
         if _steps(self.neighbourhood):
             _check_complete(prepared, "signatures")
-        return self.averaging(prepared)(self.vectors(prepared))
+        key = ("features", _state(self.vectorizer_), _steps(self.neighbourhood))
+        last = prepared.operators.get("features")
+        if last is not None and key[1] is not None and last[0] == key:
+            return last[1]  # the same fitted vectorizer on this prepared mesh: the same rows
+        X = self.averaging(prepared)(self.vectors(prepared))
+        X.flags.writeable = False
+        prepared.operators["features"] = (key, X)  # one slot: a refitted vectorizer replaces it
+        return X
 
     def classify(self, X) -> np.ndarray:
         """Stage 3: the classifier's probabilities of feature rows ``X``, columns in the order
@@ -632,6 +642,17 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
 
 # -- parameters and inputs -------------------------------------------------------------------
+def _state(estimator) -> str | None:
+    """A digest of a fitted estimator's whole state (its pickle), None if it cannot be pickled."""
+    import hashlib
+    import pickle
+
+    try:
+        return hashlib.sha256(pickle.dumps(estimator, protocol=4)).hexdigest()
+    except Exception:  # a user's estimator holding a lambda, a lock...: no reuse
+        return None
+
+
 def _smoothing(seg) -> str:
     return "none" if seg.smoothing is None else seg.smoothing
 

@@ -8,7 +8,7 @@ import numbers
 import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin
 
-from .batch import as_flat
+from .batch import Stateless, as_flat
 
 __all__ = ["PersistentPoints"]
 
@@ -21,7 +21,7 @@ def _diagram_rank(index: np.ndarray, key: np.ndarray, k: int) -> tuple[np.ndarra
     return order, np.arange(idx.size) - starts[idx]
 
 
-class PersistentPoints(BaseEstimator, TransformerMixin):
+class PersistentPoints(Stateless, TransformerMixin, BaseEstimator):
     """The most persistent points of each diagram, as a fixed-length vector.
 
     For each diagram: the births of its essential points (``death = inf``;

@@ -108,11 +108,31 @@ def category_row(result, seconds: float) -> dict:
     }
 
 
+def screening_segmenter(meshes, prepared, params: dict, args) -> VertexSegmenter:
+    """The cheap screen's segmenter: the default vectorizer fit once on 300 vertices of every
+    mesh of the category and frozen (so each mesh's feature rows are computed once, not per
+    fold), and ``--trees`` extra trees."""
+    from sklearn.ensemble import ExtraTreesClassifier
+    from sklearn.frozen import FrozenEstimator
+
+    from geodesic_tda import DiagramSet
+    from geodesic_tda.segmentation import default_vectorizer
+
+    rng = np.random.default_rng(0)
+    sample = [p.signatures.subset(np.sort(rng.choice(len(p.signatures), min(300, len(p.signatures)), replace=False)))
+              for p in prepared]
+    vectorizer = params.get("vectorizer") or default_vectorizer()
+    vectorizer.fit(DiagramSet.concatenate(sample))
+    return segmenter({**params, "vectorizer": FrozenEstimator(vectorizer),
+                      "classifier": ExtraTreesClassifier(args.trees, n_jobs=args.n_jobs, random_state=0)}, args.n_jobs)
+
+
 def run_categories(args, report: dict, label: str, params: dict) -> None:
-    run = report["runs"].setdefault(label, {"params": params, "categories": {}})
-    if run.get("params") != params:
+    recorded = {**params, **({"screen": True, "trees": args.trees} if args.screen else {})}
+    run = report["runs"].setdefault(label, {"params": recorded, "categories": {}})
+    if run.get("params") != recorded:
         run.clear()
-        run.update({"params": params, "categories": {}})
+        run.update({"params": recorded, "categories": {}})
     store = DiagramCache(CACHE)
     for cat in args.categories:
         if cat in run["categories"] and not args.fresh:
@@ -121,9 +141,10 @@ def run_categories(args, report: dict, label: str, params: dict) -> None:
         t0 = time.perf_counter()
         meshes = load_labeled_psb(args.root, cat)
         seg = segmenter(params, args.n_jobs)
-        for lm in meshes:  # one feature pass per mesh, kept on disk
-            prepare_cached(seg, MeshGraph(lm.mesh), store)
+        prepared = [prepare_cached(seg, MeshGraph(lm.mesh), store) for lm in meshes]  # kept on disk
         t_prep = time.perf_counter() - t0
+        if args.screen:
+            seg = screening_segmenter(meshes, prepared, params, args)
         r = leave_one_mesh_out(meshes, seg, cache=store)
         log(format_table(r))
         row = category_row(r, time.perf_counter() - t0)
@@ -264,6 +285,9 @@ def main(argv=None) -> int:
     p.add_argument("--whole-job", action="store_true", help="also time fit and the whole job on Armadillo")
     p.add_argument("--no-loo", action="store_true", help="skip leave-one-mesh-out")
     p.add_argument("--fresh", action="store_true", help="recompute categories the results already have")
+    p.add_argument("--screen", action="store_true",
+                   help="a cheap screen: the vectorizer fit once per category (frozen), --trees extra trees")
+    p.add_argument("--trees", type=int, default=100, help="trees of the screen's classifier (default 100)")
     p.add_argument("--notes", type=Path, help="a markdown file whose text becomes the results' notes")
     p.add_argument("--n-jobs", type=int, default=2)
     args = p.parse_args(argv)
@@ -278,6 +302,8 @@ def main(argv=None) -> int:
         raise SystemExit(f"unknown categories {sorted(unknown)}; expected some of {', '.join(CATEGORIES)}")
     params = parse_options(args.option)
     label = args.label or (", ".join(f"{k}={v!r}" for k, v in params.items()) if params else "defaults")
+    if args.screen and not args.label:
+        label = f"screen ({args.trees} trees): {label}"
     report = load_results()
     if args.notes:
         report["notes"] = args.notes.read_text()

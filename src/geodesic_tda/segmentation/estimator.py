@@ -3,31 +3,25 @@
 from __future__ import annotations
 
 import dataclasses
-import numbers
 import warnings
-from typing import Any
 
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.ensemble import ExtraTreesClassifier
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter
 
-from .._validation import as_choice, as_n_threads, as_proba, as_rng, describe
-from ..datasets.labels import LabeledMesh
+from .._validation import as_n_threads, as_proba, as_rng, describe
 from ..diagrams import DiagramSet
 from ..geometry import laplacian
 from ..geometry.decimate import decimate
-from ..geometry.scale import NORMALIZATIONS, mesh_scale
-from ..mesh import Mesh
+from ..geometry.scale import mesh_scale
 from ..normalization import normalized
-from ..persistence import METRICS, MeshGraph, SeveralComponentsWarning, as_graph
-from . import alignment, assignment, features, relabel, smoothing
+from ..persistence import MeshGraph, SeveralComponentsWarning, as_graph
+from . import alignment, assignment, checks, features, relabel, smoothing
 from .features import FeatureLayout, PreparedMesh
 
 __all__ = ["VertexSegmenter"]
 
-_BOOLEAN_PARAMS = ("assign_regions", "local_shape", "global_frame", "face_vote", "align_frame", "branches",
-                   "assign_branches")
 
 
 class VertexSegmenter(ClassifierMixin, BaseEstimator):
@@ -232,15 +226,15 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         -------
         self
         """
-        _check_params(self)
-        meshes, labels, names = _meshes_and_labels(meshes, labels)
+        checks.check_params(self)
+        meshes, labels, names = checks.meshes_and_labels(meshes, labels)
         graphs = [as_graph(m, metric=self.metric) for m in meshes]
-        labels = [_as_label_array(y, g.n_vertices, f"labels[{i}]") for i, (g, y) in enumerate(zip(graphs, labels))]
-        if _steps(self.neighbourhood):  # neighbourhood averages need every vertex's row
+        labels = [checks.as_label_array(y, g.n_vertices, f"labels[{i}]") for i, (g, y) in enumerate(zip(graphs, labels))]
+        if checks.neighbourhood_steps(self.neighbourhood):  # neighbourhood averages need every vertex's row
             self.fit_prepared([self.prepare(g) for g in graphs], labels)
         else:
             rng = as_rng(self.random_state)
-            chosen = [_sample(self, y, rng, i) for i, y in enumerate(labels)]  # only these are signed
+            chosen = [checks.sample_rows(self, y, rng, i) for i, y in enumerate(labels)]  # only these are signed
             samples = [(self.prepare(g, idx), y[idx], None) for g, y, idx in zip(graphs, labels, chosen)]
             self._fit_samples(samples, rng, chosen, labels)
         if names is not None:
@@ -261,7 +255,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         -------
         self
         """
-        _check_params(self)
+        checks.check_params(self)
         if isinstance(prepared, PreparedMesh):
             raise TypeError("prepared must be a list of PreparedMesh, one per mesh; wrap it in a list")
         return self._fit_rows(list(prepared), list(labels), "prepared[{}]")
@@ -283,13 +277,13 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         -------
         self
         """
-        _check_params(self)
+        checks.check_params(self)
         if isinstance(signatures, DiagramSet):
             raise TypeError("signatures must be a list of DiagramSet, one per mesh; wrap it in a list")
         signatures, labels = list(signatures), list(labels)
         if not signatures or len(signatures) != len(labels):
             raise ValueError(f"got {len(signatures)} signature sets and {len(labels)} label arrays")
-        why = _needs_mesh(self) or ("assign_regions=True counts part regions on each mesh" if self.assign_regions
+        why = checks.needs_mesh(self) or ("assign_regions=True counts part regions on each mesh" if self.assign_regions
                                     else "assign_branches=True counts the parts of each mesh's branches"
                                     if self.assign_branches else "")
         if why:
@@ -314,7 +308,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         i-th), complete their per-vertex columns where missing, and fit."""
         if not prepared or len(prepared) != len(labels):
             raise ValueError(f"got {len(prepared)} prepared meshes and {len(labels)} label arrays")
-        steps = _steps(self.neighbourhood)
+        steps = checks.neighbourhood_steps(self.neighbourhood)
         rng = as_rng(self.random_state)
         samples, chosen, ys = [], [], []
         for i, (prep, y) in enumerate(zip(prepared, labels)):
@@ -322,16 +316,16 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 raise TypeError(f"{name.format(i)} must be a PreparedMesh (VertexSegmenter.prepare), got {describe(prep)}")
             self._check_signatures(prep.signatures, name.format(i))
             if prep.vertex_map is None:
-                y = y_rows = _as_label_array(y, len(prep.signatures), f"labels[{i}]")
+                y = y_rows = checks.as_label_array(y, len(prep.signatures), f"labels[{i}]")
             else:  # the rows are a decimated copy's: each takes the majority label of its vertices
-                y = _as_label_array(y, len(prep.vertex_map), f"labels[{i}]")
+                y = checks.as_label_array(y, len(prep.vertex_map), f"labels[{i}]")
                 y_rows = features.majority_labels(y, prep.vertex_map, len(prep.signatures))
-            idx = _sample(self, y_rows, rng, i)
+            idx = checks.sample_rows(self, y_rows, rng, i)
             if steps:
-                _check_complete(prep, name.format(i))
+                checks.check_complete(prep, name.format(i))
             else:
                 prep = prep.subset(idx)
-            if prep.columns is None and _has_columns(self):
+            if prep.columns is None and checks.has_columns(self):
                 prep = self.prepare_signatures(prep.signatures, prep.graph)
             samples.append((prep, y_rows[idx], idx if steps else None))
             chosen.append(prep.basepoints[idx] if steps else prep.basepoints)
@@ -347,15 +341,15 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                                          for p, _, idx in samples])
         self.vectorizer_ = features.default_vectorizer() if self.vectorizer is None else clone(self.vectorizer)
         self.vectorizer_.fit(sample, y)
-        if _steps(self.neighbourhood):
+        if checks.neighbourhood_steps(self.neighbourhood):
             blocks = [self.features(p)[idx] for p, _, idx in samples]
-        elif _has_columns(self):
+        elif checks.has_columns(self):
             blocks = [self.vectors(p) for p, _, _ in samples]
         else:
             blocks = [np.asarray(self.vectorizer_.transform(sample), dtype=np.float64)]
-        groups = (("signature", blocks[0].shape[1] // (1 + len(_steps(self.neighbourhood)))
+        groups = (("signature", blocks[0].shape[1] // (1 + len(checks.neighbourhood_steps(self.neighbourhood)))
                    - sum(w for _, w in samples[0][0].groups)),) + samples[0][0].groups
-        self.feature_layout_ = FeatureLayout(groups, len(_steps(self.neighbourhood)))
+        self.feature_layout_ = FeatureLayout(groups, len(checks.neighbourhood_steps(self.neighbourhood)))
         if self.align_frame:
             self.frame_classes_, self.frame_reference_, self.frame_signs_ = alignment.align_training_frames(
                 blocks, [s[1] for s in samples], alignment.frame_columns(self.feature_layout_))
@@ -381,7 +375,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.n_features_ = X.shape[1]
         self.train_vertices_ = chosen
         graphs = [p.mesh_graph for p, _, _ in samples]
-        index = [_class_index(self.classes_, y) for y in labels]
+        index = [checks.class_index(self.classes_, y) for y in labels]
         if self.assign_regions:
             self.region_counts_ = relabel.median_region_counts(graphs, index, self.classes_.size)
         if self.assign_branches:
@@ -396,7 +390,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         signatures' own Dijkstra runs. With ``max_vertices``, a mesh with more vertices is
         prepared on a quadric-decimated copy of that many (every vertex, when
         ``basepoints`` is None), whose vertex map the prepared mesh keeps."""
-        _check_params(self)
+        checks.check_params(self)
         graph = as_graph(mesh, metric=self.metric)
         if basepoints is None and self.max_vertices is not None and graph.n_vertices > self.max_vertices:
             dec = decimate(graph.mesh, int(self.max_vertices))
@@ -407,7 +401,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return self._prepare(graph, basepoints, n_threads)
 
     def _prepare(self, graph, basepoints, n_threads) -> PreparedMesh:
-        opts = _options(self)
+        opts = checks.engine_options(self)
         if n_threads is not None:
             opts["n_threads"] = as_n_threads(n_threads)
         scale = mesh_scale(graph, self.normalize)
@@ -424,8 +418,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def prepare_params(self) -> dict:
         """The parameters :meth:`prepare` depends on, JSON-ready: two segmenters with equal
         ``prepare_params()`` prepare every mesh identically (a cache key for prepared meshes)."""
-        _check_params(self)
-        opts = {k: v for k, v in _options(self).items() if k != "n_threads"}
+        checks.check_params(self)
+        opts = {k: v for k, v in checks.engine_options(self).items() if k != "n_threads"}
         return {"normalize": self.normalize, "diagram_options": dict(sorted(opts.items())),
                 "distance_profile": int(self.distance_profile), "profile_weights": self.profile_weights,
                 "local_shape": bool(self.local_shape), "global_frame": bool(self.global_frame),
@@ -438,17 +432,17 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         distance profiles in a Dijkstra run of their own) on ``mesh``, which is needed when
         a feature reads the mesh."""
         self._check_signatures(signatures, "signatures")
-        why = _needs_mesh(self)
+        why = checks.needs_mesh(self)
         if mesh is None:
             if why:
                 raise ValueError(f"{why}: pass the mesh, predict_proba_signatures(signatures, mesh)")
             return PreparedMesh(None, signatures)
         graph = as_graph(mesh, metric=self.metric)
-        if not _has_columns(self):
+        if not checks.has_columns(self):
             return PreparedMesh(graph, signatures)
         scale = signatures.metadata.get("scale")
         scale = mesh_scale(graph, self.normalize) if scale is None else scale
-        n_threads = _options(self)["n_threads"]
+        n_threads = checks.engine_options(self)["n_threads"]
         profile = None
         if self.distance_profile:
             profile = graph.distance_profile(signatures.basepoints, self.distance_profile, n_threads=n_threads,
@@ -465,17 +459,17 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         """Stage 2a: the vectorized signatures beside their per-vertex columns, a row per basepoint."""
         check_is_fitted(self, "vectorizer_")
         X = np.asarray(self.vectorizer_.transform(prepared.signatures), dtype=np.float64)
-        if not _has_columns(self):
+        if not checks.has_columns(self):
             return X
         if prepared.columns is None:
-            raise ValueError(f"{_needs_mesh(self)}: prepare the mesh with its graph (prepare_signatures(signatures, mesh))")
+            raise ValueError(f"{checks.needs_mesh(self)}: prepare the mesh with its graph (prepare_signatures(signatures, mesh))")
         return np.hstack([X, prepared.columns])
 
     def averaging(self, prepared):
         """Stage 2b: the function ``X -> [X, averages of X over each neighbourhood]`` on the
         prepared mesh's graph (the identity without ``neighbourhood``), set up once; heat
         radii are in the signatures' scale when they were divided by the diameter."""
-        steps = _steps(self.neighbourhood)
+        steps = checks.neighbourhood_steps(self.neighbourhood)
         if not steps:
             return lambda X: X
         graph = prepared.graph
@@ -495,9 +489,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         every vertex. The prepared mesh keeps the last rows with the fitted vectorizer they
         came from, so segmenters whose vectorizer ends up in the same state (a frozen
         vectorizer, ``sklearn.frozen.FrozenEstimator``, fit across folds) compute them once."""
-        if _steps(self.neighbourhood):
-            _check_complete(prepared, "signatures")
-        key = ("features", _state(self.vectorizer_), _steps(self.neighbourhood))
+        if checks.neighbourhood_steps(self.neighbourhood):
+            checks.check_complete(prepared, "signatures")
+        key = ("features", checks.state_digest(self.vectorizer_), checks.neighbourhood_steps(self.neighbourhood))
         last = prepared.operators.get("features")
         if last is not None and key[1] is not None and last[0] == key:
             return last[1]  # the same fitted vectorizer on this prepared mesh: the same rows
@@ -535,7 +529,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 assignment.BRANCH_PENALTY, assignment.BRANCH_PERSISTENCE)
             P = 0.5 * P
             P[np.arange(len(P)), lab] += 0.5
-        Q = smoothing.smooth_probabilities(graph, P, method=_smoothing(self), n_iter=self.smoothing_iter,
+        Q = smoothing.smooth_probabilities(graph, P, method=checks.smoothing_method(self), n_iter=self.smoothing_iter,
                                            strength=self.smoothing_strength, crease=self.smoothing_crease)
         relabels = {
             "islands": lambda lab: relabel.remove_islands(graph, lab, self.min_island),
@@ -609,11 +603,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def score(self, meshes, labels=None, sample_weight=None):
         """Mean over ``meshes`` of the per-vertex accuracy (vertices labelled ``-1`` ignored)."""
-        meshes, labels, _ = _meshes_and_labels(meshes, labels)
+        meshes, labels, _ = checks.meshes_and_labels(meshes, labels)
         scores = []
         for i, (m, y) in enumerate(zip(meshes, labels)):
             pred = self.predict(m)
-            y = _as_label_array(y, pred.size, f"labels[{i}]")
+            y = checks.as_label_array(y, pred.size, f"labels[{i}]")
             keep = y >= 0
             scores.append(float((pred[keep] == y[keep]).mean()) if keep.any() else np.nan)
         return float(np.nanmean(scores))
@@ -626,7 +620,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return save_segmenter(self, path)
 
     def _postprocessing(self) -> bool:
-        return bool(_smoothing(self) != "none" or self.min_island or self.assign_regions or self.face_vote
+        return bool(checks.smoothing_method(self) != "none" or self.min_island or self.assign_regions or self.face_vote
                     or self.assign_branches)
 
     def _check_signatures(self, ds, name):
@@ -642,193 +636,27 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
 
 # -- parameters and inputs -------------------------------------------------------------------
-def _state(estimator) -> str | None:
-    """A digest of a fitted estimator's whole state (its pickle), None if it cannot be pickled."""
-    import hashlib
-    import pickle
-
-    try:
-        return hashlib.sha256(pickle.dumps(estimator, protocol=4)).hexdigest()
-    except Exception:  # a user's estimator holding a lambda, a lock...: no reuse
-        return None
 
 
-def _smoothing(seg) -> str:
-    return "none" if seg.smoothing is None else seg.smoothing
 
 
-def _options(seg) -> dict:
-    """The engine's options: ``diagram_options`` and the threads."""
-    opts = dict(seg.diagram_options or {})
-    bad = set(opts) - {"essential", "min_persistence", "max_pairs"}
-    if bad:
-        raise ValueError(f"diagram_options may hold 'essential', 'min_persistence', 'max_pairs', got {sorted(bad)}")
-    opts["n_threads"] = as_n_threads(seg.n_jobs, "n_jobs")
-    return opts
 
 
-def _check_params(seg) -> None:
-    as_choice(seg.normalize, NORMALIZATIONS, "normalize")
-    as_choice(_smoothing(seg), smoothing.SMOOTHINGS, "smoothing")
-    if seg.balance not in (None, "sample", "weight"):
-        raise ValueError(f"balance must be None, 'sample' or 'weight', got {seg.balance!r}")
-    m = seg.min_island
-    if isinstance(m, bool) or not isinstance(m, numbers.Real) or not 0 <= m < 1:
-        raise ValueError(f"min_island must be a fraction of the vertex count in [0, 1), got {m!r}")
-    t = seg.train_size
-    if isinstance(t, bool) or not isinstance(t, numbers.Real):
-        raise TypeError(f"train_size must be a fraction in (0, 1] or an int >= 1, got {describe(t)}")
-    if isinstance(t, numbers.Integral):
-        if t < 1:
-            raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
-    elif not 0 < t <= 1:
-        raise ValueError(f"train_size must be an int >= 1 or a fraction in (0, 1], got {t}")
-    for name in _BOOLEAN_PARAMS:
-        if not isinstance(getattr(seg, name), (bool, np.bool_)):
-            raise TypeError(f"{name} must be True or False, got {describe(getattr(seg, name))}")
-    w = seg.branch_layout
-    if isinstance(w, bool) or not isinstance(w, numbers.Real) or not (np.isfinite(w) and w >= 0):
-        raise ValueError(f"branch_layout must be a finite number >= 0 (0 for none), got {describe(w)}")
-    if seg.align_frame and not seg.global_frame:
-        raise ValueError("align_frame=True orients the frame coordinates of global_frame=True; "
-                         "set global_frame=True or align_frame=False")
-    as_choice(seg.metric, METRICS, "metric")
-    mv = seg.max_vertices
-    if mv is not None and (isinstance(mv, bool) or not isinstance(mv, numbers.Integral) or mv < 4):
-        raise ValueError(f"max_vertices must be an int >= 4 or None, got {describe(mv)}")
-    dp = seg.distance_profile
-    if isinstance(dp, bool) or not isinstance(dp, numbers.Integral) or dp < 0:
-        raise ValueError(f"distance_profile must be an int >= 0 (quantile levels; 0: off), got {dp!r}")
-    c = seg.smoothing_crease
-    if isinstance(c, bool) or not isinstance(c, numbers.Real) or not (np.isfinite(c) and c >= 0):
-        raise ValueError(f"smoothing_crease must be a finite number >= 0 (0: off), got {describe(c)}")
-    if seg.profile_weights not in ("area", None):
-        raise ValueError(f"profile_weights must be 'area' or None, got {describe(seg.profile_weights)}")
-    _steps(seg.neighbourhood)
-    _options(seg)
 
 
-def _steps(neighbourhood) -> tuple:
-    """``neighbourhood`` checked: increasing ints (walk steps) or increasing floats in (0, 1)
-    (heat radii), () for none."""
-    steps = () if neighbourhood is None else neighbourhood
-    if isinstance(steps, (str, bytes)) or not hasattr(steps, "__iter__"):
-        raise TypeError(f"neighbourhood must be a tuple of averaging steps or heat radii, got {describe(steps)}")
-    steps = tuple(steps)
-    ints = all(isinstance(k, numbers.Integral) and not isinstance(k, bool) for k in steps)
-    floats = all(isinstance(k, numbers.Real) and not isinstance(k, (bool, numbers.Integral)) for k in steps)
-    if steps and ints and all(k >= 1 for k in steps) and list(steps) == sorted(set(steps)):
-        return tuple(int(k) for k in steps)
-    if steps and floats and all(0 < k < 1 for k in steps) and list(steps) == sorted(set(steps)):
-        return tuple(float(k) for k in steps)
-    if steps:
-        raise ValueError(f"neighbourhood must be increasing ints >= 1 (steps of neighbour averaging) or "
-                         f"increasing floats in (0, 1) (heat diffusion radii, fractions of the geodesic "
-                         f"diameter), got {steps!r}")
-    return ()
 
 
-def _has_columns(seg) -> bool:
-    """Whether per-vertex columns follow the vectorized signatures."""
-    return bool(seg.distance_profile or seg.local_shape or seg.global_frame or seg.branches)
 
 
-def _needs_mesh(seg) -> str:
-    """Why the features need the mesh beside the signatures ('' if they do not)."""
-    steps = _steps(seg.neighbourhood)
-    if steps:
-        return f"neighbourhood={steps!r} averages features over each mesh"
-    if seg.distance_profile:
-        return f"distance_profile={seg.distance_profile!r} reads distances on each mesh"
-    for name in ("local_shape", "global_frame", "branches"):
-        if getattr(seg, name):
-            return f"{name}=True reads the shape of each mesh"
-    return ""
 
 
-def _shared_vocabulary(meshes) -> tuple[list, tuple]:
-    """The vertex labels of LabeledMesh inputs over one vocabulary of part names: the first
-    mesh's names, then each name another mesh adds, in order; labels remapped by name, so
-    meshes that name or order their parts differently train together."""
-    names = list(meshes[0].part_names)
-    for m in meshes[1:]:
-        names += [n for n in m.part_names if n not in names]
-    index = {n: i for i, n in enumerate(names)}
-    labels = []
-    for m in meshes:
-        own = np.array([index[n] for n in m.part_names] + [-1], dtype=np.int64)
-        y = np.asarray(m.vertex_labels, dtype=np.int64)
-        labels.append(own[np.where(y >= 0, y, len(m.part_names))])
-    return labels, tuple(names)
 
 
-def _meshes_and_labels(meshes, labels):
-    if isinstance(meshes, (Mesh, LabeledMesh, MeshGraph)) or (
-        isinstance(meshes, tuple) and len(meshes) == 2 and not isinstance(meshes[0], (Mesh, LabeledMesh))
-        and np.ndim(meshes[0]) == 2
-    ):
-        raise TypeError("meshes must be a list of meshes; wrap a single mesh in a list: [mesh]")
-    if isinstance(meshes, (str, bytes)) or not hasattr(meshes, "__len__"):
-        raise TypeError(f"meshes must be a list of meshes, got {describe(meshes)}")
-    meshes = list(meshes)
-    if not meshes:
-        raise ValueError("meshes is empty: give at least one training mesh")
-    if labels is None:
-        if not all(isinstance(m, LabeledMesh) for m in meshes):
-            raise ValueError("labels are required unless every mesh is a LabeledMesh")
-        return (meshes, *_shared_vocabulary(meshes))
-    labels = list(labels)
-    if len(labels) != len(meshes):
-        raise ValueError(f"got {len(meshes)} meshes but {len(labels)} label arrays")
-    return meshes, labels, None
 
 
-def _as_label_array(labels: Any, n: int, name: str) -> np.ndarray:
-    arr = np.asarray(labels)
-    if arr.dtype == np.bool_ or not (np.issubdtype(arr.dtype, np.integer) or arr.size == 0):
-        if np.issubdtype(arr.dtype, np.floating) and np.array_equal(arr, np.round(arr)):
-            arr = arr.astype(np.int64)
-        else:
-            raise TypeError(f"{name} must be integer part labels (-1 = unlabelled), got {describe(arr)}")
-    if arr.ndim != 1 or arr.shape[0] != n:
-        raise ValueError(f"{name} must have one label per vertex, shape ({n},), got shape {arr.shape}")
-    arr = arr.astype(np.int64)
-    if arr.size and arr.min() < -1:
-        raise ValueError(f"{name} must be >= 0, or -1 for an unlabelled vertex, got {int(arr.min())}")
-    return arr
 
 
-def _sample(seg, labels: np.ndarray, rng: np.random.Generator, i: int) -> np.ndarray:
-    """The training vertices of one mesh (``labels[i]``), by ``train_size`` and ``balance``."""
-    labelled = np.flatnonzero(labels >= 0)
-    if labelled.size == 0:
-        raise ValueError(f"labels[{i}] has no labelled vertex (all are -1)")
-    t = seg.train_size
-    size = int(min(t, labelled.size)) if isinstance(t, numbers.Integral) else int(round(t * labelled.size))
-    size = max(1, size)
-    if seg.balance == "sample":
-        parts = np.unique(labels[labelled])
-        per = max(1, size // parts.size)
-        chosen = []
-        for c in parts:
-            members = labelled[labels[labelled] == c]
-            chosen.append(rng.choice(members, min(per, members.size), replace=False))
-        return np.sort(np.concatenate(chosen))
-    return np.sort(rng.choice(labelled, size, replace=False))
 
 
-def _check_complete(prepared, name):
-    g = prepared.graph
-    if not prepared.complete:
-        raise ValueError(
-            f"{name} must hold the signature of every vertex of its mesh "
-            f"({'no mesh given' if g is None else g.n_vertices}), in vertex order, to average features over "
-            f"neighbourhoods; got {len(prepared.signatures)} diagrams"
-        )
 
 
-def _class_index(classes, y):
-    """Each label of ``y`` as its index in ``classes`` (-1 for unlabelled or unknown)."""
-    y = np.asarray(y)
-    k = np.minimum(np.searchsorted(classes, y), classes.size - 1)
-    return np.where((y >= 0) & (classes[k] == y), k, -1)

@@ -348,3 +348,18 @@ def test_segmenter_metric_fmm(humans):
         seg.predict_proba_signatures(sigs(lm), lm)
     with pytest.raises(ValueError, match="metric must be one of 'graph', 'fmm'"):
         fast(metric="heat").fit(humans[:1])
+
+
+def test_segmenter_split_regions_step(humans):
+    # the split step acts between islands and regions, on the learnt region counts, and
+    # like every relabelling only swaps two probabilities of a row
+    lm = humans[2]
+    seg = fast(split_regions=True, split_margin=0.7).fit(humans[:2])
+    assert seg.acting_steps()[:4] == ["smooth", "islands", "split", "regions"]
+    P = seg.predict_proba(lm)
+    plain = clone(seg).set_params(split_regions=False)
+    plain.__dict__.update({k: v for k, v in seg.__dict__.items() if k.endswith("_")})
+    Q = plain.predict_proba(lm)
+    np.testing.assert_allclose(np.sort(P, axis=1), np.sort(Q, axis=1), rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match=r"split_margin must be a number in \(0, 1\]"):
+        fast(split_regions=True, split_margin=0.0).fit(humans[:1])

@@ -261,3 +261,69 @@ def test_attach_branch_parts_errors(humans):
         attach_branch_parts(g, lab, branch, [0, 1])
     with pytest.raises(ValueError, match="max_rounds must be an int >= 0"):
         attach_branch_parts(g, lab, branch, [0], max_rounds=-1)
+
+
+def _two_lobes(n=24):
+    """A flat strip of n columns: label 0 sure at both ends, unsure (a neck) in the two
+    middle columns, label 1 second everywhere."""
+    from strategies import strip as make_strip
+
+    V, F = make_strip(np.arange(n, dtype=float), ny=5)
+    P = np.tile([0.9, 0.1], (len(V), 1))
+    x = V[:, 0]
+    mid = np.abs(x - (n - 1) / 2) < 1.0
+    P[mid] = [0.6, 0.4]
+    P[0] = [0.55, 0.45]  # unsure, but away from the neck: it must keep its label
+    return (V, F), P, mid
+
+
+def test_split_regions_cuts_the_neck_only():
+    from geodesic_tda.segmentation import region_counts, split_regions
+
+    mesh, P, mid = _two_lobes()
+    got = split_regions(mesh, P, [2, 1], min_size=0.1)
+    assert set(np.flatnonzero(got != 0)) <= set(np.flatnonzero(mid))  # only neck vertices move
+    assert got[0] == 0
+    assert (got[mid] == 1).any() and region_counts(mesh, got, 2, min_size=0.1)[0] == 2
+    # nothing to do: the label already has its regions, or the neck is surer than max_margin
+    np.testing.assert_array_equal(split_regions(mesh, P, [1, 1], min_size=0.1), P.argmax(axis=1))
+    np.testing.assert_array_equal(split_regions(mesh, P, [2, 1], min_size=0.1, max_margin=0.1), P.argmax(axis=1))
+    # both sides must be big enough: at min_size 0.5 no cut leaves two such parts
+    np.testing.assert_array_equal(split_regions(mesh, P, [2, 1], min_size=0.5), P.argmax(axis=1))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_split_regions_invariants(humans, seed):
+    # on random probabilities over a humanoid: a changed vertex takes its second label, has a
+    # margin <= max_margin, and the short labels do not lose regions
+    from geodesic_tda.segmentation import region_counts, smooth_probabilities, split_regions
+
+    lm = humans[seed % 3]
+    rng = np.random.default_rng(seed)
+    P = smooth_probabilities(lm, rng.dirichlet(np.ones(4) * 0.5, lm.n_vertices), n_iter=30, strength=0.95)
+    lab = P.argmax(axis=1)
+    before = region_counts(lm, lab, 4)
+    counts = before + 1
+    got = split_regions(lm, P, counts, max_margin=0.5)
+    moved = np.flatnonzero(got != lab)
+    srt = np.sort(P, axis=1)
+    second = np.argsort(-P, axis=1)[:, 1]
+    assert (got[moved] == second[moved]).all()
+    assert (srt[moved, -1] - srt[moved, -2] <= 0.5 + 1e-12).all()
+    after = region_counts(lm, got, 4)
+    assert after.sum() >= before.sum()
+
+
+def test_split_regions_errors(humans):
+    from geodesic_tda.segmentation import split_regions
+
+    lm = humans[0]
+    P = np.full((lm.n_vertices, 2), 0.5)
+    with pytest.raises(ValueError, match="counts must be 2 ints >= 0"):
+        split_regions(lm, P, [1])
+    with pytest.raises(ValueError, match=r"min_size must be a number in \(0, 1\)"):
+        split_regions(lm, P, [1, 1], min_size=0)
+    with pytest.raises(ValueError, match=r"max_margin must be a number in \(0, 1\]"):
+        split_regions(lm, P, [1, 1], max_margin=2)
+    with pytest.raises(ValueError, match="n_steps must be an int >= 1"):
+        split_regions(lm, P, [1, 1], n_steps=0)

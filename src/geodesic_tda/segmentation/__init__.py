@@ -11,7 +11,7 @@ each importing only those before it in this list:
 * :mod:`.smoothing`: :func:`smooth_probabilities`;
 * :mod:`.assignment`: min-cost assignment of labels to regions and branches
   (:func:`assign_branches`, :func:`branch_counts`, :func:`branch_layout_model`);
-* :mod:`.relabel`: :func:`remove_islands`, :func:`region_counts`, :func:`assign_regions`,
+* :mod:`.relabel`: :func:`remove_islands`, :func:`region_counts`, :func:`split_regions`, :func:`assign_regions`,
   :func:`attach_branch_parts`, :func:`face_vote`;
 * :mod:`.alignment`: orienting the principal frame by the parts;
 * :mod:`.persist`: :func:`save_segmenter`, :func:`load_segmenter` (a fitted model in a file);
@@ -52,7 +52,14 @@ from .assignment import (
 from .estimator import VertexSegmenter
 from .features import FeatureLayout, PersistentPoints, PreparedMesh, default_vectorizer
 from .persist import load_segmenter, save_segmenter
-from .relabel import assign_regions, attach_branch_parts, face_vote, region_counts, remove_islands
+from .relabel import (
+    assign_regions,
+    attach_branch_parts,
+    face_vote,
+    region_counts,
+    remove_islands,
+    split_regions,
+)
 from .smoothing import SMOOTHINGS, smooth_probabilities
 
 __all__ = [
@@ -70,6 +77,7 @@ __all__ = [
     "crease_strength",
     "remove_islands",
     "region_counts",
+    "split_regions",
     "assign_regions",
     "face_vote",
     "assign_branches",

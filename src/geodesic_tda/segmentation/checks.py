@@ -27,7 +27,7 @@ __all__ = [
 ]
 
 #: The segmenter's parameters that must be True or False.
-BOOLEAN_PARAMS = ("assign_regions", "local_shape", "global_frame", "face_vote", "align_frame", "branches",
+BOOLEAN_PARAMS = ("split_regions", "assign_regions", "local_shape", "global_frame", "face_vote", "align_frame", "branches",
                    "assign_branches")
 
 
@@ -82,6 +82,9 @@ def check_params(seg) -> None:
         raise ValueError("align_frame=True orients the frame coordinates of global_frame=True; "
                          "set global_frame=True or align_frame=False")
     as_choice(seg.metric, METRICS, "metric")
+    sm = seg.split_margin
+    if isinstance(sm, bool) or not isinstance(sm, numbers.Real) or not 0 < sm <= 1:
+        raise ValueError(f"split_margin must be a number in (0, 1], got {describe(sm)}")
     mv = seg.max_vertices
     if mv is not None and (isinstance(mv, bool) or not isinstance(mv, numbers.Integral) or mv < 4):
         raise ValueError(f"max_vertices must be an int >= 4 or None, got {describe(mv)}")

@@ -102,6 +102,13 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     branches : bool, default False
         Append the branch each vertex is on (7 columns;
         :func:`~geodesic_tda.geometry.branch_features`).
+    split_regions : bool, default False
+        After island removal, where a label has fewer regions than in the training meshes,
+        cut its regions at their least confident neck (:func:`~geodesic_tda.segmentation.split_regions`):
+        two parts of one label joined through a band the classifier was unsure of.
+    split_margin : float, default 0.5
+        The neck's vertices have a margin (their label's probability over the next) up to
+        this, in ``(0, 1]``.
     assign_regions : bool, default True
         Relabel whole regions so that each part has as many regions as in the training
         meshes (:func:`~geodesic_tda.segmentation.assign_regions`, ``region_counts_``).
@@ -182,7 +189,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
-                 metric="graph"):
+                 metric="graph", split_regions=False, split_margin=0.5):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -209,6 +216,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.smoothing_crease = smoothing_crease
         self.max_vertices = max_vertices
         self.metric = metric
+        self.split_regions = split_regions
+        self.split_margin = split_margin
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):
@@ -376,7 +385,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.train_vertices_ = chosen
         graphs = [p.mesh_graph for p, _, _ in samples]
         index = [checks.class_index(self.classes_, y) for y in labels]
-        if self.assign_regions:
+        if self.assign_regions or self.split_regions:
             self.region_counts_ = relabel.median_region_counts(graphs, index, self.classes_.size)
         if self.assign_branches:
             self.branch_counts_, self.branch_purity_, self.branch_layout_ = assignment.branch_model(
@@ -533,6 +542,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                                            strength=self.smoothing_strength, crease=self.smoothing_crease)
         relabels = {
             "islands": lambda lab: relabel.remove_islands(graph, lab, self.min_island),
+            "split": lambda lab: relabel.split_regions(graph, Q, self.region_counts_, max_margin=self.split_margin),
             "regions": lambda lab: relabel.assign_regions(graph, Q, self.region_counts_),
             "detached branch parts": lambda lab: relabel.attach_branch_parts(graph, lab, branch, own),
             "face vote": lambda lab: relabel.face_vote(graph, Q),
@@ -549,12 +559,13 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def acting_steps(self) -> list:
         """The post-processing steps that act, in order, from ``"branches"``, ``"smooth"``,
-        ``"islands"``, ``"regions"``, ``"detached branch parts"``, ``"face vote"`` (the branch
-        steps only where the training meshes' branches are pure enough)."""
+        ``"islands"``, ``"split"``, ``"regions"``, ``"detached branch parts"``, ``"face vote"``
+        (the branch steps only where the training meshes' branches are pure enough)."""
         check_is_fitted(self, "classifier_")
         branches = bool(self.assign_branches and self.branch_purity_ >= assignment.BRANCH_PURITY)
         return ((["branches"] if branches else []) + ["smooth"] + (["islands"] if self.min_island else [])
-                + (["regions"] if self.assign_regions else []) + (["detached branch parts"] if branches else [])
+                + (["split"] if self.split_regions else []) + (["regions"] if self.assign_regions else [])
+                + (["detached branch parts"] if branches else [])
                 + (["face vote"] if self.face_vote else []))
 
     # -- prediction ------------------------------------------------------------------------
@@ -621,6 +632,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def _postprocessing(self) -> bool:
         return bool(checks.smoothing_method(self) != "none" or self.min_island or self.assign_regions or self.face_vote
+                    or self.split_regions
                     or self.assign_branches)
 
     def _check_signatures(self, ds, name):

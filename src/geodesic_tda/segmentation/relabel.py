@@ -30,6 +30,7 @@ __all__ = [
     "region_votes",
     "remove_islands",
     "region_counts",
+    "split_regions",
     "median_region_counts",
     "assign_regions",
     "attach_branch_parts",
@@ -183,6 +184,132 @@ def region_counts(mesh: Any, labels: Any, n_classes: int, min_size: float = 0.01
     label_of[comp] = lab
     keep = (size >= min_size * lab.size) & (label_of >= 0)
     return np.bincount(label_of[keep], minlength=n_classes)
+
+
+def split_regions(mesh: Any, proba: Any, counts: Any, *, min_size: float = 0.01, max_margin: float = 0.5,
+                  n_steps: int = 40) -> np.ndarray:
+    """Split regions of the argmax labelling where a label has fewer than it should.
+
+    A label ``c`` with fewer regions of at least ``min_size * n_vertices`` vertices than
+    ``counts[c]`` (:func:`region_counts` on training meshes) is missing a boundary: two parts
+    of one label that touch through a thin band of vertices the classifier was unsure of (two
+    handles of a plier meeting where the pivot was under-predicted, two lenses of a pair of
+    glasses joined across the bridge). In each of its regions, largest first, the vertices
+    are taken away in the order of their margin (``proba`` of ``c`` minus the next label's),
+    up to ``max_margin``, until what is left falls apart into two parts of at least
+    ``min_size``; then only the vertices taken away that join two such parts (the neck)
+    take their next label, and the rest keep ``c``. A region that does not fall apart under
+    ``max_margin`` is left as it is.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    proba : array_like, shape (n_vertices, n_classes)
+    counts : array_like of int, shape (n_classes,)
+        Regions per label.
+    min_size : float, default 0.01
+        A part counts from this fraction of the vertices, in ``(0, 1)``.
+    max_margin : float, default 0.5
+        Vertices up to this margin may be taken away, in ``(0, 1]``.
+    n_steps : int, default 40
+        Margin thresholds tried per region.
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+        A label (column of ``proba``) per vertex.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.segmentation import split_regions
+    >>> strip = ([[i, j, 0] for i in range(7) for j in range(2)],
+    ...          [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(6)]
+    ...          + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(6)])
+    >>> P = np.array([[0.9, 0.1]] * 6 + [[0.55, 0.45]] * 2 + [[0.9, 0.1]] * 6)   # a neck in the middle
+    >>> split_regions(strip, P, [2, 1], min_size=0.2).tolist()  # label 0 should be two regions
+    [0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0]
+    """
+    graph = as_graph(mesh)
+    n = graph.n_vertices
+    P = as_proba(proba, n, min_classes=1)
+    cap = check_counts(P, counts, 0.0)
+    for name, value, low, high in (("min_size", min_size, 0.0, 1.0), ("max_margin", max_margin, 0.0, 1.0)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not low < value <= high or \
+                (name == "min_size" and value == 1.0):
+            raise ValueError(f"{name} must be a number in ({low:g}, {high:g}{')' if name == 'min_size' else ']'}, "
+                             f"got {describe(value)}")
+    if isinstance(n_steps, bool) or not isinstance(n_steps, numbers.Integral) or n_steps < 1:
+        raise ValueError(f"n_steps must be an int >= 1, got {describe(n_steps)}")
+    lab = P.argmax(axis=1).astype(np.int64)
+    edges = graph.edges
+    if n == 0 or edges.size == 0 or P.shape[1] < 2:
+        return lab
+    rows = np.arange(n)
+    top2 = np.argsort(-P, axis=1, kind="stable")[:, :2]
+    least = min_size * n
+    for _ in range(int(cap.sum()) + 1):  # each round adds a region, or stops
+        second = np.where(top2[:, 0] == lab, top2[:, 1], top2[:, 0])
+        margin = P[rows, lab] - P[rows, second]
+        n_comp, comp = label_components(edges, lab)
+        size = np.bincount(comp, minlength=n_comp)
+        label_of = np.zeros(n_comp, dtype=np.int64)
+        label_of[comp] = lab
+        have = np.bincount(label_of[size >= least], minlength=P.shape[1])
+        short = np.flatnonzero(have < cap)
+        cut = None
+        for r in np.argsort(-size, kind="stable"):
+            if size[r] < 2 * least:
+                break
+            if label_of[r] not in short:
+                continue
+            cut = _neck(edges, comp == r, margin, least, max_margin, n_steps)
+            if cut is not None:
+                break
+        if cut is None:
+            break
+        lab[cut] = second[cut]
+    return lab
+
+
+def _neck(edges, region, margin, least, max_margin, n_steps):
+    """The vertices of ``region`` that, taken away in the order of their margin, leave it in
+    two or more parts of at least ``least`` vertices: only those that join such parts; None
+    if no threshold up to ``max_margin`` splits it."""
+    inside = edges[region[edges[:, 0]] & region[edges[:, 1]]]
+    values = margin[region]
+    top = min(float(max_margin), float(values.max()))
+    for t in np.unique(np.quantile(values[values <= top], np.linspace(0, 1, n_steps + 1)[1:])) if \
+            (values <= top).any() else []:
+        taken = region & (margin <= t)
+        kept = region & ~taken
+        keep_edges = inside[kept[inside[:, 0]] & kept[inside[:, 1]]]
+        n_part, part = _components(keep_edges, kept)
+        sizes = np.bincount(part[kept], minlength=n_part)
+        big = sizes >= least
+        if big.sum() < 2:
+            continue
+        # the taken vertices, in their own connected pieces; a piece is a neck when it touches
+        # two big parts
+        taken_edges = inside[taken[inside[:, 0]] & taken[inside[:, 1]]]
+        n_piece, piece = _components(taken_edges, taken)
+        a, b = np.concatenate([inside[:, 0], inside[:, 1]]), np.concatenate([inside[:, 1], inside[:, 0]])
+        touch = taken[a] & kept[b] & big[np.maximum(part[b], 0)]
+        pairs = np.unique(np.column_stack([piece[a[touch]], part[b[touch]]]), axis=0)
+        necks = np.flatnonzero(np.bincount(pairs[:, 0], minlength=n_piece) >= 2)
+        return taken & np.isin(piece, necks)
+    return None
+
+
+def _components(edges, members):
+    """Connected components of the vertices ``members`` over ``edges`` (a component index
+    per vertex, -1 outside)."""
+    n = members.size
+    A = sp.csr_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+    n_comp, comp = connected_components(A, directed=False)
+    out = np.full(n, -1, dtype=np.int64)
+    ids, out[members] = np.unique(comp[members], return_inverse=True)
+    return ids.size, out
 
 
 def median_region_counts(meshes: list, labels: list, n_classes: int) -> np.ndarray:

@@ -5,6 +5,8 @@
 * Weighted distance profiles (quantiles inverting the weighted distribution
   function, weighted mean), by a plain sort and running sum; vertex areas by a
   loop over the faces.
+* Labels against the argmax of reference scores, away from near-ties (where two
+  floating-point computations of the same scores may round either way).
 * H0 diagrams of the lower-star filtration of ``f = -d`` restricted to the
   reachable vertices: ``gudhi.SimplexTree`` (vertices at ``-d``, edges at the max
   of their ends, ``compute_persistence``) and, as a second reference on small
@@ -31,6 +33,8 @@ __all__ = [
     "assert_same_diagram",
     "vertex_areas",
     "weighted_profile",
+    "near_ties",
+    "assert_argmax_off_ties",
 ]
 
 
@@ -271,3 +275,32 @@ def assignment_cost(size, cost, labels_of_regions, counts, penalty):
         sizes = np.sort(size[labels_of_regions == c])
         total += penalty * sizes[: max(0, sizes.size - cap)].sum()
     return total
+
+
+def near_ties(scores, rtol: float = 1e-9) -> np.ndarray:
+    """Rows of ``scores`` whose two largest entries are within ``rtol`` of the largest's
+    magnitude (``rtol`` times 1 for a zero row): where the argmax of two floating-point
+    computations of the same scores may differ in the last bit."""
+    s = np.sort(np.asarray(scores, dtype=np.float64), axis=1)
+    if s.shape[1] < 2:
+        return np.zeros(len(s), dtype=bool)
+    return s[:, -1] - s[:, -2] <= rtol * np.maximum(np.abs(s[:, -1]), 1.0)
+
+
+def assert_argmax_off_ties(got, scores, rtol: float = 1e-9, max_ties: int = 0, what: str = ""):
+    """``got`` (labels of the code under test) is the argmax of the reference ``scores`` on
+    every row whose two best scores are apart by more than ``rtol`` (see :func:`near_ties`);
+    on the near-tied rows (at most ``max_ties``), ``got`` is one of the near-tied columns.
+    Two computations of the same scores in another order agree on the first, not the second."""
+    got = np.asarray(got)
+    scores = np.asarray(scores, dtype=np.float64)
+    tied = near_ties(scores, rtol)
+    label = f" ({what})" if what else ""
+    assert tied.sum() <= max_ties, f"{int(tied.sum())} rows within {rtol:g} of a tie{label}, at most {max_ties} allowed"
+    want = scores.argmax(axis=1)
+    bad = np.flatnonzero(~tied & (got != want))
+    assert bad.size == 0, f"{bad.size} rows differ from the reference's argmax{label}: rows {bad[:10].tolist()}"
+    rows = np.flatnonzero(tied)
+    top = scores[rows].max(axis=1)
+    chosen = scores[rows, got[rows]]
+    assert (chosen >= top - rtol * np.maximum(np.abs(top), 1.0)).all(), f"a near-tied row took a worse column{label}"

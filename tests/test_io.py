@@ -250,6 +250,10 @@ _CHILD = textwrap.dedent(
     import os, signal, sys, threading, time
     from geodesic_tda._io import atomic_write
     path, mode = sys.argv[1], sys.argv[2]
+    # the default dispositions, whatever the test run inherited (under nohup SIGHUP is ignored,
+    # and an ignored signal is left ignored)
+    for s in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, signal.SIG_DFL)
 
     def slow(fh):
         fh.write(b"partial")
@@ -316,7 +320,17 @@ def test_sigterm_while_only_another_thread_writes(tmp_path):
     assert len(_leftovers(tmp_path)) == 1 and not out.exists()
 
 
-def test_handlers_are_restored(tmp_path):
+@pytest.fixture
+def default_signals():
+    """SIGTERM and SIGHUP at their default action for the test (a run under nohup inherits
+    SIGHUP ignored), restored afterwards."""
+    saved = {s: signal.signal(s, signal.SIG_DFL) for s in (signal.SIGTERM, signal.SIGHUP)}
+    yield
+    for s, handler in saved.items():
+        signal.signal(s, handler)
+
+
+def test_handlers_are_restored(tmp_path, default_signals):
     before = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
     seen = {}
 
@@ -327,6 +341,21 @@ def test_handlers_are_restored(tmp_path):
     atomic_write(tmp_path / "a", look)
     assert all(seen[s] is not before[s] for s in before)  # ours, during the write
     assert {s: signal.getsignal(s) for s in before} == before
+
+
+def test_an_ignored_signal_stays_ignored(tmp_path, default_signals):
+    """A program that ignores SIGHUP (as under nohup) keeps ignoring it during a write."""
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    seen = {}
+
+    def look(fh):
+        seen.update({s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)})
+        fh.write(b"x")
+
+    atomic_write(tmp_path / "a", look)
+    assert seen[signal.SIGHUP] == signal.SIG_IGN and seen[signal.SIGTERM] != signal.SIG_DFL
+    assert signal.getsignal(signal.SIGHUP) == signal.SIG_IGN
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
 
 
 def test_write_from_another_thread(tmp_path):

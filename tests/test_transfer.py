@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.sparse.csgraph as csgraph
+from reference import assert_argmax_off_ties
 from sklearn.ensemble import ExtraTreesClassifier
 
 import geodesic_tda as gt
@@ -74,6 +75,10 @@ def test_nearest_matches_brute_force(k):
     P = rng.dirichlet(np.ones(3), size=40)
     got = transfer_labels(src, P, target, method="nearest", k=k)
     D = np.linalg.norm(target.vertices[:, None, :] - src[None, :, :], axis=2)
+    # no near-tie between the k-th and the next neighbour, so both computations of the
+    # distances (NumPy's here, the k-d tree's there) pick the same neighbours
+    kth = np.sort(D, axis=1)
+    assert (kth[:, k] - kth[:, k - 1] > 1e-9 * kth[:, k]).all()
     idx = np.argsort(D, axis=1)[:, :k]
     w = 1.0 / np.take_along_axis(D, idx, axis=1)
     w /= w.sum(axis=1, keepdims=True)
@@ -83,7 +88,8 @@ def test_nearest_matches_brute_force(k):
     got_labels = transfer_labels(src, labels, target, k=k)
     votes = np.zeros((target.n_vertices, 5))
     np.add.at(votes, (np.repeat(np.arange(target.n_vertices), k), labels[idx].ravel()), w.ravel())
-    assert np.array_equal(got_labels, votes.argmax(axis=1))
+    # the votes are sums of weights in another order than the code's: compared off near-ties
+    assert_argmax_off_ties(got_labels, votes, what=f"k={k}")
 
 
 def test_geodesic_matches_brute_force_dijkstra():
@@ -93,12 +99,14 @@ def test_geodesic_matches_brute_force_dijkstra():
     labels = rng.integers(0, 4, 15)
     D = csgraph.dijkstra(gt.MeshGraph(target).to_scipy(), directed=False, indices=seeds)
     nearest, dist = geodesic_voronoi(target, seeds)
-    assert np.array_equal(nearest, D.argmin(axis=0))
+    # the engine's and SciPy's sums along the paths may round apart: the nearest seed is
+    # compared where no other seed is within 1e-9 (every vertex of this jittered grid)
+    assert_argmax_off_ties(nearest, -D.T, what="nearest seed")
     assert np.allclose(dist, D.min(axis=0), rtol=0, atol=1e-12)
     # source points a little off the vertices snap back to them
     src = target.vertices[seeds] + rng.uniform(-0.01, 0.01, (15, 3))
     got = transfer_labels(src, labels, target, method="geodesic")
-    assert np.array_equal(got, labels[D.argmin(axis=0)])
+    assert np.array_equal(got, labels[nearest])  # the labels of the seeds' regions
 
 
 def test_geodesic_averages_points_snapped_together():

@@ -35,10 +35,6 @@ def test_segmenter_assign_regions(humans):
     pred = seg.predict(humans[2])
     np.testing.assert_array_equal(pred, seg.classes_[P.argmax(axis=1)])
     np.testing.assert_allclose(P.sum(axis=1), 1.0)
-    # the relabelling, applied to the probabilities without it, gives the same labels
-    plain = fast().fit(humans[:2])
-    Q = plain.predict_proba(humans[2])
-    np.testing.assert_array_equal(seg.classes_[assign_regions(humans[2], Q, seg.region_counts_)], pred)
     b = fast(assign_regions=True).fit_signatures([signatures(m) for m in humans[:2]],
                                                  [m.vertex_labels for m in humans[:2]], humans[:2])
     np.testing.assert_array_equal(b.region_counts_, seg.region_counts_)
@@ -49,15 +45,36 @@ def test_segmenter_assign_regions(humans):
              assign_regions=True).fit_signatures([signatures(humans[0])], [humans[0].vertex_labels])
 
 
+def test_segmenter_assign_regions_is_the_relabelling_of_its_probabilities(humans):
+    # with the region assignment the only relabelling step, predict is assign_regions of the
+    # smoothed probabilities: an invariant of the post-processing, so both runs use one fitted
+    # classifier (a refit, or another step before or after, makes it a floating-point
+    # coincidence). This prediction already has the training meshes' region counts; counts
+    # allowing one lower arm and three hands make the step move a lower arm
+    lm = humans[2]
+    seg = fast(min_island=0.0, face_vote=False, assign_branches=False).fit(humans[:2])
+    lower, hand = seg.part_names_.index("lowerarm"), seg.part_names_.index("hand")
+    seg.region_counts_[[lower, hand]] += [-1, 1]
+    P = seg.predict_proba(lm)
+    P0 = seg.set_params(assign_regions=False).predict_proba(lm)
+    moved = assign_regions(lm, P0, seg.region_counts_)
+    assert (moved != P0.argmax(axis=1)).sum() > 20  # the step acts here: the test can fail
+    np.testing.assert_array_equal(P.argmax(axis=1), moved)
+    np.testing.assert_array_equal(np.sort(P, axis=1), np.sort(P0, axis=1))  # moved rows only swap two entries
+
+
 def test_segmenter_face_vote(humans):
+    # the face vote is the last step: predict is face_vote of the probabilities without it,
+    # with one fitted classifier (see the region assignment's test)
     seg = fast(face_vote=True).fit(humans[:2])
     P = seg.predict_proba(humans[2])
     pred = seg.predict(humans[2])
     np.testing.assert_array_equal(pred, seg.classes_[P.argmax(axis=1)])
-    # the rule, applied to the probabilities without it, gives the same labels
-    Q = fast(face_vote=False).fit(humans[:2]).predict_proba(humans[2])
-    np.testing.assert_array_equal(pred, seg.classes_[face_vote(humans[2], Q)])
-    assert np.allclose(np.sort(P, axis=1), np.sort(Q, axis=1))  # moved rows only swap two entries
+    Q = seg.set_params(face_vote=False).predict_proba(humans[2])
+    voted = face_vote(humans[2], Q)
+    assert (voted != Q.argmax(axis=1)).sum() > 5  # the rule moves vertices here: the test can fail
+    np.testing.assert_array_equal(pred, seg.classes_[voted])
+    np.testing.assert_array_equal(np.sort(P, axis=1), np.sort(Q, axis=1))  # moved rows only swap two entries
     with pytest.raises(TypeError, match="face_vote must be True or False"):
         fast(face_vote=1).fit(humans[:2])
 
@@ -69,8 +86,9 @@ def test_segmenter_assign_branches(humans):
     assert seg.branch_purity_ == pytest.approx(np.mean([p for _, p in expected]))
     # bodies' branches hold several parts: below the purity bar, nothing changes
     assert seg.branch_purity_ < gt.segmentation.BRANCH_PURITY
-    plain = fast().fit(humans[:2])
-    np.testing.assert_array_equal(seg.predict_proba(humans[2]), plain.predict_proba(humans[2]))
+    # the same fitted classifier without the step: the same code path, bit for bit
+    P = seg.predict_proba(humans[2])
+    np.testing.assert_array_equal(P, seg.set_params(assign_branches=False).predict_proba(humans[2]))
     # labels where every branch is one part (head, arms, legs; trunk the torso): it acts
     lm = humans[2]
     g = MeshGraph(lm.mesh)
@@ -89,8 +107,10 @@ def test_segmenter_assign_branches(humans):
     branch = gt.geometry.branch_of(g)
     for b in range(branch.max() + 1):  # one label per branch (no smoothing to blur its base)
         assert np.unique(pred[branch == b]).size == 1
-    P0 = fast(smoothing="none", min_island=0.0, face_vote=False, assign_branches=False,
-              assign_regions=False).fit(humans[:2], ys).predict_proba(g)
+    # the probabilities without the step, from the same fitted classifier (a refit would
+    # compare two floating-point pipelines)
+    P0 = seg.set_params(assign_branches=False).predict_proba(g)
+    seg.set_params(assign_branches=True)
     from geodesic_tda.segmentation import attach_branch_parts
 
     def expected(model, **kw):  # the assignment, then the regions detached from their branches
@@ -98,10 +118,10 @@ def test_segmenter_assign_branches(humans):
         own = np.array([lab[branch == b][0] for b in range(branch.max() + 1)])
         return model.classes_[attach_branch_parts(g, lab, branch, own)]
 
+    assert (pred != seg.classes_[P0.argmax(axis=1)]).sum() > 20  # the step acts: the test can fail
     np.testing.assert_array_equal(pred, expected(seg, layout=seg.branch_layout_, layout_weight=0.2))
     np.testing.assert_array_equal(seg.branch_layout_, branch_layout_model(humans[:2], ys, 3))
-    off = fast(assign_branches=True, smoothing="none", min_island=0.0, face_vote=False, assign_regions=False,
-               branch_layout=0).fit(humans[:2], ys)
+    off = seg.set_params(branch_layout=0)  # the layout weight acts at prediction only
     np.testing.assert_array_equal(off.predict(g), expected(off))
     for bad in (-0.5, np.inf, "0.2", True):
         with pytest.raises(ValueError, match="branch_layout must be a finite number >= 0"):

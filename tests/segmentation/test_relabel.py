@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from reference import assignment_cost
+from reference import assert_argmax_off_ties, assignment_cost, near_ties
 from scipy.sparse.csgraph import dijkstra
 
 import geodesic_tda as gt
@@ -125,15 +125,18 @@ def test_face_vote_against_a_loop(humans, seed):
     g = MeshGraph(lm.mesh)
     P = smooth_probabilities(g, rng.dirichlet(np.ones(4), lm.n_vertices), n_iter=5, strength=0.8)
     V, F = lm.vertices, lm.faces
-    face_label = [int(np.argmax(P[f].mean(axis=0))) for f in F]
+    face_mean = np.array([P[f].mean(axis=0) for f in F])
+    face_label = face_mean.argmax(axis=1)
     area = [0.5 * np.linalg.norm(np.cross(V[f[1]] - V[f[0]], V[f[2]] - V[f[0]])) for f in F]
     total = np.zeros((lm.n_vertices, 4))
     for f, c, a in zip(F, face_label, area):
         for v in f:
             total[v, c] += a
-    expected = total.argmax(axis=1)
     got = face_vote(lm, P)
-    np.testing.assert_array_equal(got, expected)
+    # the loop's areas and sums round apart from the code's: labels are compared away from
+    # near-ties, of a face's mean probabilities or of a vertex's areas (none on these meshes)
+    assert not near_ties(face_mean).any()
+    assert_argmax_off_ties(got, total, what="area-weighted vote")
     changed = np.flatnonzero(got != P.argmax(axis=1))
     assert changed.size > 0  # the test can fail: the rule moves vertices here
     # only vertices on a boundary of the argmax labelling move

@@ -165,20 +165,36 @@ def _read_fifo(path, out):
         out.append(fh.read())
 
 
+def _fifo_reader(fifo, got):
+    """A thread reading ``fifo`` to its end (a daemon: a regression must not hang the run)."""
+    reader = threading.Thread(target=_read_fifo, args=(fifo, got), daemon=True)
+    reader.start()
+    return reader
+
+
+def _finish_reader(reader, fifo):
+    """Wait for the reader; if it still waits for a writer (the write went elsewhere), give it
+    an empty one. Opening without blocking: a plain open for writing waits forever once the
+    reader is gone (it hung the run when the reader finished just after an is_alive check)."""
+    reader.join(10)
+    if reader.is_alive():
+        try:
+            os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
+        except OSError:  # no reader any more
+            pass
+        reader.join(10)
+
+
 def test_fifo_is_written_through(tmp_path):
     """A FIFO was replaced by a regular file (and its reader never saw the data)."""
     fifo = tmp_path / "f"
     os.mkfifo(fifo)
     got: list[bytes] = []
-    reader = threading.Thread(target=_read_fifo, args=(fifo, got))
-    reader.start()
+    reader = _fifo_reader(fifo, got)
     try:
         atomic_write(fifo, _write(b"through the pipe" * 1000))
     finally:
-        if reader.is_alive():  # unblock the reader if the write went elsewhere
-            with open(fifo, "wb"):
-                pass
-        reader.join(10)
+        _finish_reader(reader, fifo)
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
     assert got == [b"through the pipe" * 1000]
     assert _leftovers(tmp_path) == []
@@ -189,10 +205,11 @@ def test_symlink_to_a_fifo(tmp_path):
     os.mkfifo(fifo)
     (tmp_path / "link").symlink_to("f")
     got: list[bytes] = []
-    reader = threading.Thread(target=_read_fifo, args=(fifo, got))
-    reader.start()
-    atomic_write(tmp_path / "link", _write(b"abc"))
-    reader.join(10)
+    reader = _fifo_reader(fifo, got)
+    try:
+        atomic_write(tmp_path / "link", _write(b"abc"))
+    finally:
+        _finish_reader(reader, fifo)
     assert got == [b"abc"] and (tmp_path / "link").is_symlink() and stat.S_ISFIFO(os.lstat(fifo).st_mode)
 
 
@@ -219,16 +236,17 @@ def test_write_through_writer_that_seeks(tmp_path):
     fifo = tmp_path / "f"
     os.mkfifo(fifo)
     got: list[bytes] = []
-    reader = threading.Thread(target=_read_fifo, args=(fifo, got))
-    reader.start()
+    reader = _fifo_reader(fifo, got)
 
     def seeking(fh):
         fh.write(b"xxxx-tail")
         fh.seek(0)
         fh.write(b"head")
 
-    atomic_write(fifo, seeking)
-    reader.join(10)
+    try:
+        atomic_write(fifo, seeking)
+    finally:
+        _finish_reader(reader, fifo)
     assert got == [b"head-tail"]
 
 

@@ -31,6 +31,10 @@ def test_signatures_are_scale_invariant(humans, normalize):
     bp = [0, 10, 200]
     a = signatures(lm, bp, normalize=normalize)
     b = signatures((lm.vertices * 3.5, lm.faces), bp, normalize=normalize)
+    # the scaled copy rounds apart: the pair counts agree because no pair lies within
+    # rounding of zero persistence, where one computation could keep it and the other not
+    finite = np.isfinite(a.pairs[:, 1])
+    assert np.diff(a.pairs[finite], axis=1).min() > 1e-9 * np.abs(a.pairs[finite]).max()
     assert np.array_equal(a.offsets, b.offsets)
     assert np.allclose(a.pairs, b.pairs)
     raw = MeshGraph(lm.mesh).diagrams(bp)

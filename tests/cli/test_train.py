@@ -106,9 +106,20 @@ def test_staged_fit_and_predict_equal_fit_and_predict(labelled_humanoids):
     _, meshes = labelled_humanoids
     args = argparse.Namespace(quiet=True)
     train, target = library_training(meshes[:2]), meshes[2].mesh
-    for options in ({}, {"neighbourhood": ()}):  # without averages, fit signs only the sample
+    for options in ({}, {"neighbourhood": ()}):
         ours = staged.fit(args, fast_segmenter(random_state=4, **options), train, ["a", "b"])
         theirs = fast_segmenter(random_state=4, **options).fit(train)
         for a, b in zip(ours.train_vertices_, theirs.train_vertices_):
             np.testing.assert_array_equal(a, b)
-        np.testing.assert_array_equal(staged.predict(args, ours, target), theirs.predict(target))
+        pred = staged.predict(args, ours, target)
+        if options:
+            # without averages, fit signs only the sampled vertices: their per-vertex columns
+            # come from batches of another size, which BLAS may round apart in the last bit
+            # (a tree's split can move): the library's route that signs whole meshes is the
+            # same numbers, fit's agrees on all but a few vertices
+            whole = fast_segmenter(random_state=4, **options).fit_prepared(
+                [theirs.prepare(m) for m in train], [m.vertex_labels for m in train])
+            np.testing.assert_array_equal(pred, whole.predict(target))
+            assert np.mean(pred == theirs.predict(target)) > 0.99
+        else:  # fit signs every vertex itself: the same numbers
+            np.testing.assert_array_equal(pred, theirs.predict(target))

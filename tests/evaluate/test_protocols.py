@@ -57,23 +57,35 @@ def test_leave_one_mesh_out_with_precomputed_diagrams(humans):
     assert c.scores[0].vertex_accuracy == pytest.approx(a.scores[0].vertex_accuracy)
 
 
+def _fit_on_whole_meshes(s, meshes, labels=None):
+    """``s`` fit as the protocols fit it: every mesh prepared whole, then ``fit_prepared``.
+    (Without neighbourhood averages ``fit`` signs only the sampled vertices: their per-vertex
+    columns are then computed in batches of another size, which BLAS may round apart in the
+    last bit; prepared whole, the rows are the same numbers.)"""
+    labels = [lm.vertex_labels for lm in meshes] if labels is None else labels
+    return clone(s).fit_prepared([s.prepare(lm) for lm in meshes], labels)
+
+
 @pytest.mark.parametrize("neighbourhood", [(1, 4), ()])
 def test_protocols_with_distance_profiles_match_fit_and_predict(humans, neighbourhood):
-    # the protocols compute each mesh's profiles once (from precomputed diagrams: apart; else
-    # with the signatures): the same predictions as fit + predict on the meshes
+    # the protocols compute each mesh's profiles once (from precomputed diagrams: apart, by
+    # the engine, bit for bit the signatures' own): the same predictions as fitting the
+    # training meshes and predicting the held-out one
     s = seg().set_params(distance_profile=5, neighbourhood=neighbourhood)
     diagrams = [MeshGraph(lm.mesh).diagrams() for lm in humans]
     for kw in ({}, {"diagrams": diagrams}):
         res = leave_one_mesh_out(humans, s, **kw)
         for i, score in enumerate(res.scores):
-            pred = clone(s).fit(humans[:i] + humans[i + 1:]).predict(humans[i])
+            pred = _fit_on_whole_meshes(s, humans[:i] + humans[i + 1:]).predict(humans[i])
             assert score.vertex_accuracy == vertex_accuracy(humans[i].vertex_labels, pred)
+            if neighbourhood and i == 0 and not kw:  # fit prepares every vertex itself: that route
+                assert np.array_equal(pred, clone(s).fit(humans[1:]).predict(humans[0]))
     w = within_mesh(humans[:1], s, train_fraction=0.1, random_state=0)
     n = humans[0].n_vertices
     train = np.sort(np.random.default_rng(0).choice(n, round(0.1 * n), replace=False))
     y = np.full(n, -1)
     y[train] = humans[0].vertex_labels[train]
-    pred = clone(s).set_params(train_size=1.0).fit([humans[0]], [y]).predict(humans[0])
+    pred = _fit_on_whole_meshes(s.set_params(train_size=1.0), humans[:1], [y]).predict(humans[0])
     test = np.setdiff1d(np.arange(n), train)
     assert w.scores[0].vertex_accuracy == vertex_accuracy(humans[0].vertex_labels[test], pred[test])
 

@@ -108,9 +108,14 @@ def test_branch_features_columns(body):
     assert np.all(B[:, 5] <= 1.0 + 1e-12)
     frame = gt.geometry.frame_features(g, tip, scale=D)[:, :3]
     np.testing.assert_allclose(B[:, :3], frame)
-    # rows of a subset are the rows of the whole
+    # rows of a subset are the rows of the whole: the same tips (exactly), their frame
+    # coordinates through a matrix product, which BLAS may round apart for another number of
+    # rows (OpenBLAS's Haswell kernels do for a single row)
     idx = np.array([5, 0, 333, 1200])
-    np.testing.assert_array_equal(branch_features(g, idx), B[idx])
+    sub = branch_features(g, idx)
+    np.testing.assert_array_equal(sub[:, 3:], B[idx, 3:])
+    np.testing.assert_allclose(sub[:, :3], B[idx, :3], rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(branch_features(g, [0])[0, :3], B[0, :3], rtol=1e-12, atol=1e-14)  # not bit for bit on Haswell
     # the same arm: all its vertices share their tip's columns
     arm = lm.vertex_labels == lm.part_names.index("hand")
     assert np.unique(B[arm, 3]).size <= 2

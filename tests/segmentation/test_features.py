@@ -82,7 +82,11 @@ def test_distance_profile_features(humans, neighbourhood, weights):
     b = fast(**kw).fit_signatures([signatures(m) for m in humans[:2]], [m.vertex_labels for m in humans[:2]],
                                   humans[:2])
     # fit/predict read the profiles off the diagrams' Dijkstra runs, fit_signatures and
-    # predict_proba_signatures compute them apart: the same numbers
+    # predict_proba_signatures compute them apart: the same numbers, bit for bit (the engine's
+    # runs are, and the other columns come from the same rows in batches of the same size)
+    np.testing.assert_array_equal(seg.features(seg.prepare(humans[2])),
+                                  seg.features(seg.prepare_signatures(signatures(humans[2]), humans[2])))
+    # so the two fits train on the same rows, and trees grown on the same rows are the same
     np.testing.assert_array_equal(seg.predict_proba(humans[2]),
                                   b.predict_proba_signatures(signatures(humans[2]), humans[2]))
     assert (seg.predict(humans[2]) == humans[2].vertex_labels).mean() > 0.7

@@ -433,11 +433,10 @@ def test_diagram_family_errors():
         stats.diagram_family(mesh, 5, sampling="poisson")
     with pytest.raises(TypeError, match="normalize must be True or False"):
         stats.diagram_family(mesh, 5, normalize="yes")
-    from geodesic_tda import Mesh
-
-    huge = Mesh(np.asarray(mesh.vertices) * 1e155, mesh.faces, name="huge")
-    with pytest.raises(ValueError, match=r"mesh 'huge' is too large for float64: its vertex areas overflow "
-                                         r"\(coordinates up to 1e\+155\); rescale it"):
+    # coordinates whose areas overflow: refused where the mesh is built (gt.Mesh's range check)
+    huge = (np.asarray(mesh.vertices) * 1e155, np.asarray(mesh.faces))
+    with pytest.raises(ValueError, match=r"vertices must have coordinates of magnitude at most 1e\+40, but vertex 0 "
+                                         r"is .* rescale the mesh"):
         stats.diagram_family(huge, 5)
 
 

@@ -4,12 +4,10 @@ from __future__ import annotations
 
 import re
 
-import numpy as np
 import pytest
 import trimesh
-from cli_helpers import assert_usage_error, run, write_off
+from cli_helpers import assert_usage_error, run
 
-import geodesic_tda as gt
 from geodesic_tda.cli.mmd import compare_files
 
 
@@ -49,7 +47,10 @@ def test_mmd_overflowing_mesh_is_one_clear_line(capsys, tmp_path):
     """Coordinates of 1e155: edge lengths and areas overflow. Refused in one line that names the
     mesh (once mesh validation checks the coordinate range, its message comes first)."""
     s = trimesh.creation.icosphere(subdivisions=2)
-    huge = write_off(tmp_path / "huge.off", gt.Mesh(np.asarray(s.vertices) * 1e155, np.asarray(s.faces)))
+    huge = tmp_path / "huge.off"  # by hand: gt.Mesh itself refuses such coordinates
+    huge.write_text("\n".join(["OFF", f"{len(s.vertices)} {len(s.faces)} 0"]
+                              + [" ".join(repr(float(x) * 1e155) for x in v) for v in s.vertices]
+                              + ["3 " + " ".join(str(int(i)) for i in f) for f in s.faces]) + "\n")
     line = assert_usage_error(capsys, ["mmd", huge, huge, "--basepoints", 10, "--permutations", 9], "huge")
     assert "NaN" not in line
 

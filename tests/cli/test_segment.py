@@ -152,22 +152,23 @@ def test_segment_checks_every_input_before_training(capsys, labelled_humanoids, 
     assert not out.exists() and not (tmp_path / "parts.xyz").exists()
 
 
-def test_segment_quiet_prints_the_accuracy_only(capsys, labelled_humanoids, tmp_path, terminal):
+def test_segment_quiet_prints_the_scores_only(capsys, labelled_humanoids, tmp_path, terminal):
     root, _ = labelled_humanoids
     base = ["segment", "--train", root / "0.off", "--predict", root / "2.off", "--truth", root / "2_labels.txt",
             "--train-size", 100]
     code, out, err = run(capsys, *base, "-o", tmp_path / "a.txt", "-q")
     assert code == 0, err
     assert err == ""
-    (line,) = out.splitlines()
+    line, rand_index = out.splitlines()  # the two results: the accuracies, the Rand Index error
     assert line.startswith("accuracy against 2_labels.txt: ")
+    assert rand_index.startswith("Rand Index error (the segmentation benchmark's, face-based): ")
     # without -q, on a terminal: the account of the work, and a bar for each long step: the
     # meshes signed for training counted, the classifier's fit by its name and time, the
     # prediction's two steps counted
     code, out, err = run(capsys, *base, "-o", tmp_path / "b.txt")
     assert code == 0, err
     assert "read 1 training mesh" in out and "trained on" in out and "written" in out
-    assert line in out
+    assert line in out and rand_index in out
     assert re.search(r"reading: .*0/2", err)
     assert re.search(r"signing training meshes: .*0/1", err)
     assert "fitting the classifier: " in err
@@ -238,7 +239,8 @@ def test_segment_model_saved_without_part_names(capsys, labelled_humanoids, tmp_
     from conftest import fast_segmenter
 
     root, meshes = labelled_humanoids
-    seg = fast_segmenter(train_size=100).fit(meshes[:1])
+    seg = fast_segmenter(train_size=100).fit([meshes[0].mesh], [meshes[0].vertex_labels])  # no names
+    assert not hasattr(seg, "part_names_")
     model = seg.save(tmp_path / "plain.model")
     vertices = tmp_path / "v.txt"
     code, out, err = run(capsys, "segment", "--model", model, "--predict", root / "2.off", "-o", tmp_path / "o.txt",
@@ -335,8 +337,8 @@ def test_segment_model_quiet_and_bars(capsys, labelled_humanoids, trained_model,
     code, out, err = run(capsys, *base, "-o", tmp_path / "a.txt", "-q")
     assert code == 0, err
     assert err == ""
-    (line,) = out.splitlines()
-    assert line.startswith("accuracy against 2_labels.txt: ")
+    line, rand_index = out.splitlines()
+    assert line.startswith("accuracy against 2_labels.txt: ") and rand_index.startswith("Rand Index error")
     code, out, err = run(capsys, *base, "-o", tmp_path / "b.txt")
     assert code == 0, err
     assert "read the model" in out and "trained on" not in out

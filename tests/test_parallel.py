@@ -200,6 +200,7 @@ def test_dask_local_cluster(meshes):
     with distributed.LocalCluster(
         n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
     ) as cluster, distributed.Client(cluster) as client:
+        client.wait_for_workers(2)  # both registered before the chunks go out (a loaded machine starts them late)
         got = compute_dataset(meshes, client=client, chunk_size=20, progress=False)
         _assert_same(got, expected)
         # both workers took part: each built and kept graphs

@@ -69,7 +69,12 @@ def test_empty_diagrams_match_gudhi(name):
     ref = getattr(G, name)()
     gudhi_quiet(ref, X, "fit")
     Y = [np.array([[0.0, 1.0]])]
-    close(est.transform(Y), gudhi_quiet(ref, Y, "transform"))
+    want = gudhi_quiet(ref, Y, "transform")
+    if name in ("Landscape", "Silhouette") and np.isnan(want).any():
+        # GUDHI 3.9 (the oldest the project allows) learns a NaN sample range from no points
+        # and answers NaN; later versions, and ours, evaluate on that empty range: zeros
+        want = np.zeros_like(want)
+    close(est.transform(Y), want)
 
 
 @pytest.mark.parametrize("name", VECTORIZERS)

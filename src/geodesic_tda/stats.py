@@ -710,14 +710,7 @@ def diagram_family(
         raise ValueError(f"n_basepoints must be at most the number of vertices ({nv}), got {k}")
     rng = as_rng(seed, "seed")
     if sampling == "area":
-        with np.errstate(over="ignore", invalid="ignore"):
-            w = mesh.vertex_areas()
-        if not np.isfinite(w).all():
-            which = f"mesh {mesh.name!r}" if mesh.name else "the mesh"
-            raise ValueError(
-                f"{which} is too large for float64: its vertex areas overflow (coordinates up to "
-                f"{float(np.abs(mesh.vertices).max()):.3g}); rescale it"
-            )
+        w = mesh.vertex_areas()  # finite: a Mesh's coordinates are at most 1e40 in magnitude
         if np.count_nonzero(w) < k:  # isolated or degenerate vertices: fall back to uniform
             w = np.ones(nv)
         basepoints = rng.choice(nv, size=k, replace=False, p=w / w.sum())

@@ -51,6 +51,27 @@ def test_train_options_reach_the_segmenter(capsys, labelled_humanoids, tmp_path)
             p["distance_profile"], p["local_shape"], p["random_state"]) == (80, False, False, 1.5, 0.0, 5, False, 11)
 
 
+def test_train_metric_split_and_size_options(capsys, labelled_humanoids, tmp_path):
+    root, _ = labelled_humanoids
+    model = tmp_path / "m.model"
+    code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q",
+                         "--metric", "fmm", "--split-regions", "--split-margin", 0.7, "--max-vertices", 600)
+    assert code == 0, err
+    p = load_segmenter(model).get_params(deep=False)
+    assert (p["metric"], p["split_regions"], p["split_margin"], p["max_vertices"]) == ("fmm", True, 0.7, 600)
+    default = VertexSegmenter().get_params(deep=False)
+    code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q")
+    assert code == 0, err
+    p = load_segmenter(model).get_params(deep=False)
+    for name in ("metric", "split_regions", "split_margin", "max_vertices"):
+        assert p[name] == default[name], name
+    good = ["train", "--train", root / "1.off", "-o", model]
+    assert_usage_error(capsys, [*good, "--split-margin", "0"], "argument --split-margin: must be a number in (0, 1]")
+    assert_usage_error(capsys, [*good, "--split-margin", "1.5"], "argument --split-margin")
+    assert_usage_error(capsys, [*good, "--metric", "exact"], "argument --metric: invalid choice")
+    assert_usage_error(capsys, [*good, "--max-vertices", "3"], "argument --max-vertices")
+
+
 def test_train_bad_arguments_write_nothing(capsys, labelled_humanoids, tmp_path, no_training):
     root, _ = labelled_humanoids
     model = tmp_path / "m.model"

@@ -34,6 +34,7 @@ __all__ = [
     "nonnegative_int",
     "nonnegative_float",
     "probability",
+    "unit_float",
     "vertex_budget",
     "threads",
     "existing_file",
@@ -173,6 +174,17 @@ def probability(text: str) -> float:
         raise argparse.ArgumentTypeError(f"must be a number in (0, 1), got {text!r}") from None
     if not 0.0 < v < 1.0:
         raise argparse.ArgumentTypeError(f"must be a number in (0, 1), got {text!r}")
+    return v
+
+
+def unit_float(text: str) -> float:
+    """An argparse type: a number in (0, 1]."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number in (0, 1], got {text!r}") from None
+    if not 0.0 < v <= 1.0:
+        raise argparse.ArgumentTypeError(f"must be a number in (0, 1], got {text!r}")
     return v
 
 

@@ -19,6 +19,7 @@ from .common import (
     load_mesh,
     nonnegative_float,
     positive_int,
+    unit_float,
     working,
 )
 
@@ -144,6 +145,19 @@ def add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--no-face-vote", dest="face_vote", action="store_false",
                    help="label vertices by their own probabilities, not through their faces' "
                         "(VertexSegmenter face_vote=False)")
+    p.add_argument("--split-regions", action="store_true",
+                   help="where a part has fewer regions than in the training meshes, cut its regions at "
+                        "their least confident neck (VertexSegmenter split_regions=True)")
+    p.add_argument("--split-margin", type=unit_float, metavar="M",
+                   help="how unsure (probability margin, 0 to 1) the vertices of a neck that "
+                        "--split-regions cuts may be (VertexSegmenter split_margin; default: the "
+                        "segmenter's, 0.5)")
+    p.add_argument("--metric", choices=("graph", "fmm"),
+                   help="geodesic distances along the edges (graph) or across the triangles by fast "
+                        "marching (fmm) (VertexSegmenter metric; default: the segmenter's, graph)")
+    p.add_argument("--max-vertices", type=int_at_least(4, 2**31 - 1), metavar="N",
+                   help="sign and classify a mesh of more than N vertices on a quadric-decimated copy of "
+                        "N vertices, post-processed on the mesh itself (VertexSegmenter max_vertices)")
 
 
 # the options of add_segmenter_options: (dest, flag, value when not given)
@@ -151,7 +165,9 @@ _OPTIONS = (("train_size", "--train-size", None), ("distance_profile", "--distan
             ("area_profile", "--no-area-profile", True), ("local_shape", "--no-local-shape", True),
             ("global_frame", "--no-global-frame", True), ("assign_regions", "--no-assign-regions", True),
             ("assign_branches", "--no-assign-branches", True), ("branch_layout", "--branch-layout", None),
-            ("crease", "--crease", None), ("face_vote", "--no-face-vote", True))
+            ("crease", "--crease", None), ("face_vote", "--no-face-vote", True),
+            ("split_regions", "--split-regions", False), ("split_margin", "--split-margin", None),
+            ("metric", "--metric", None), ("max_vertices", "--max-vertices", None))
 
 
 def segmenter_options_given(args) -> list[str]:
@@ -175,6 +191,11 @@ def make_segmenter(args):
         options["branch_layout"] = args.branch_layout
     if args.crease is not None:
         options["smoothing_crease"] = args.crease
+    if args.split_regions:
+        options["split_regions"] = True
+    for name in ("split_margin", "metric", "max_vertices"):
+        if getattr(args, name) is not None:
+            options[name] = getattr(args, name)
     return VertexSegmenter(**options)
 
 

@@ -16,7 +16,7 @@ from importlib import import_module as _import_module
 from importlib import metadata as _metadata
 
 from .diagrams import DiagramSet
-from .mesh import Mesh, as_mesh, load_mesh
+from .mesh import Mesh, MeshFileWarning, as_mesh, load_mesh
 from .persistence import MeshGraph, SeveralComponentsWarning, geodesic_diagrams
 
 try:
@@ -65,6 +65,7 @@ _MOVED = {"shape": "geometry.shape", "branches": "geometry.branches"}
 __all__ = [
     "DiagramSet",
     "Mesh",
+    "MeshFileWarning",
     "MeshGraph",
     "SeveralComponentsWarning",
     "as_mesh",

@@ -178,6 +178,8 @@ def whole_job(lm, seg) -> dict:
     t["features (vectorize, neighbourhood)"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     P = seg.classify(X)
+    if prepared.vertex_map is not None:  # max_vertices: rows of a decimated copy, to every vertex
+        P = P[prepared.vertex_map]
     t["classify"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     labels = seg.postprocess(graph, P).argmax(axis=1)
@@ -188,6 +190,7 @@ def whole_job(lm, seg) -> dict:
     t["predict() end to end"] = time.perf_counter() - t0
     assert np.array_equal(pred, seg.classes_[labels])
     return {"mesh": f"{lm.category} {lm.id}", "n_vertices": lm.n_vertices,
+            "signed_vertices": int(prepared.graph.n_vertices) if prepared.graph is not None else lm.n_vertices,
             "accuracy": float((pred == lm.vertex_labels).mean()), "seconds": t}
 
 

@@ -283,9 +283,16 @@ def _two_lobes(n=24):
 def test_split_regions_cuts_the_neck_only():
     from geodesic_tda.segmentation import region_counts, split_regions
 
+    from geodesic_tda import MeshGraph
+
     mesh, P, mid = _two_lobes()
     got = split_regions(mesh, P, [2, 1], min_size=0.1)
-    assert set(np.flatnonzero(got != 0)) <= set(np.flatnonzero(mid))  # only neck vertices move
+    edges = MeshGraph(*mesh).edges
+    near = mid.copy()  # the neck and one ring around it
+    near[edges[mid[edges[:, 0]] | mid[edges[:, 1]]].ravel()] = True
+    moved = got != 0
+    assert set(np.flatnonzero(moved)) <= set(np.flatnonzero(near))  # only the neck and its ring move
+    assert moved[mid].all() and moved[near & ~mid].all()  # the cut is three columns wide
     assert got[0] == 0
     assert (got[mid] == 1).any() and region_counts(mesh, got, 2, min_size=0.1)[0] == 2
     # nothing to do: the label already has its regions, or the neck is surer than max_margin

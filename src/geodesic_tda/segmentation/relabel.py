@@ -197,8 +197,9 @@ def split_regions(mesh: Any, proba: Any, counts: Any, *, min_size: float = 0.01,
     glasses joined across the bridge). In each of its regions, largest first, the vertices
     are taken away in the order of their margin (``proba`` of ``c`` minus the next label's),
     up to ``max_margin``, until what is left falls apart into two parts of at least
-    ``min_size``; then only the vertices taken away that join two such parts (the neck)
-    take their next label, and the rest keep ``c``. A region that does not fall apart under
+    ``min_size``; then only the vertices taken away that join two such parts (the neck),
+    with one ring of the region around them (so that the cut is wider than one vertex and
+    the faces carry it), take their next label, and the rest keep ``c``. A region that does not fall apart under
     ``max_margin`` is left as it is.
 
     Parameters
@@ -227,8 +228,8 @@ def split_regions(mesh: Any, proba: Any, counts: Any, *, min_size: float = 0.01,
     ...          [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(6)]
     ...          + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(6)])
     >>> P = np.array([[0.9, 0.1]] * 6 + [[0.55, 0.45]] * 2 + [[0.9, 0.1]] * 6)   # a neck in the middle
-    >>> split_regions(strip, P, [2, 1], min_size=0.2).tolist()  # label 0 should be two regions
-    [0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0]
+    >>> split_regions(strip, P, [2, 1], min_size=0.2).tolist()  # label 0 should be two regions: cut, with a ring
+    [0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0]
     """
     graph = as_graph(mesh)
     n = graph.n_vertices
@@ -274,8 +275,8 @@ def split_regions(mesh: Any, proba: Any, counts: Any, *, min_size: float = 0.01,
 
 def _neck(edges, region, margin, least, max_margin, n_steps):
     """The vertices of ``region`` that, taken away in the order of their margin, leave it in
-    two or more parts of at least ``least`` vertices: only those that join such parts; None
-    if no threshold up to ``max_margin`` splits it."""
+    two or more parts of at least ``least`` vertices: only those that join such parts, and
+    the region's vertices next to them; None if no threshold up to ``max_margin`` splits it."""
     inside = edges[region[edges[:, 0]] & region[edges[:, 1]]]
     values = margin[region]
     top = min(float(max_margin), float(values.max()))
@@ -297,7 +298,12 @@ def _neck(edges, region, margin, least, max_margin, n_steps):
         touch = taken[a] & kept[b] & big[np.maximum(part[b], 0)]
         pairs = np.unique(np.column_stack([piece[a[touch]], part[b[touch]]]), axis=0)
         necks = np.flatnonzero(np.bincount(pairs[:, 0], minlength=n_piece) >= 2)
-        return taken & np.isin(piece, necks)
+        neck = taken & np.isin(piece, necks)
+        # and one ring more inside the region, so that the cut is wider than one vertex: faces
+        # (the face vote, face-based scores) carry it
+        ring = np.zeros_like(neck)
+        ring[inside[neck[inside[:, 0]] | neck[inside[:, 1]]].ravel()] = True
+        return neck | (ring & region)
     return None
 
 

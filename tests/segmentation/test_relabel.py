@@ -281,9 +281,8 @@ def _two_lobes(n=24):
 
 
 def test_split_regions_cuts_the_neck_only():
-    from geodesic_tda.segmentation import region_counts, split_regions
-
     from geodesic_tda import MeshGraph
+    from geodesic_tda.segmentation import region_counts, split_regions
 
     mesh, P, mid = _two_lobes()
     got = split_regions(mesh, P, [2, 1], min_size=0.1)

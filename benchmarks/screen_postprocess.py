@@ -36,7 +36,8 @@ from geodesic_tda.datasets import load_labeled_psb  # noqa: E402
 from geodesic_tda.evaluate import prepare_cached, score_mesh  # noqa: E402
 
 RESULTS = bench.RESULTS
-FITTED = ("classes_", "region_counts_", "branch_counts_", "branch_purity_", "branch_layout_", "classifier_")
+FITTED = ("classes_", "region_counts_", "branch_counts_", "branch_purity_", "branch_layout_", "exclusive_",
+          "classifier_")
 
 
 def raw_category(cat: str, args) -> list[dict]:
@@ -65,6 +66,8 @@ def raw_category(cat: str, args) -> list[dict]:
 def score_variant(cat: str, folds: list, params: dict, args) -> dict:
     from sklearn.dummy import DummyClassifier
 
+    from geodesic_tda.segmentation import checks, exclusive_labels
+
     meshes = {lm.id: lm for lm in load_labeled_psb(args.root, cat)}
     scores = []
     for f in folds:
@@ -72,6 +75,10 @@ def score_variant(cat: str, folds: list, params: dict, args) -> dict:
         seg = bench.segmenter(params, args.n_jobs)
         for k, v in f["state"].items():
             setattr(seg, k, v)
+        if "exclusive_" not in f["state"]:  # raw probabilities saved before merge_exclusive: from the fold's meshes
+            classes = f["state"]["classes_"]
+            seg.exclusive_ = exclusive_labels([checks.class_index(classes, m.vertex_labels)
+                                               for m in meshes.values() if m.id != lm.id], classes.size)
         seg.classifier_ = DummyClassifier()  # post-processing needs a fitted segmenter, not its classifier
         Q = seg.postprocess(lm, f["proba"])
         scores.append(score_mesh(lm, seg.classes_[Q.argmax(axis=1)], None, str(lm.id)))

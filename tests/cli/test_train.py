@@ -55,15 +55,17 @@ def test_train_metric_split_and_size_options(capsys, labelled_humanoids, tmp_pat
     root, _ = labelled_humanoids
     model = tmp_path / "m.model"
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q",
-                         "--metric", "fmm", "--split-regions", "--split-margin", 0.7, "--max-vertices", 600)
+                         "--metric", "fmm", "--no-split-regions", "--split-margin", 0.7, "--max-vertices", 600,
+                         "--no-merge-exclusive")
     assert code == 0, err
     p = load_segmenter(model).get_params(deep=False)
-    assert (p["metric"], p["split_regions"], p["split_margin"], p["max_vertices"]) == ("fmm", True, 0.7, 600)
+    assert (p["metric"], p["split_regions"], p["split_margin"], p["max_vertices"], p["merge_exclusive"]) == \
+        ("fmm", False, 0.7, 600, False)
     default = VertexSegmenter().get_params(deep=False)
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q")
     assert code == 0, err
     p = load_segmenter(model).get_params(deep=False)
-    for name in ("metric", "split_regions", "split_margin", "max_vertices"):
+    for name in ("metric", "split_regions", "split_margin", "max_vertices", "merge_exclusive"):
         assert p[name] == default[name], name
     good = ["train", "--train", root / "1.off", "-o", model]
     assert_usage_error(capsys, [*good, "--split-margin", "0"], "argument --split-margin: must be a number in (0, 1]")

@@ -383,3 +383,23 @@ def test_segmenter_split_regions_step(humans):
     np.testing.assert_allclose(np.sort(P, axis=1), np.sort(Q, axis=1), rtol=0, atol=1e-12)
     with pytest.raises(ValueError, match=r"split_margin must be a number in \(0, 1\]"):
         fast(split_regions=True, split_margin=0.0).fit(humans[:1])
+
+
+def test_segmenter_merges_exclusive_names(humans):
+    # two training meshes name the upper arm differently (class 2 on one, a new class 8 on
+    # the other): the two names never occur together, so a prediction has at most one
+    train = [humans[0], humans[1]]
+    y0 = train[0].vertex_labels.copy()
+    y1 = train[1].vertex_labels.copy()
+    y1[y1 == 2] = 8
+    seg = fast().fit([t.mesh for t in train], [y0, y1])
+    assert seg.exclusive_[list(seg.classes_).index(2), list(seg.classes_).index(8)]
+    assert seg.acting_steps()[0] == "exclusive"
+    pred = seg.predict(humans[2].mesh)
+    assert not ({2, 8} <= set(np.unique(pred).tolist()))
+    plain = fast(merge_exclusive=False).fit([t.mesh for t in train], [y0, y1])
+    assert "exclusive" not in plain.acting_steps() and not hasattr(plain, "exclusive_")
+    # consistent names: nothing exclusive, the step does not act
+    assert "exclusive" not in fast().fit(humans[:2]).acting_steps()
+    with pytest.raises(TypeError, match="merge_exclusive must be True or False"):
+        fast(merge_exclusive="yes").fit(humans[:1])

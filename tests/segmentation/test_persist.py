@@ -42,7 +42,7 @@ def versions(**changed):
 
 
 def header(**changed):
-    h = {"format": "geodesic-tda segmenter", "format_version": 1, "versions": versions(),
+    h = {"format": "geodesic-tda segmenter", "format_version": 2, "versions": versions(),
          "class": "geodesic_tda.segmentation.estimator.VertexSegmenter", "classes": [0, 1], "n_features": 3}
     h.update(changed)
     return h
@@ -144,7 +144,8 @@ def test_round_trip_of_custom_vectorizer_and_classifier(humans, small, tmp_path)
 
 
 def test_round_trip_of_the_default_classifier_and_extra_attributes(humans, small, tmp_path):
-    seg = VertexSegmenter(train_size=200, random_state=3, n_jobs=1, assign_regions=False, neighbourhood=())
+    seg = VertexSegmenter(train_size=200, random_state=3, n_jobs=1, assign_regions=False, split_regions=False,
+                          neighbourhood=())
     seg.fit(humans[:2])
     seg.part_names_ = humans[0].part_names  # set by geodesic-tda train
     before = seg.predict_proba(small)
@@ -157,7 +158,7 @@ def test_round_trip_of_the_default_classifier_and_extra_attributes(humans, small
 
 def test_header_is_read_without_unpickling(fitted, model_file):
     h = read_model_header(model_file)
-    assert h["format"] == "geodesic-tda segmenter" and h["format_version"] == 1
+    assert h["format"] == "geodesic-tda segmenter" and h["format_version"] == 2
     assert h["versions"] == versions()
     assert h["class"] == "geodesic_tda.segmentation.estimator.VertexSegmenter"
     assert h["classes"] == fitted.classes_.tolist() and h["n_features"] == fitted.n_features_
@@ -168,7 +169,7 @@ def test_header_is_read_without_unpickling(fitted, model_file):
 
 def test_the_module_constants_are_the_documented_layout():
     assert persist.MAGIC == MAGIC
-    assert persist.FORMAT == "geodesic-tda segmenter" and persist.FORMAT_VERSION == 1
+    assert persist.FORMAT == "geodesic-tda segmenter" and persist.FORMAT_VERSION == 2
     # the class is named, not imported (the module sits below the estimator): the name must be right
     assert persist.SEGMENTER_CLASS == f"{VertexSegmenter.__module__}.{VertexSegmenter.__qualname__}"
 
@@ -270,9 +271,9 @@ def test_load_refuses_truncated_and_damaged_files(model_file, tmp_path):
 def test_load_refuses_other_formats_and_versions_before_unpickling(tmp_path):
     # garbage where the pickle should be: every refusal below comes before unpickling it
     garbage = b"\x80\x05this is not a pickle"
-    with pytest.raises(ModelVersionError, match="model of format version 2; this geodesic-tda .* reads format "
-                                                "version 1: load it with the geodesic-tda that saved it \\(9.9\\)"):
-        load_segmenter(write_model_file(tmp_path / "f2.model", header(format_version=2,
+    with pytest.raises(ModelVersionError, match="model of format version 1; this geodesic-tda .* reads format "
+                                                "version 2: load it with the geodesic-tda that saved it \\(9.9\\)"):
+        load_segmenter(write_model_file(tmp_path / "f1.model", header(format_version=1,
                                                                       versions=versions(geodesic_tda="9.9")), garbage))
     with pytest.raises(ModelFormatError, match="holds a 'geodesic-tda transfer', not a 'geodesic-tda segmenter'"):
         load_segmenter(write_model_file(tmp_path / "t.model", header(format="geodesic-tda transfer"), garbage))

@@ -336,3 +336,76 @@ def test_split_regions_errors(humans):
         split_regions(lm, P, [1, 1], max_margin=2)
     with pytest.raises(ValueError, match="n_steps must be an int >= 1"):
         split_regions(lm, P, [1, 1], n_steps=0)
+
+
+def _exclusive_brute(labels, k):
+    """Pairs of classes that each label some mesh but no mesh together, by loops."""
+    ex = np.zeros((k, k), dtype=bool)
+    for c in range(k):
+        for d in range(k):
+            has_c = [c in set(np.asarray(y).tolist()) for y in labels]
+            has_d = [d in set(np.asarray(y).tolist()) for y in labels]
+            ex[c, d] = c != d and any(has_c) and any(has_d) and not any(a and b for a, b in zip(has_c, has_d))
+    return ex
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_exclusive_labels_against_loops(seed):
+    from geodesic_tda.segmentation import exclusive_labels
+
+    rng = np.random.default_rng(seed)
+    k = 5
+    labels = [rng.choice(rng.choice(np.arange(-1, k), size=rng.integers(1, 4), replace=False), size=rng.integers(0, 30))
+              for _ in range(rng.integers(1, 6))]
+    got = exclusive_labels(labels, k)
+    assert got.dtype == np.bool_ and got.shape == (k, k)
+    np.testing.assert_array_equal(got, _exclusive_brute(labels, k))
+    assert (got == got.T).all() and not got.diagonal().any()
+
+
+def test_exclusive_labels_errors():
+    from geodesic_tda.segmentation import exclusive_labels
+
+    with pytest.raises(ValueError, match="n_classes must be an int >= 1"):
+        exclusive_labels([[0]], 0)
+    with pytest.raises(ValueError, match=r"labels must lie in \[-1, 2\)"):
+        exclusive_labels([[0, 2]], 2)
+    with pytest.raises(ValueError, match=r"labels\[1\] must be a 1-d array of class indices"):
+        exclusive_labels([[0], [0.5]], 2)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_merge_exclusive_invariants(seed):
+    from geodesic_tda.segmentation import merge_exclusive
+
+    rng = np.random.default_rng(seed)
+    n, k = 40, 5
+    P = rng.dirichlet(np.ones(k), size=n)
+    ex = rng.random((k, k)) < 0.4
+    ex = (ex | ex.T) & ~np.eye(k, dtype=bool)
+    Q = merge_exclusive(P, ex)
+    np.testing.assert_allclose(Q.sum(axis=1), P.sum(axis=1), rtol=0, atol=1e-12)  # rows keep their sums
+    alive = Q.sum(axis=0) > 0
+    assert not (ex & alive[:, None] & alive[None, :]).any()  # no two exclusive classes left together
+    for c in np.flatnonzero(~alive):  # a folded class went to an exclusive one that survived or folded on
+        assert ex[c].any()
+    # each surviving column is its own plus whole columns of classes folded into it
+    for d in np.flatnonzero(alive):
+        extra = Q[:, d] - P[:, d]
+        assert (extra >= -1e-12).all()
+    np.testing.assert_array_equal(merge_exclusive(P, np.zeros((k, k), dtype=bool)), P)  # nothing exclusive
+
+
+def test_merge_exclusive_folds_the_smaller_into_the_larger():
+    from geodesic_tda.segmentation import merge_exclusive
+
+    P = np.array([[0.7, 0.2, 0.1], [0.1, 0.3, 0.6], [0.2, 0.1, 0.7]])
+    ex = np.zeros((3, 3), dtype=bool)
+    ex[0, 1] = ex[1, 0] = True  # mass: 1.0, 0.6, 1.4 -> class 1 into class 0
+    np.testing.assert_allclose(merge_exclusive(P, ex), [[0.9, 0.0, 0.1], [0.4, 0.0, 0.6], [0.3, 0.0, 0.7]])
+    with pytest.raises(ValueError, match=r"exclusive must be a \(3, 3\) bool array"):
+        merge_exclusive(P, ex[:2])
+    with pytest.raises(ValueError, match=r"exclusive must be a \(3, 3\) bool array"):
+        merge_exclusive(P, ex.astype(int))
+    with pytest.raises(ValueError, match="proba must be finite"):
+        merge_exclusive(np.full((2, 3), np.nan), ex)

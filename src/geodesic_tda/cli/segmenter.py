@@ -145,13 +145,15 @@ def add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--no-face-vote", dest="face_vote", action="store_false",
                    help="label vertices by their own probabilities, not through their faces' "
                         "(VertexSegmenter face_vote=False)")
-    p.add_argument("--split-regions", action="store_true",
-                   help="where a part has fewer regions than in the training meshes, cut its regions at "
-                        "their least confident neck (VertexSegmenter split_regions=True)")
+    p.add_argument("--no-split-regions", dest="split_regions", action="store_false",
+                   help="do not cut, where a part has fewer regions than in the training meshes, its "
+                        "regions at their least confident neck (VertexSegmenter split_regions=False)")
     p.add_argument("--split-margin", type=unit_float, metavar="M",
-                   help="how unsure (probability margin, 0 to 1) the vertices of a neck that "
-                        "--split-regions cuts may be (VertexSegmenter split_margin; default: the "
-                        "segmenter's, 0.5)")
+                   help="how unsure (probability margin, 0 to 1) the vertices of a neck that is cut "
+                        "may be (VertexSegmenter split_margin; default: the segmenter's, 0.5)")
+    p.add_argument("--no-merge-exclusive", dest="merge_exclusive", action="store_false",
+                   help="do not fold a part into one it never occurs beside on a training mesh (the same "
+                        "part under two names) (VertexSegmenter merge_exclusive=False)")
     p.add_argument("--metric", choices=("graph", "fmm"),
                    help="geodesic distances along the edges (graph) or across the triangles by fast "
                         "marching (fmm) (VertexSegmenter metric; default: the segmenter's, graph)")
@@ -166,7 +168,8 @@ _OPTIONS = (("train_size", "--train-size", None), ("distance_profile", "--distan
             ("global_frame", "--no-global-frame", True), ("assign_regions", "--no-assign-regions", True),
             ("assign_branches", "--no-assign-branches", True), ("branch_layout", "--branch-layout", None),
             ("crease", "--crease", None), ("face_vote", "--no-face-vote", True),
-            ("split_regions", "--split-regions", False), ("split_margin", "--split-margin", None),
+            ("split_regions", "--no-split-regions", True), ("split_margin", "--split-margin", None),
+            ("merge_exclusive", "--no-merge-exclusive", True),
             ("metric", "--metric", None), ("max_vertices", "--max-vertices", None))
 
 
@@ -191,8 +194,9 @@ def make_segmenter(args):
         options["branch_layout"] = args.branch_layout
     if args.crease is not None:
         options["smoothing_crease"] = args.crease
-    if args.split_regions:
-        options["split_regions"] = True
+    for name in ("split_regions", "merge_exclusive"):
+        if not getattr(args, name):
+            options[name] = False
     for name in ("split_margin", "metric", "max_vertices"):
         if getattr(args, name) is not None:
             options[name] = getattr(args, name)

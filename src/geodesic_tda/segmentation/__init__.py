@@ -55,7 +55,9 @@ from .persist import load_segmenter, save_segmenter
 from .relabel import (
     assign_regions,
     attach_branch_parts,
+    exclusive_labels,
     face_vote,
+    merge_exclusive,
     region_counts,
     remove_islands,
     split_regions,
@@ -78,6 +80,8 @@ __all__ = [
     "remove_islands",
     "region_counts",
     "split_regions",
+    "exclusive_labels",
+    "merge_exclusive",
     "assign_regions",
     "face_vote",
     "assign_branches",

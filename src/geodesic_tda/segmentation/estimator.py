@@ -102,7 +102,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     branches : bool, default False
         Append the branch each vertex is on (7 columns;
         :func:`~geodesic_tda.geometry.branch_features`).
-    split_regions : bool, default False
+    merge_exclusive : bool, default True
+        First, fold the probability of a class into a class it never occurs beside on a
+        training mesh (:func:`~geodesic_tda.segmentation.merge_exclusive`, ``exclusive_``):
+        the same part named differently by the meshes' annotators.
+    split_regions : bool, default True
         After island removal, where a label has fewer regions than in the training meshes,
         cut its regions at their least confident neck (:func:`~geodesic_tda.segmentation.split_regions`):
         two parts of one label joined through a band the classifier was unsure of.
@@ -151,7 +155,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         When fit on LabeledMesh inputs (or set by ``geodesic-tda train``): the name of each
         class index.
     region_counts_ : ndarray
-        With ``assign_regions``: regions per class.
+        With ``assign_regions`` or ``split_regions``: regions per class.
+    exclusive_ : ndarray of bool
+        With ``merge_exclusive``: which pairs of classes no training mesh has together.
     branch_counts_, branch_purity_, branch_layout_ : ndarray, float, ndarray
         With ``assign_branches``: branches per class, how pure the training meshes'
         branches are, and :func:`~geodesic_tda.segmentation.branch_layout_model`.
@@ -189,7 +195,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
-                 metric="graph", split_regions=False, split_margin=0.5):
+                 metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -218,6 +224,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.metric = metric
         self.split_regions = split_regions
         self.split_margin = split_margin
+        self.merge_exclusive = merge_exclusive
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):
@@ -387,6 +394,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         index = [checks.class_index(self.classes_, y) for y in labels]
         if self.assign_regions or self.split_regions:
             self.region_counts_ = relabel.median_region_counts(graphs, index, self.classes_.size)
+        if self.merge_exclusive:
+            self.exclusive_ = relabel.exclusive_labels(index, self.classes_.size)
         if self.assign_branches:
             self.branch_counts_, self.branch_purity_, self.branch_layout_ = assignment.branch_model(
                 graphs, index, self.classes_.size)
@@ -532,6 +541,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         graph = as_graph(mesh, metric=self.metric)
         P = as_proba(proba, graph.n_vertices, self.classes_.size)
         steps = self.acting_steps()
+        if "exclusive" in steps:  # one name per part, as on each training mesh
+            P = relabel.merge_exclusive(P, self.exclusive_)
         if "branches" in steps:  # each branch's assigned label becomes its argmax before smoothing
             lab, branch, own = assignment.branch_assignment(
                 graph, P, self.branch_counts_, self.branch_layout_, self.branch_layout,
@@ -558,12 +569,13 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return Q
 
     def acting_steps(self) -> list:
-        """The post-processing steps that act, in order, from ``"branches"``, ``"smooth"``,
+        """The post-processing steps that act, in order, from ``"exclusive"``, ``"branches"``, ``"smooth"``,
         ``"islands"``, ``"split"``, ``"regions"``, ``"detached branch parts"``, ``"face vote"``
         (the branch steps only where the training meshes' branches are pure enough)."""
         check_is_fitted(self, "classifier_")
         branches = bool(self.assign_branches and self.branch_purity_ >= assignment.BRANCH_PURITY)
-        return ((["branches"] if branches else []) + ["smooth"] + (["islands"] if self.min_island else [])
+        exclusive = bool(self.merge_exclusive and self.exclusive_.any())
+        return ((["exclusive"] if exclusive else []) + (["branches"] if branches else []) + ["smooth"] + (["islands"] if self.min_island else [])
                 + (["split"] if self.split_regions else []) + (["regions"] if self.assign_regions else [])
                 + (["detached branch parts"] if branches else [])
                 + (["face vote"] if self.face_vote else []))
@@ -632,7 +644,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def _postprocessing(self) -> bool:
         return bool(checks.smoothing_method(self) != "none" or self.min_island or self.assign_regions or self.face_vote
-                    or self.split_regions
+                    or self.split_regions or self.merge_exclusive
                     or self.assign_branches)
 
     def _check_signatures(self, ds, name):

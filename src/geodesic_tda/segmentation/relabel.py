@@ -34,6 +34,8 @@ __all__ = [
     "median_region_counts",
     "assign_regions",
     "attach_branch_parts",
+    "exclusive_labels",
+    "merge_exclusive",
 ]
 
 
@@ -451,3 +453,86 @@ def attach_branch_parts(mesh: Any, labels: Any, branch: Any, branch_labels: Any,
         lab = np.where(new[comp] >= 0, new[comp], lab)
     return lab
 
+
+
+def exclusive_labels(labels: list, n_classes: int) -> np.ndarray:
+    """Which pairs of classes never occur on one mesh: ``(n_classes, n_classes)`` bool,
+    True for ``c != d`` both labelling some mesh of ``labels`` but never the same one.
+
+    Such classes are, as far as the training meshes tell, other names for one part (a
+    mechanical part's body annotated ``bigbox`` on some meshes and ``bigcylinder`` on
+    others), which :func:`merge_exclusive` reads.
+
+    Parameters
+    ----------
+    labels : list of array_like of int
+        Per mesh, a class index per vertex (``-1`` unlabelled).
+    n_classes : int
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import exclusive_labels
+    >>> exclusive_labels([[0, 0, 1], [0, 2, 2], [0, 1, -1]], 3).astype(int).tolist()
+    [[0, 0, 0], [0, 0, 1], [0, 1, 0]]
+    """
+    if isinstance(n_classes, bool) or not isinstance(n_classes, numbers.Integral) or n_classes < 1:
+        raise ValueError(f"n_classes must be an int >= 1, got {describe(n_classes)}")
+    present = np.zeros((len(labels), int(n_classes)), dtype=bool)
+    for i, y in enumerate(labels):
+        y = np.asarray(y)
+        if y.ndim != 1 or not (np.issubdtype(y.dtype, np.integer) or y.size == 0):
+            raise ValueError(f"labels[{i}] must be a 1-d array of class indices, got {describe(y)}")
+        y = as_class_labels(y, y.shape[0], int(n_classes))
+        present[i, y[y >= 0]] = True
+    seen = present.any(axis=0)
+    together = (present.T.astype(np.int64) @ present.astype(np.int64)) > 0
+    return ~together & seen[:, None] & seen[None, :]
+
+
+def merge_exclusive(proba: Any, exclusive: Any) -> np.ndarray:
+    """Probabilities with each class that has an exclusive class (:func:`exclusive_labels`)
+    of more probability mass over the mesh folded into the largest such one.
+
+    The mesh is predicted as one of the training meshes' annotations: a class never seen
+    beside another on a training mesh is not predicted beside it. Classes are taken in
+    increasing order of their total probability over the vertices; a class with an
+    exclusive, still unmerged class of larger mass gives its column to the largest of them
+    (ties: the lower index) and is zero from then on. Rows keep their sums.
+
+    Parameters
+    ----------
+    proba : array_like, shape (n_vertices, n_classes)
+    exclusive : array_like of bool, shape (n_classes, n_classes)
+
+    Returns
+    -------
+    ndarray of float64, shape (n_vertices, n_classes)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geodesic_tda.segmentation import merge_exclusive
+    >>> P = np.array([[0.5, 0.3, 0.2], [0.2, 0.1, 0.7], [0.6, 0.3, 0.1]])
+    >>> ex = np.array([[0, 0, 0], [0, 0, 1], [0, 1, 0]], dtype=bool)   # 1 and 2 never together
+    >>> merge_exclusive(P, ex).round(2).tolist()   # class 2 has more mass: class 1 folds into it
+    [[0.5, 0.0, 0.5], [0.2, 0.0, 0.8], [0.6, 0.0, 0.4]]
+    """
+    P = np.asarray(proba)
+    P = as_proba(P, P.shape[0] if P.ndim == 2 else -1, min_classes=1).copy()
+    k = P.shape[1]
+    ex = np.asarray(exclusive)
+    if ex.dtype != np.bool_ or ex.shape != (k, k):
+        raise ValueError(f"exclusive must be a ({k}, {k}) bool array (one row and column per class of proba), "
+                         f"got {describe(exclusive)}")
+    mass = P.sum(axis=0)
+    active = np.ones(k, dtype=bool)
+    for c in np.argsort(mass, kind="stable"):
+        into = np.flatnonzero(ex[c] & active & (mass > mass[c]))
+        if into.size:
+            d = into[np.argmax(mass[into])]
+            P[:, d] += P[:, c]
+            P[:, c] = 0.0
+            mass[d] += mass[c]
+            mass[c] = 0.0
+            active[c] = False
+    return P

@@ -534,9 +534,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def postprocess(self, mesh, proba) -> np.ndarray:
         """Stage 4: the classifier's probabilities of every vertex of ``mesh`` post-processed:
-        where :meth:`acting_steps` says so, one label per branch mixed in, smoothed, then
-        small islands, whole regions, detached branch parts and the face vote relabelled,
-        each relabelling by swapping two probabilities of a row."""
+        where :meth:`acting_steps` says so, classes no training mesh has together folded into
+        one, one label per branch mixed in, smoothed, then small islands, region splits, whole
+        regions, detached branch parts and the face vote relabelled, each relabelling by
+        swapping two probabilities of a row."""
         check_is_fitted(self, "classifier_")
         graph = as_graph(mesh, metric=self.metric)
         P = as_proba(proba, graph.n_vertices, self.classes_.size)

@@ -18,6 +18,7 @@ __all__ = [
     "as_rng",
     "as_proba",
     "as_class_labels",
+    "as_int_labels",
     "as_vertices",
     "COORDINATE_MAX",
     "EXTENT_MIN",
@@ -312,6 +313,16 @@ def as_proba(proba: Any, n_vertices: int, min_classes: int = 0) -> np.ndarray:
         raise ValueError(f"proba must be finite, got {P[row].tolist()} at row {row} "
                          f"({int(bad.any(axis=1).sum())} rows with NaN or inf)")
     return P
+
+
+def as_int_labels(x: Any, name: str) -> np.ndarray:
+    """``x`` as a 1-D int64 array of labels (integers, not booleans)."""
+    arr = np.asarray(x)
+    if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
+        raise TypeError(f"{name} must be integer labels, got {describe(arr)}")
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
+    return arr.astype(np.int64)
 
 
 def as_class_labels(labels: Any, n_vertices: int, n_classes: int) -> np.ndarray:

@@ -33,6 +33,7 @@ __all__ = [
     "positive_int",
     "nonnegative_int",
     "nonnegative_float",
+    "number_in_unit",
     "probability",
     "unit_float",
     "vertex_budget",
@@ -166,26 +167,26 @@ def nonnegative_float(text: str) -> float:
     return v
 
 
-def probability(text: str) -> float:
-    """An argparse type: a number in (0, 1)."""
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number in (0, 1), got {text!r}") from None
-    if not 0.0 < v < 1.0:
-        raise argparse.ArgumentTypeError(f"must be a number in (0, 1), got {text!r}")
-    return v
+def number_in_unit(*, closed: bool):
+    """An argparse type: a number in (0, 1), or in (0, 1] when ``closed``."""
+    expected = "(0, 1]" if closed else "(0, 1)"
+
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number in {expected}, got {text!r}") from None
+        if not (0.0 < v <= 1.0 if closed else 0.0 < v < 1.0):
+            raise argparse.ArgumentTypeError(f"must be a number in {expected}, got {text!r}")
+        return v
+
+    return parse
 
 
-def unit_float(text: str) -> float:
-    """An argparse type: a number in (0, 1]."""
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number in (0, 1], got {text!r}") from None
-    if not 0.0 < v <= 1.0:
-        raise argparse.ArgumentTypeError(f"must be a number in (0, 1], got {text!r}")
-    return v
+#: a number in (0, 1)
+probability = number_in_unit(closed=False)
+#: a number in (0, 1]
+unit_float = number_in_unit(closed=True)
 
 
 def vertex_budget(text: str) -> int | float:

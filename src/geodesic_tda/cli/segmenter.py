@@ -185,6 +185,7 @@ def make_segmenter(args):
     options = dict(random_state=args.seed, n_jobs=args.threads, assign_regions=args.assign_regions,
                    local_shape=args.local_shape, global_frame=args.global_frame,
                    assign_branches=args.assign_branches, face_vote=args.face_vote,
+                   split_regions=args.split_regions, merge_exclusive=args.merge_exclusive,
                    profile_weights="area" if args.area_profile else None)
     if args.train_size is not None:
         options["train_size"] = args.train_size
@@ -194,9 +195,6 @@ def make_segmenter(args):
         options["branch_layout"] = args.branch_layout
     if args.crease is not None:
         options["smoothing_crease"] = args.crease
-    for name in ("split_regions", "merge_exclusive"):
-        if not getattr(args, name):
-            options[name] = False
     for name in ("split_margin", "metric", "max_vertices"):
         if getattr(args, name) is not None:
             options[name] = getattr(args, name)

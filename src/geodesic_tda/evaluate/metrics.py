@@ -51,6 +51,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
+from .._validation import as_int_labels
 from .._validation import describe as _describe
 from ..datasets import vertex_to_face_labels
 from ..mesh import Mesh, as_mesh
@@ -72,18 +73,9 @@ __all__ = [
 ]
 
 
-def _labels(x: Any, name: str) -> np.ndarray:
-    arr = np.asarray(x)
-    if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
-        raise TypeError(f"{name} must be integer labels, got {_describe(arr)}")
-    if arr.ndim != 1:
-        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
-    return arr.astype(np.int64)
-
-
 def _pair(y_true, y_pred):
-    t = _labels(y_true, "y_true")
-    p = _labels(y_pred, "y_pred")
+    t = as_int_labels(y_true, "y_true")
+    p = as_int_labels(y_pred, "y_pred")
     if t.shape != p.shape:
         raise ValueError(f"y_true and y_pred must have the same length, got {t.size} and {p.size}")
     return t, p
@@ -109,7 +101,7 @@ def vertex_accuracy(y_true: Any, y_pred: Any, mask: Any = None) -> float:
                 raise ValueError(f"mask must have shape {t.shape}, got {m.shape}")
             sel = m
         else:
-            sel[_labels(m, "mask")] = True
+            sel[as_int_labels(m, "mask")] = True
         keep &= sel
     return float((t[keep] == p[keep]).mean()) if keep.any() else float("nan")
 
@@ -123,10 +115,10 @@ def face_accuracy(mesh: Any, face_labels: Any, vertex_pred: Any, mask: Any = Non
     faces outside ``mask`` (boolean over faces) when given.
     """
     m = as_mesh(mesh)
-    t = _labels(face_labels, "face_labels")
+    t = as_int_labels(face_labels, "face_labels")
     if t.size != m.n_faces:
         raise ValueError(f"face_labels must have one label per face ({m.n_faces}), got {t.size}")
-    p = _labels(vertex_pred, "vertex_pred")
+    p = as_int_labels(vertex_pred, "vertex_pred")
     if p.size != m.n_vertices:
         raise ValueError(f"vertex_pred must have one label per vertex ({m.n_vertices}), got {p.size}")
     fp = vertex_to_face_labels(m, p)

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from sklearn.base import clone
 
-from .._validation import as_rng
+from .._validation import as_int_labels, as_rng
 from .._validation import describe as _describe
 from ..cache import DiagramCache, cache_key, mesh_hash
 from ..datasets.labels import LabeledMesh, vertex_to_face_labels
@@ -50,15 +50,6 @@ __all__ = [
 ]
 
 
-
-
-def _labels(x: Any, name: str) -> np.ndarray:
-    arr = np.asarray(x)
-    if arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
-        raise TypeError(f"{name} must be integer labels, got {_describe(arr)}")
-    if arr.ndim != 1:
-        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
-    return arr.astype(np.int64)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -307,7 +298,7 @@ def score_mesh(lm: LabeledMesh, pred: Any, test: Any = None, name: str = "", tim
     segmentation metrics (``segmentation``) always cover every face: they compare whole
     segmentations.
     """
-    pred = _labels(pred, "pred")
+    pred = as_int_labels(pred, "pred")
     y = lm.vertex_labels
     if test is None:
         vmask = np.ones(lm.n_vertices, dtype=bool)

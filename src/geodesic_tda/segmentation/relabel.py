@@ -201,8 +201,8 @@ def split_regions(mesh: Any, proba: Any, counts: Any, *, min_size: float = 0.01,
     up to ``max_margin``, until what is left falls apart into two parts of at least
     ``min_size``; then only the vertices taken away that join two such parts (the neck),
     with one ring of the region around them (so that the cut is wider than one vertex and
-    the faces carry it), take their next label, and the rest keep ``c``. A region that does not fall apart under
-    ``max_margin`` is left as it is.
+    the faces carry it), take their next label, and the rest keep ``c``. A region that does
+    not fall apart under ``max_margin`` is left as it is.
 
     Parameters
     ----------
@@ -301,11 +301,11 @@ def _neck(edges, region, margin, least, max_margin, n_steps):
         pairs = np.unique(np.column_stack([piece[a[touch]], part[b[touch]]]), axis=0)
         necks = np.flatnonzero(np.bincount(pairs[:, 0], minlength=n_piece) >= 2)
         neck = taken & np.isin(piece, necks)
-        # and one ring more inside the region, so that the cut is wider than one vertex: faces
-        # (the face vote, face-based scores) carry it
-        ring = np.zeros_like(neck)
-        ring[inside[neck[inside[:, 0]] | neck[inside[:, 1]]].ravel()] = True
-        return neck | (ring & region)
+        # and one ring more inside the region (the ends of its edges at the neck), so that the
+        # cut is wider than one vertex: faces (the face vote, face-based scores) carry it
+        cut = neck.copy()
+        cut[inside[neck[inside[:, 0]] | neck[inside[:, 1]]].ravel()] = True
+        return cut
     return None
 
 

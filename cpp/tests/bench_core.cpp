@@ -3,7 +3,8 @@
 //   bench_core [nu nv | file.off] [threads]
 // Environment: REPS (best of, default 5), NBP (that many basepoints, evenly
 // strided, instead of all), MODE=d (distances only) or c
-// (diagrams only) to profile one side under callgrind.
+// (diagrams only) to profile one side under callgrind; METRIC=fmm for the
+// fast-marching metric.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "geodesic_tda/fmm.hpp"
 #include "geodesic_tda/graph.hpp"
 #include "geodesic_tda/persistence.hpp"
 
@@ -71,6 +73,8 @@ int main(int argc, char** argv) {
     auto t0 = std::chrono::steady_clock::now();
     gtda::MeshGraph g = gtda::build_mesh_graph(v.data(), static_cast<int64_t>(v.size() / 3), f.data(),
                                                static_cast<int64_t>(f.size() / 3), true);
+    if (const char* metric = std::getenv("METRIC"); metric && std::string(metric) == "fmm")
+        gtda::enable_fmm(g, v.data(), f.data(), static_cast<int64_t>(f.size() / 3));
     auto t1 = std::chrono::steady_clock::now();
     std::vector<int64_t> bps(static_cast<size_t>(g.n));
     std::iota(bps.begin(), bps.end(), 0);

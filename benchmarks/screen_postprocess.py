@@ -9,6 +9,11 @@ the defaults are always the first) is applied to the same raw probabilities, so 
 costs a post-processing pass per mesh, not a fit. Scores: per-vertex accuracy, area-weighted
 face accuracy and the benchmark's Rand Index error per category, as in bench_segmentation.
 
+``--choose NAME,NAME,...`` adds a row that picks, for each held-out mesh, the variant among
+those named with the lowest mean RI error over the category's other meshes: what an internal
+cross-validation over the nine training meshes would choose, approximately (their
+probabilities come from folds that trained on the held-out mesh too).
+
 Writes ``benchmarks/results/screen_postprocess.json`` and ``.md`` (variants accumulate).
 Run: ``python benchmarks/screen_postprocess.py --variant nocrease:smoothing_crease=0``.
 """
@@ -90,6 +95,20 @@ def score_variant(cat: str, folds: list, params: dict, args) -> dict:
             "per_mesh_vertex": [s.vertex_accuracy for s in scores]}
 
 
+def choose(report: dict, names: list[str], cat: str) -> dict:
+    """Per held-out mesh, the variant of ``names`` whose mean RI error over the other meshes
+    is lowest (ties: the earlier name), and that variant's scores of the held-out mesh."""
+    rows = [report["variants"][n]["categories"][cat] for n in names]
+    ri = np.array([r["per_mesh_ri"] for r in rows])
+    vertex = np.array([r["per_mesh_vertex"] for r in rows])
+    others = (ri.sum(axis=1, keepdims=True) - ri) / (ri.shape[1] - 1)
+    pick = np.argmin(np.round(others, 9), axis=0)
+    cols = np.arange(ri.shape[1])
+    return {"vertex_accuracy": float(vertex[pick, cols].mean()), "rand_index_error": float(ri[pick, cols].mean()),
+            "per_mesh_ri": ri[pick, cols].tolist(), "per_mesh_vertex": vertex[pick, cols].tolist(),
+            "vertex_min": float(vertex[pick, cols].min()), "chosen": [names[k] for k in pick]}
+
+
 def parse_variant(text: str) -> tuple[str, dict]:
     name, _, rest = text.partition(":")
     params = {}
@@ -133,6 +152,10 @@ def main(argv=None) -> int:
     p.add_argument("--raw", type=Path, default=Path("/tmp/geodesic_tda_screen_raw"))
     p.add_argument("--trees", type=int, default=100)
     p.add_argument("--n-jobs", type=int, default=2)
+    p.add_argument("--choose", metavar="NAME,NAME,...",
+                   help="also pick among these variants per held-out mesh by the other meshes' RI error")
+    p.add_argument("--choose-only", action="store_true",
+                   help="with --choose: from the variants already in the results, scoring nothing again")
     args = p.parse_args(argv)
     args.root = psb_root()
     if args.root is None:
@@ -143,13 +166,20 @@ def main(argv=None) -> int:
     variants = [("defaults", {})] + [parse_variant(v) for v in args.variant]
     for cat in args.categories.split(","):
         t0 = time.perf_counter()
-        folds = raw_category(cat, args)
-        for name, params in variants:
+        folds = [] if args.choose_only else raw_category(cat, args)
+        for name, params in [] if args.choose_only else variants:
             row = report["variants"].setdefault(name, {"params": params, "categories": {}})
             row["params"] = params
             row["categories"][cat] = r = score_variant(cat, folds, params, args)
             print(f"{cat:10s} {name:24s} vertex {r['vertex_accuracy']:.4f} (min {r['vertex_min']:.3f}) "
                   f"RI {r['rand_index_error']:.2f}  refs {bench.REFERENCES[cat]}", flush=True)
+        if args.choose:
+            names = args.choose.split(",")
+            label = "chosen among " + ", ".join(names)
+            row = report["variants"].setdefault(label, {"params": {"choose": names}, "categories": {}})
+            row["categories"][cat] = r = choose(report, names, cat)
+            print(f"{cat:10s} {label}: vertex {r['vertex_accuracy']:.4f} RI {r['rand_index_error']:.2f} "
+                  f"({', '.join(r['chosen'])})", flush=True)
         atomic_write(out, lambda fh: fh.write(json.dumps(report, indent=1).encode()))
         atomic_write(RESULTS / "screen_postprocess.md", lambda fh: fh.write(markdown(report).encode()))
         print(f"{cat}: {time.perf_counter() - t0:.0f} s", flush=True)

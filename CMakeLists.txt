@@ -27,9 +27,6 @@ target_include_directories(gtda_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/incl
 target_link_libraries(gtda_core PUBLIC Threads::Threads)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(gtda_core PRIVATE -Wall -Wextra -Wpedantic)
-  # sqrt without the errno check (a compare and a branch around every call in the
-  # fast-marching update); no code reads errno, and the values are the same
-  target_compile_options(gtda_core PRIVATE -fno-math-errno)
 endif()
 
 if(GTDA_BUILD_PYTHON)

@@ -59,7 +59,7 @@ class Builder {
         FmmStencils out;
         out.tri.assign(2 * g_.col.size(), FmmCorner{0.0f, 0.0f});
         out.masks.assign(n, 0);
-        std::vector<Listed> extra;  // laid out by vertex below
+        std::vector<std::pair<int32_t, FmmExtra>> extra;  // (vertex, update), laid out by vertex below
         reach = 0.0;
         // The updates of C from (C; P, Q), P and Q at pp and qp (unfolded
         // places for a virtual corner): at Q for when Q pops after P, at P
@@ -98,7 +98,7 @@ class Builder {
                     emit(c, a, d, av, dv, false);
                     emit(c, d, b, dv, bv, false);
                     const double len = norm(dv - cv);  // the virtual edge D -> C
-                    extra.push_back({d, {c, d}, FmmTriangle{len, {0.0f, 0.0f}}});
+                    extra.emplace_back(d, FmmExtra{c, -1, FmmTriangle{len, {0.0f, 0.0f}}});
                     reach = std::max(reach, len);
                 } else {
                     emit(c, a, b, av, bv, true);
@@ -106,26 +106,15 @@ class Builder {
             }
         }
         out.extra_row.assign(n + 1, 0);
-        for (const auto& e : extra) ++out.extra_row[static_cast<size_t>(e.at) + 1];
+        for (const auto& e : extra) ++out.extra_row[static_cast<size_t>(e.first) + 1];
         for (size_t v = 0; v < n; ++v) out.extra_row[v + 1] += out.extra_row[v];
-        out.ends.resize(extra.size());
         out.extra.resize(extra.size());
         std::vector<int64_t> fill(out.extra_row.begin(), out.extra_row.end() - 1);
-        for (const auto& e : extra) {
-            const auto k = static_cast<size_t>(fill[static_cast<size_t>(e.at)]++);
-            out.ends[k] = e.ends;
-            out.extra[k] = e.tri;
-        }
+        for (const auto& e : extra) out.extra[static_cast<size_t>(fill[static_cast<size_t>(e.first)]++)] = e.second;
         return out;
     }
 
   private:
-    struct Listed {  // an update listed at vertex `at`
-        int32_t at;
-        FmmEnds ends;
-        FmmTriangle tri;
-    };
-
     const MeshGraph& g_;
     std::vector<Vec> pos_;                       // internal order
     std::vector<std::array<int32_t, 3>> faces_;  // proper faces, internal indices
@@ -135,7 +124,7 @@ class Builder {
     // table when it is from a real face (s, other, c) of s's link (row of
     // <= 16), else in its list (a virtual corner's update never takes a
     // real face's place, even where the same three vertices make one).
-    void place(FmmStencils& out, std::vector<Listed>& extra, int32_t s, int32_t c,
+    void place(FmmStencils& out, std::vector<std::pair<int32_t, FmmExtra>>& extra, int32_t s, int32_t c,
                int32_t other, const FmmTriangle& t, bool real) const {
         const int64_t b = g_.row[static_cast<size_t>(s)], deg = g_.row[static_cast<size_t>(s) + 1] - b;
         if (real && deg <= 16) {
@@ -158,7 +147,7 @@ class Builder {
                 return;
             }
         }
-        extra.push_back({s, {c, other}, t});
+        extra.emplace_back(s, FmmExtra{c, other, t});
     }
 
     static uint64_t key(int32_t a, int32_t b) {

@@ -61,13 +61,12 @@ struct FmmTriangle {
     FmmCorner c;
 };
 
-// The corners of an update kept in a list at B: (C; A, B) with C = `target`
-// and A = `other`, or, with other = B itself, a virtual edge B -> C (its
-// length in the FmmTriangle's `half`). Apart from the geometry, as the
-// choice of the updates to make reads only these.
-struct FmmEnds {
+// An update kept in a list: (C; A, B) with A = `other`, or with other = -1 a
+// virtual edge B -> C of length tri.half.
+struct FmmExtra {
     int32_t target;
     int32_t other;
+    FmmTriangle tri;
 };
 
 struct FmmStencils {
@@ -78,11 +77,9 @@ struct FmmStencils {
     // |AB| is the edge's length (g.w), read with it.
     std::vector<FmmCorner> tri;
     std::vector<uint32_t> masks;
-    // Every other update at v: k in [extra_row[v], extra_row[v + 1]), its
-    // corners ends[k] and its geometry extra[k].
+    // Every other update at v: extra[extra_row[v] .. extra_row[v + 1]).
     std::vector<int64_t> extra_row;
-    std::vector<FmmEnds> ends;
-    std::vector<FmmTriangle> extra;
+    std::vector<FmmExtra> extra;
     int64_t n_obtuse = 0;  // obtuse corners of proper faces
     int64_t n_split = 0;   // ... of which split by an unfolded corner
 };
@@ -102,7 +99,7 @@ inline double fmm_update(double half, FmmCorner t, double da, double db) {
     const double q = static_cast<double>(t.q0) + m;  // C's coordinate - S's
     const double h = hs + hc;                         // > 0
     // SC meets the axis at q hs / h - m: inside the segment?
-    const bool through = (hs2 >= 0.0) & (std::fabs(q * hs - m * h) <= half * h);  // & : no branch
+    const bool through = hs2 >= 0.0 && std::fabs(q * hs - m * h) <= half * h;
     const double d = std::max(std::sqrt(q * q + h * h), db);
     // through ? d : inf, as bit operations (compilers branch on the ternary)
     uint64_t bits, inf;
@@ -141,7 +138,7 @@ class FmmRelax {
             __builtin_prefetch(t + 64);
             __builtin_prefetch(g.col.data() + nx);
             __builtin_prefetch(g.w.data() + nx);
-            __builtin_prefetch(st_->ends.data() + st_->extra_row[next]);
+            __builtin_prefetch(st_->extra.data() + st_->extra_row[next]);
         }
         if (deg <= 64) {  // improved and unfinished neighbours as bit masks
             uint64_t improved = 0, open = 0;
@@ -214,27 +211,26 @@ class FmmRelax {
     std::vector<int32_t> fire_;  // extras(): the updates to make
 
     // The listed updates of v whose target is unfinished and whose other
-    // corner is final (v itself, for a virtual edge: it is, as it pops):
-    // picked without a branch (as good as random), then made.
+    // corner is final: picked without a branch (as good as random), then made.
     template <class Enqueue>
-    __attribute__((always_inline)) inline void extras(int32_t v, double dv, Node* nd, Enqueue& enqueue) {
+    void extras(int32_t v, double dv, Node* nd, Enqueue& enqueue) {
         const int64_t lo = st_->extra_row[static_cast<size_t>(v)], hi = st_->extra_row[static_cast<size_t>(v) + 1];
         if (lo == hi) return;
-        const FmmEnds* e = st_->ends.data() + lo;
+        const FmmExtra* e = st_->extra.data() + lo;
         const size_t count = static_cast<size_t>(hi - lo);
         if (fire_.size() < count) fire_.resize(count);
         int32_t* fire = fire_.data();
         size_t n_fire = 0;
         for (size_t k = 0; k < count; ++k) {
+            const int32_t o = e[k].other;
+            const bool ready = (o < 0) | (nd[o < 0 ? v : o].open == 0);  // v itself is finished
             fire[n_fire] = static_cast<int32_t>(k);
-            n_fire += static_cast<size_t>((nd[e[k].other].open == 0) & (nd[e[k].target].open != 0));
+            n_fire += static_cast<size_t>(ready & (nd[e[k].target].open != 0));
         }
-        const FmmTriangle* geo = st_->extra.data() + lo;
         for (size_t k = 0; k < n_fire; ++k) {
-            const FmmEnds x = e[fire[k]];
-            const FmmTriangle& tri = geo[fire[k]];
+            const FmmExtra& x = e[fire[k]];
             Node& nc = nd[x.target];
-            const double t = x.other != v ? fmm_update(tri, nd[x.other].d, dv) : dv + tri.half;
+            const double t = x.other >= 0 ? fmm_update(x.tri, nd[x.other].d, dv) : dv + x.tri.half;
             if (t < nc.d) {
                 nc.d = t;
                 enqueue(x.target);

@@ -104,9 +104,10 @@ def choose(report: dict, names: list[str], cat: str) -> dict:
     others = (ri.sum(axis=1, keepdims=True) - ri) / (ri.shape[1] - 1)
     pick = np.argmin(np.round(others, 9), axis=0)
     cols = np.arange(ri.shape[1])
-    return {"vertex_accuracy": float(vertex[pick, cols].mean()), "rand_index_error": float(ri[pick, cols].mean()),
-            "per_mesh_ri": ri[pick, cols].tolist(), "per_mesh_vertex": vertex[pick, cols].tolist(),
-            "vertex_min": float(vertex[pick, cols].min()), "chosen": [names[k] for k in pick]}
+    ri, vertex = ri[pick, cols], vertex[pick, cols]
+    return {"vertex_accuracy": float(vertex.mean()), "rand_index_error": float(ri.mean()),
+            "per_mesh_ri": ri.tolist(), "per_mesh_vertex": vertex.tolist(),
+            "vertex_min": float(vertex.min()), "chosen": [names[k] for k in pick]}
 
 
 def parse_variant(text: str) -> tuple[str, dict]:
@@ -166,13 +167,14 @@ def main(argv=None) -> int:
     variants = [("defaults", {})] + [parse_variant(v) for v in args.variant]
     for cat in args.categories.split(","):
         t0 = time.perf_counter()
-        folds = [] if args.choose_only else raw_category(cat, args)
-        for name, params in [] if args.choose_only else variants:
-            row = report["variants"].setdefault(name, {"params": params, "categories": {}})
-            row["params"] = params
-            row["categories"][cat] = r = score_variant(cat, folds, params, args)
-            print(f"{cat:10s} {name:24s} vertex {r['vertex_accuracy']:.4f} (min {r['vertex_min']:.3f}) "
-                  f"RI {r['rand_index_error']:.2f}  refs {bench.REFERENCES[cat]}", flush=True)
+        if not args.choose_only:
+            folds = raw_category(cat, args)
+            for name, params in variants:
+                row = report["variants"].setdefault(name, {"params": params, "categories": {}})
+                row["params"] = params
+                row["categories"][cat] = r = score_variant(cat, folds, params, args)
+                print(f"{cat:10s} {name:24s} vertex {r['vertex_accuracy']:.4f} (min {r['vertex_min']:.3f}) "
+                      f"RI {r['rand_index_error']:.2f}  refs {bench.REFERENCES[cat]}", flush=True)
         if args.choose:
             names = args.choose.split(",")
             label = "chosen among " + ", ".join(names)

@@ -454,7 +454,6 @@ def attach_branch_parts(mesh: Any, labels: Any, branch: Any, branch_labels: Any,
     return lab
 
 
-
 def exclusive_labels(labels: list, n_classes: int) -> np.ndarray:
     """Which pairs of classes never occur on one mesh: ``(n_classes, n_classes)`` bool,
     True for ``c != d`` both labelling some mesh of ``labels`` but never the same one.

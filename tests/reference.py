@@ -304,3 +304,78 @@ def assert_argmax_off_ties(got, scores, rtol: float = 1e-9, max_ties: int = 0, w
     top = scores[rows].max(axis=1)
     chosen = scores[rows, got[rows]]
     assert (chosen >= top - rtol * np.maximum(np.abs(top), 1.0)).all(), f"a near-tied row took a worse column{label}"
+
+
+def face_patches(vertices, faces, angle: float) -> np.ndarray:
+    """The patches between sharp edges, by hand: faces joined across each edge with exactly two
+    face sides (sides with a repeated corner skipped) whose faces both have an area and whose
+    unit normals (the second's flipped when the two run along the edge in the same direction)
+    have a dot product >= cos(angle); a union-find over the faces, each patch numbered in the
+    order of its first face."""
+    v = np.asarray(vertices, dtype=np.float64)
+    faces = [tuple(int(i) for i in f) for f in faces]
+    parent = list(range(len(faces)))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    sides: dict = {}
+    for k, f in enumerate(faces):
+        for j in range(3):
+            a, b = f[j], f[(j + 1) % 3]
+            if a != b:
+                sides.setdefault((min(a, b), max(a, b)), []).append((k, a))
+    limit = np.cos(np.radians(angle))
+    for here in sides.values():
+        if len(here) != 2:
+            continue
+        (k1, a1), (k2, a2) = here
+        f1, f2 = faces[k1], faces[k2]
+        n1 = np.cross(v[f1[1]] - v[f1[0]], v[f1[2]] - v[f1[0]])
+        n2 = np.cross(v[f2[1]] - v[f2[0]], v[f2[2]] - v[f2[0]])
+        if np.linalg.norm(n1) == 0 or np.linalg.norm(n2) == 0:
+            continue
+        n1, n2 = n1 / np.linalg.norm(n1), n2 / np.linalg.norm(n2)
+        if a1 == a2:
+            n2 = -n2
+        if float(n1 @ n2) >= limit:
+            parent[find(k1)] = find(k2)
+    roots: dict = {}
+    return np.array([roots.setdefault(find(k), len(roots)) for k in range(len(faces))], dtype=np.int64)
+
+
+def patch_vote_reference(mesh, labels, patch, min_share: float, max_area: float) -> np.ndarray:
+    """:func:`geodesic_tda.segmentation.patch_vote` by its definition, patch by patch in a loop,
+    given the patches (:func:`face_patches`; face labels from and back to vertices by the
+    library's tested conversions)."""
+    from geodesic_tda.datasets import face_to_vertex_labels, vertex_to_face_labels
+
+    lab = np.asarray(labels, dtype=np.int64)
+    F = mesh.faces
+    fl = vertex_to_face_labels(mesh, lab)
+    area = mesh.face_areas()
+    new = fl.copy()
+    moved = np.zeros(len(F), dtype=bool)
+    members: dict = {}
+    for k, p in enumerate(patch.tolist()):
+        members.setdefault(p, []).append(k)
+    for mine in members.values():
+        total = sum(area[k] for k in mine)
+        cover = {}
+        for k in mine:
+            if fl[k] >= 0:
+                cover[int(fl[k])] = cover.get(int(fl[k]), 0.0) + area[k]
+        if not cover or not 0 < total <= max_area * area.sum():
+            continue
+        best = max(sorted(cover), key=lambda c: cover[c])  # ties: the smaller label
+        if cover[best] >= min_share * total and any(fl[k] != best for k in mine):
+            new[mine] = best
+            moved[mine] = True
+    out = lab.copy()
+    if moved.any():
+        corners = np.unique(F[moved])
+        out[corners] = face_to_vertex_labels(mesh, new, int(lab.max()) + 1)[corners]
+    return out

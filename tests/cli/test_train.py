@@ -56,22 +56,25 @@ def test_train_metric_split_and_size_options(capsys, labelled_humanoids, tmp_pat
     model = tmp_path / "m.model"
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q",
                          "--metric", "fmm", "--no-split-regions", "--split-margin", 0.7, "--max-vertices", 600,
-                         "--no-merge-exclusive")
+                         "--no-merge-exclusive", "--no-patch-vote", "--patch-angle", 35)
     assert code == 0, err
     p = load_segmenter(model).get_params(deep=False)
-    assert (p["metric"], p["split_regions"], p["split_margin"], p["max_vertices"], p["merge_exclusive"]) == \
-        ("fmm", False, 0.7, 600, False)
+    assert (p["metric"], p["split_regions"], p["split_margin"], p["max_vertices"], p["merge_exclusive"],
+            p["patch_vote"], p["patch_angle"]) == ("fmm", False, 0.7, 600, False, False, 35.0)
     default = VertexSegmenter().get_params(deep=False)
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q")
     assert code == 0, err
     p = load_segmenter(model).get_params(deep=False)
-    for name in ("metric", "split_regions", "split_margin", "max_vertices", "merge_exclusive"):
+    for name in ("metric", "split_regions", "split_margin", "max_vertices", "merge_exclusive", "patch_vote",
+                 "patch_angle"):
         assert p[name] == default[name], name
     good = ["train", "--train", root / "1.off", "-o", model]
     assert_usage_error(capsys, [*good, "--split-margin", "0"], "argument --split-margin: must be a number in (0, 1]")
     assert_usage_error(capsys, [*good, "--split-margin", "1.5"], "argument --split-margin")
     assert_usage_error(capsys, [*good, "--metric", "exact"], "argument --metric: invalid choice")
     assert_usage_error(capsys, [*good, "--max-vertices", "3"], "argument --max-vertices")
+    assert_usage_error(capsys, [*good, "--patch-angle", "180"],
+                       "argument --patch-angle: must be an angle in degrees in [0, 180), got '180'")
 
 
 def test_train_bad_arguments_write_nothing(capsys, labelled_humanoids, tmp_path, no_training):

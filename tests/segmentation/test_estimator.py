@@ -52,7 +52,7 @@ def test_segmenter_assign_regions_is_the_relabelling_of_its_probabilities(humans
     # coincidence). This prediction already has the training meshes' region counts; counts
     # allowing one lower arm and three hands make the step move a lower arm
     lm = humans[2]
-    seg = fast(min_island=0.0, face_vote=False, assign_branches=False).fit(humans[:2])
+    seg = fast(min_island=0.0, face_vote=False, patch_vote=False, assign_branches=False).fit(humans[:2])
     lower, hand = seg.part_names_.index("lowerarm"), seg.part_names_.index("hand")
     seg.region_counts_[[lower, hand]] += [-1, 1]
     P = seg.predict_proba(lm)
@@ -64,9 +64,9 @@ def test_segmenter_assign_regions_is_the_relabelling_of_its_probabilities(humans
 
 
 def test_segmenter_face_vote(humans):
-    # the face vote is the last step: predict is face_vote of the probabilities without it,
-    # with one fitted classifier (see the region assignment's test)
-    seg = fast(face_vote=True).fit(humans[:2])
+    # with the patch vote off, the face vote is the last step: predict is face_vote of the
+    # probabilities without it, with one fitted classifier (see the region assignment's test)
+    seg = fast(face_vote=True, patch_vote=False).fit(humans[:2])
     P = seg.predict_proba(humans[2])
     pred = seg.predict(humans[2])
     np.testing.assert_array_equal(pred, seg.classes_[P.argmax(axis=1)])
@@ -98,7 +98,8 @@ def test_segmenter_assign_branches(humans):
         return np.where(b >= 0, 1 + b % 2, 0)  # trunk 0, branches alternately 1 and 2
 
     ys = [whole_branches(m) for m in humans[:2]]
-    seg = fast(assign_branches=True, smoothing="none", min_island=0.0, face_vote=False, assign_regions=False).fit(humans[:2], ys)
+    seg = fast(assign_branches=True, smoothing="none", min_island=0.0, face_vote=False, assign_regions=False,
+               patch_vote=False).fit(humans[:2], ys)
     assert seg.branch_purity_ == 1.0
     P = seg.predict_proba(g)
     pred = seg.predict(g)
@@ -211,7 +212,8 @@ def test_segmenter_island_removal(humans):
     # probabilities with the rows of remove_islands' moved vertices swapped: an invariant
     # of the post-processing, so both runs use one fitted classifier (no refit)
     lm = humans[2]
-    seg = fast(min_island=0.05, assign_regions=False, assign_branches=False, face_vote=False).fit(humans[:2])
+    seg = fast(min_island=0.05, assign_regions=False, assign_branches=False, face_vote=False,
+               patch_vote=False).fit(humans[:2])
     P = seg.predict_proba(lm)
     lab = P.argmax(axis=1)
     assert np.array_equal(seg.predict(lm), seg.classes_[lab])

@@ -167,6 +167,14 @@ def nonnegative_float(text: str) -> float:
     return v
 
 
+def degrees(text: str) -> float:
+    """An argparse type: an angle in degrees, in [0, 180)."""
+    v = nonnegative_float(text)
+    if not v < 180:
+        raise argparse.ArgumentTypeError(f"must be an angle in degrees in [0, 180), got {text!r}")
+    return v
+
+
 def number_in_unit(*, closed: bool):
     """An argparse type: a number in (0, 1), or in (0, 1] when ``closed``."""
     expected = "(0, 1]" if closed else "(0, 1)"

@@ -13,6 +13,7 @@ import numpy as np
 
 from .common import (
     UsageError,
+    degrees,
     existing_file,
     int_at_least,
     live_progress,
@@ -154,6 +155,12 @@ def add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--no-merge-exclusive", dest="merge_exclusive", action="store_false",
                    help="do not fold a part into one it never occurs beside on a training mesh (the same "
                         "part under two names) (VertexSegmenter merge_exclusive=False)")
+    p.add_argument("--no-patch-vote", dest="patch_vote", action="store_false",
+                   help="do not relabel whole patches between sharp edges that one part covers most of "
+                        "(VertexSegmenter patch_vote=False)")
+    p.add_argument("--patch-angle", type=degrees, metavar="A",
+                   help="the bend in degrees over which an edge is sharp, for the patch vote "
+                        "(VertexSegmenter patch_angle; default: the segmenter's, 20)")
     p.add_argument("--metric", choices=("graph", "fmm"),
                    help="geodesic distances along the edges (graph) or across the triangles by fast "
                         "marching (fmm) (VertexSegmenter metric; default: the segmenter's, graph)")
@@ -169,7 +176,8 @@ _OPTIONS = (("train_size", "--train-size", None), ("distance_profile", "--distan
             ("assign_branches", "--no-assign-branches", True), ("branch_layout", "--branch-layout", None),
             ("crease", "--crease", None), ("face_vote", "--no-face-vote", True),
             ("split_regions", "--no-split-regions", True), ("split_margin", "--split-margin", None),
-            ("merge_exclusive", "--no-merge-exclusive", True),
+            ("merge_exclusive", "--no-merge-exclusive", True), ("patch_vote", "--no-patch-vote", True),
+            ("patch_angle", "--patch-angle", None),
             ("metric", "--metric", None), ("max_vertices", "--max-vertices", None))
 
 
@@ -186,6 +194,7 @@ def make_segmenter(args):
                    local_shape=args.local_shape, global_frame=args.global_frame,
                    assign_branches=args.assign_branches, face_vote=args.face_vote,
                    split_regions=args.split_regions, merge_exclusive=args.merge_exclusive,
+                   patch_vote=args.patch_vote,
                    profile_weights="area" if args.area_profile else None)
     if args.train_size is not None:
         options["train_size"] = args.train_size
@@ -195,7 +204,7 @@ def make_segmenter(args):
         options["branch_layout"] = args.branch_layout
     if args.crease is not None:
         options["smoothing_crease"] = args.crease
-    for name in ("split_margin", "metric", "max_vertices"):
+    for name in ("split_margin", "patch_angle", "metric", "max_vertices"):
         if getattr(args, name) is not None:
             options[name] = getattr(args, name)
     return VertexSegmenter(**options)

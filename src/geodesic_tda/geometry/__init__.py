@@ -6,7 +6,7 @@ The modules, each importing only those above it in this list:
 * :mod:`.scale`: :func:`mesh_scale` (geodesic diameter or ``sqrt(area)``);
 * :mod:`.laplacian`: :func:`walk_matrix`, :func:`neighbourhood_features`,
   :func:`cotangent_laplacian`, :func:`heat_operator`, :func:`heat_features`;
-* :mod:`.crease`: :func:`crease_strength`, :func:`crease_log_factor`;
+* :mod:`.crease`: :func:`crease_strength`, :func:`crease_log_factor`, :func:`sharp_patches`;
 * :mod:`.decimate`: :func:`decimate` (quadric edge collapse, with the map of each vertex);
 * :mod:`.shape`: :func:`local_shape_features`, :func:`frame_features`, surface samples and
   normals;
@@ -23,7 +23,7 @@ from .branches import (
     branch_of,
     shape_centre,
 )
-from .crease import crease_log_factor, crease_strength
+from .crease import crease_log_factor, crease_strength, sharp_patches
 from .decimate import DECIMATION_BACKENDS, Decimation, decimate, vertex_count
 from .laplacian import (
     TINY_WEIGHT,
@@ -61,6 +61,7 @@ __all__ = [
     "vertex_count",
     "crease_strength",
     "crease_log_factor",
+    "sharp_patches",
     "frame_features",
     "local_shape_features",
     "local_shape_names",

@@ -8,15 +8,56 @@ crease (the segmenter's smoothing).
 from __future__ import annotations
 
 import numbers
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
 
 from .._validation import as_scale, describe
 from ..persistence import MeshGraph, as_graph
 from .laplacian import heat_operator
 
-__all__ = ["crease_strength", "crease_log_factor"]
+__all__ = ["crease_strength", "crease_log_factor", "sharp_patches"]
+
+
+class _FacePairs(NamedTuple):
+    """The manifold interior edges of a mesh (two face sides each), with their two faces."""
+
+    edge: np.ndarray     # index into graph.edges
+    f1: np.ndarray       # the two faces
+    f2: np.ndarray
+    a: np.ndarray        # a corner of the edge (f1's side starts there)
+    far: np.ndarray      # f2's corner off the edge
+    cos: np.ndarray      # n1 . n2, f2's normal turned where the pair is wound inconsistently
+    proper: np.ndarray   # both faces have a nonzero area
+    normals: np.ndarray  # unit face normals (0 for a degenerate face), per face
+
+
+def _face_pairs(graph: MeshGraph) -> _FacePairs:
+    n, m = graph.n_vertices, graph.mesh
+    E = graph.edges
+    V, F = m.vertices, m.faces
+    N = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    norm = np.linalg.norm(N, axis=1)
+    N = N / np.where(norm > 0, norm, 1.0)[:, None]
+    # every side of every face, with the edge it lies on
+    A, B, far = F.ravel(), F[:, [1, 2, 0]].ravel(), F[:, [2, 0, 1]].ravel()
+    face = np.repeat(np.arange(len(F)), 3)
+    real = A != B  # a face with a repeated corner has a side that is no edge
+    A, B, far, face = A[real], B[real], far[real], face[real]
+    ekey = np.minimum(E[:, 0], E[:, 1]) * n + np.maximum(E[:, 0], E[:, 1])
+    order = np.argsort(ekey)
+    side = order[np.searchsorted(ekey[order], np.minimum(A, B) * n + np.maximum(A, B))]
+    s = np.argsort(side, kind="stable")
+    count = np.bincount(side, minlength=len(E))
+    first = s[np.r_[True, side[s][1:] != side[s][:-1]]] if side.size else s
+    first = first[count[side[first]] == 2]  # manifold interior edges: two sides in a row
+    second = s[np.searchsorted(side[s], side[first]) + 1]
+    f1, f2 = face[first], face[second]
+    n2 = np.where((A[first] == A[second])[:, None], -N[f2], N[f2])  # same direction: wound apart
+    return _FacePairs(side[first], f1, f2, A[first], far[second], (N[f1] * n2).sum(axis=1),
+                      (norm[f1] > 0) & (norm[f2] > 0), N)
 
 
 def crease_strength(mesh: Any, *, radius: float = 0.005, convex: float = 0.2,
@@ -71,32 +112,15 @@ def crease_strength(mesh: Any, *, radius: float = 0.005, convex: float = 0.2,
     n, m = graph.n_vertices, graph.mesh
     E = graph.edges
     V, F = m.vertices, m.faces
-    N = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-    norm = np.linalg.norm(N, axis=1)
-    N = N / np.where(norm > 0, norm, 1.0)[:, None]
-    # every side of every face, with the edge it lies on
-    A, B, far = F.ravel(), F[:, [1, 2, 0]].ravel(), F[:, [2, 0, 1]].ravel()
-    face = np.repeat(np.arange(len(F)), 3)
-    real = A != B  # a face with a repeated corner has a side that is no edge
-    A, B, far, face = A[real], B[real], far[real], face[real]
-    ekey = np.minimum(E[:, 0], E[:, 1]) * n + np.maximum(E[:, 0], E[:, 1])
-    order = np.argsort(ekey)
-    side = order[np.searchsorted(ekey[order], np.minimum(A, B) * n + np.maximum(A, B))]
-    s = np.argsort(side, kind="stable")
-    count = np.bincount(side, minlength=len(E))
-    first = s[np.r_[True, side[s][1:] != side[s][:-1]]]
-    first = first[count[side[first]] == 2]  # manifold interior edges: two sides in a row
-    second = s[np.searchsorted(side[s], side[first]) + 1]
-    f1, f2 = face[first], face[second]
-    n2 = np.where((A[first] == A[second])[:, None], -N[f2], N[f2])  # same direction: wound apart
-    fold = 1.0 - np.clip((N[f1] * n2).sum(axis=1), -1.0, 1.0)
-    height = ((V[far[second]] - V[A[first]]) * N[f1]).sum(axis=1)
+    pairs = _face_pairs(graph)
+    fold = 1.0 - np.clip(pairs.cos, -1.0, 1.0)
+    height = ((V[pairs.far] - V[pairs.a]) * pairs.normals[pairs.f1]).sum(axis=1)
     volume = np.einsum("ij,ij->", V[F[:, 0]], np.cross(V[F[:, 1]], V[F[:, 2]]))
     concave = height * (1.0 if volume >= 0 else -1.0) > 0
     fold = np.where(concave, 1.0, float(convex)) * fold
-    fold[(norm[f1] == 0) | (norm[f2] == 0)] = 0.0
+    fold[~pairs.proper] = 0.0
     d = np.zeros(len(E))
-    d[side[first]] = fold
+    d[pairs.edge] = fold
     length = graph.edge_lengths
     total = np.bincount(E.ravel(), np.repeat(d * length, 2), n)
     weight = np.bincount(E.ravel(), np.repeat(length, 2), n)
@@ -118,3 +142,48 @@ def crease_log_factor(graph: MeshGraph, crease: float) -> np.ndarray | None:
     if not positive.size:
         return None
     return -float(crease) * ce / positive.mean()
+
+
+def sharp_patches(mesh: Any, angle: float = 20.0) -> np.ndarray:
+    """The patches of a surface between its sharp edges: each face's patch index.
+
+    Two faces are in one patch when a chain of faces joins them, each across an edge the
+    surface bends over by at most ``angle`` degrees (the angle between the two faces' unit
+    normals; a pair wound inconsistently is read as if it were consistent). Boundary and
+    non-manifold edges, and the edges of a degenerate face (zero area), join nothing. On a
+    machined part the patches are the faces of its primitives (a box's sides, a cylinder's
+    wall); on a smooth shape, meshed finely enough, one patch.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    angle : float, default 20.0
+        Degrees, in ``[0, 180)``.
+
+    Returns
+    -------
+    ndarray of int64, shape (n_faces,)
+        Patch indices ``0 .. n_patches - 1``, numbered by their first face.
+
+    Examples
+    --------
+    >>> from geodesic_tda.geometry import sharp_patches
+    >>> v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [2, 0, 1], [2, 1, 1]]
+    >>> f = [[0, 1, 2], [1, 3, 2], [1, 4, 3], [4, 5, 3]]   # a flat square, then a 45-degree fold
+    >>> sharp_patches((v, f), angle=30).tolist(), sharp_patches((v, f), angle=50).tolist()
+    ([0, 0, 1, 1], [0, 0, 0, 0])
+    """
+    graph = as_graph(mesh)
+    if isinstance(angle, bool) or not isinstance(angle, numbers.Real) or not 0 <= angle < 180:
+        raise ValueError(f"angle must be a number of degrees in [0, 180), got {describe(angle)}")
+    n_faces = graph.mesh.n_faces
+    pairs = _face_pairs(graph)
+    join = pairs.proper & (pairs.cos >= np.cos(np.radians(float(angle))))
+    A = sp.csr_matrix((np.ones(int(join.sum())), (pairs.f1[join], pairs.f2[join])), shape=(n_faces, n_faces))
+    _, patch = connected_components(A, directed=False)
+    # number the patches by their first face (connected_components' own order, made explicit)
+    first = np.full(patch.max() + 1 if n_faces else 0, n_faces, dtype=np.int64)
+    np.minimum.at(first, patch, np.arange(n_faces))
+    rank = np.empty_like(first)
+    rank[np.argsort(first, kind="stable")] = np.arange(first.size)
+    return rank[patch].astype(np.int64)

@@ -12,7 +12,7 @@ each importing only those before it in this list:
 * :mod:`.assignment`: min-cost assignment of labels to regions and branches
   (:func:`assign_branches`, :func:`branch_counts`, :func:`branch_layout_model`);
 * :mod:`.relabel`: :func:`remove_islands`, :func:`region_counts`, :func:`split_regions`, :func:`assign_regions`,
-  :func:`attach_branch_parts`, :func:`face_vote`;
+  :func:`attach_branch_parts`, :func:`face_vote`, :func:`patch_vote`;
 * :mod:`.alignment`: orienting the principal frame by the parts;
 * :mod:`.persist`: :func:`save_segmenter`, :func:`load_segmenter` (a fitted model in a file);
 * :mod:`.estimator`: :class:`VertexSegmenter`.
@@ -58,6 +58,7 @@ from .relabel import (
     exclusive_labels,
     face_vote,
     merge_exclusive,
+    patch_vote,
     region_counts,
     remove_islands,
     split_regions,
@@ -84,6 +85,7 @@ __all__ = [
     "merge_exclusive",
     "assign_regions",
     "face_vote",
+    "patch_vote",
     "assign_branches",
     "attach_branch_parts",
     "branch_counts",

@@ -27,7 +27,7 @@ __all__ = [
 ]
 
 #: The segmenter's parameters that must be True or False.
-BOOLEAN_PARAMS = ("merge_exclusive", "split_regions", "assign_regions", "local_shape", "global_frame", "face_vote", "align_frame", "branches",
+BOOLEAN_PARAMS = ("merge_exclusive", "split_regions", "patch_vote", "assign_regions", "local_shape", "global_frame", "face_vote", "align_frame", "branches",
                    "assign_branches")
 
 
@@ -85,6 +85,9 @@ def check_params(seg) -> None:
     sm = seg.split_margin
     if isinstance(sm, bool) or not isinstance(sm, numbers.Real) or not 0 < sm <= 1:
         raise ValueError(f"split_margin must be a number in (0, 1], got {describe(sm)}")
+    pa = seg.patch_angle
+    if isinstance(pa, bool) or not isinstance(pa, numbers.Real) or not 0 <= pa < 180:
+        raise ValueError(f"patch_angle must be a number of degrees in [0, 180), got {describe(pa)}")
     mv = seg.max_vertices
     if mv is not None and (isinstance(mv, bool) or not isinstance(mv, numbers.Integral) or mv < 4):
         raise ValueError(f"max_vertices must be an int >= 4 or None, got {describe(mv)}")

@@ -128,8 +128,15 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     align_frame : bool, default False
         Orient the frame's axes by the parts (:mod:`.alignment`); needs ``global_frame``.
     face_vote : bool, default True
-        Last, each vertex takes the area-weighted majority label of its faces
+        Then each vertex takes the area-weighted majority label of its faces
         (:func:`~geodesic_tda.segmentation.face_vote`), the rule of per-face ground truth.
+    patch_vote : bool, default True
+        Last, a patch between sharp edges (bent over by more than ``patch_angle`` degrees)
+        of at most 0.3 of the surface whose faces are mostly (0.6 of its area) of one label
+        takes that label throughout (:func:`~geodesic_tda.segmentation.patch_vote`): a
+        machined part's sides each belong to one part.
+    patch_angle : float, default 20.0
+        In ``[0, 180)``.
     metric : {"graph", "fmm"}, default "graph"
         How the geodesic distances of the signatures, the profiles, the scale and the branches
         are measured (:class:`~geodesic_tda.MeshGraph`'s ``metric``): along the edges, or by
@@ -195,7 +202,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
-                 metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True):
+                 metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True,
+                 patch_vote=True, patch_angle=20.0):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -225,6 +233,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.split_regions = split_regions
         self.split_margin = split_margin
         self.merge_exclusive = merge_exclusive
+        self.patch_vote = patch_vote
+        self.patch_angle = patch_angle
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):
@@ -536,8 +546,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         """Stage 4: the classifier's probabilities of every vertex of ``mesh`` post-processed:
         where :meth:`acting_steps` says so, classes no training mesh has together folded into
         one, one label per branch mixed in, smoothed, then small islands, region splits, whole
-        regions, detached branch parts and the face vote relabelled, each relabelling by
-        swapping two probabilities of a row."""
+        regions, detached branch parts, the face vote and the sharp-edged patches relabelled,
+        each relabelling by swapping two probabilities of a row."""
         check_is_fitted(self, "classifier_")
         graph = as_graph(mesh, metric=self.metric)
         P = as_proba(proba, graph.n_vertices, self.classes_.size)
@@ -558,6 +568,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             "regions": lambda lab: relabel.assign_regions(graph, Q, self.region_counts_),
             "detached branch parts": lambda lab: relabel.attach_branch_parts(graph, lab, branch, own),
             "face vote": lambda lab: relabel.face_vote(graph, Q),
+            "patches": lambda lab: relabel.patch_vote(graph, lab, angle=self.patch_angle),
         }
         for name in steps:
             if name not in relabels:
@@ -571,15 +582,15 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def acting_steps(self) -> list:
         """The post-processing steps that act, in order, from ``"exclusive"``, ``"branches"``, ``"smooth"``,
-        ``"islands"``, ``"split"``, ``"regions"``, ``"detached branch parts"``, ``"face vote"``
-        (the branch steps only where the training meshes' branches are pure enough)."""
+        ``"islands"``, ``"split"``, ``"regions"``, ``"detached branch parts"``, ``"face vote"``,
+        ``"patches"`` (the branch steps only where the training meshes' branches are pure enough)."""
         check_is_fitted(self, "classifier_")
         branches = bool(self.assign_branches and self.branch_purity_ >= assignment.BRANCH_PURITY)
         exclusive = bool(self.merge_exclusive and self.exclusive_.any())
         return ((["exclusive"] if exclusive else []) + (["branches"] if branches else []) + ["smooth"] + (["islands"] if self.min_island else [])
                 + (["split"] if self.split_regions else []) + (["regions"] if self.assign_regions else [])
                 + (["detached branch parts"] if branches else [])
-                + (["face vote"] if self.face_vote else []))
+                + (["face vote"] if self.face_vote else []) + (["patches"] if self.patch_vote else []))
 
     # -- prediction ------------------------------------------------------------------------
     def predict_proba(self, mesh):
@@ -645,7 +656,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def _postprocessing(self) -> bool:
         return bool(checks.smoothing_method(self) != "none" or self.min_island or self.assign_regions or self.face_vote
-                    or self.split_regions or self.merge_exclusive
+                    or self.split_regions or self.merge_exclusive or self.patch_vote
                     or self.assign_branches)
 
     def _check_signatures(self, ds, name):

@@ -7,7 +7,8 @@ A region is a connected component (over the edge graph) of vertices sharing a la
   has in the training meshes (a min-cost assignment, :mod:`.assignment`);
 * :func:`attach_branch_parts`: a region of a branch's label that touches no branch of that
   label takes the label around it;
-* :func:`face_vote`: vertex labels the way per-face ground truth gives them.
+* :func:`face_vote`: vertex labels the way per-face ground truth gives them;
+* :func:`patch_vote`: a patch between sharp edges mostly of one label takes it throughout.
 """
 
 from __future__ import annotations
@@ -20,12 +21,14 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from .._validation import as_class_labels, as_proba, describe
-from ..datasets.labels import face_to_vertex_labels
+from ..datasets.labels import face_to_vertex_labels, vertex_to_face_labels
+from ..geometry.crease import sharp_patches
 from ..persistence import as_graph
 from .assignment import assign_groups, check_counts
 
 __all__ = [
     "face_vote",
+    "patch_vote",
     "label_components",
     "region_votes",
     "remove_islands",
@@ -80,6 +83,85 @@ def face_vote(mesh: Any, proba: Any) -> np.ndarray:
     faces = P[m.faces].mean(axis=1).argmax(axis=1)
     out = face_to_vertex_labels(m, faces, P.shape[1])
     return np.where(out >= 0, out, own)
+
+
+def patch_vote(mesh: Any, labels: Any, *, angle: float = 20.0, min_share: float = 0.6,
+               max_area: float = 0.3) -> np.ndarray:
+    """Relabel whole patches between sharp edges that one label covers most of.
+
+    The faces take the labels of their corners (the majority,
+    :func:`~geodesic_tda.datasets.vertex_to_face_labels`), and the surface is cut
+    into patches at the edges it bends over by more than ``angle`` degrees
+    (:func:`~geodesic_tda.geometry.sharp_patches`). A patch of at most
+    ``max_area`` of the surface's area whose faces of one label hold at least
+    ``min_share`` of its area, but not all of it, gives that label to all its
+    faces; the corners of those faces then take the area-weighted majority of
+    their faces (:func:`~geodesic_tda.datasets.face_to_vertex_labels`). Every
+    other vertex keeps its label. On a machined part the patches are the sides
+    of its primitives (a box's faces, a bore's wall), each inside one part; a
+    patch that covers much of the surface is the body, joined to its limbs by
+    smooth blends, so ``max_area`` leaves it alone. Unlabelled vertices
+    (``-1``) do not vote.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    labels : array_like of int, shape (n_vertices,)
+        ``>= -1``.
+    angle : float, default 20.0
+        Degrees in ``[0, 180)``.
+    min_share : float, default 0.6
+        In ``(0.5, 1]``: a strict majority.
+    max_area : float, default 0.3
+        Fraction of the surface's area, in ``(0, 1]``.
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import patch_vote
+    >>> v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [2, 0, 1], [2, 1, 1], [3, 0, 1], [3, 1, 1],
+    ...      [4, 0, 1], [4, 1, 1], [5, 0, 1], [5, 1, 1]]
+    >>> f = [[0, 1, 2], [1, 3, 2], [1, 4, 3], [4, 5, 3], [4, 6, 5], [6, 7, 5], [6, 8, 7], [8, 9, 7],
+    ...      [8, 10, 9], [10, 11, 9]]            # a flat square, a 45-degree fold, a flat strip
+    >>> lab = [0, 0, 0, 0, 1, 1, 1, 0, 0, 1, 1, 1]  # 7 and 8 mislabelled: 4 of the strip's 6 faces are 1
+    >>> patch_vote((v, f), lab, max_area=1).tolist()   # (the strip is most of this small surface)
+    [0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1]
+    """
+    m = as_graph(mesh).mesh
+    lab = np.asarray(labels)
+    if lab.dtype == np.bool_ or not np.issubdtype(lab.dtype, np.integer):
+        raise TypeError(f"labels must be integer vertex labels, got {describe(lab)}")
+    lab = as_class_labels(lab, m.n_vertices, int(lab.max()) + 1 if lab.size else 0)
+    for name, value, low in (("min_share", min_share, 0.5), ("max_area", max_area, 0.0)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (low < value <= 1):
+            raise ValueError(f"{name} must be a number in ({low}, 1], got {describe(value)}")
+    patch = sharp_patches(m, angle)  # checks angle
+    if m.n_faces == 0 or not (lab >= 0).any():
+        return lab
+    n_labels = int(lab.max()) + 1
+    faces = vertex_to_face_labels(m, lab)
+    area = m.face_areas()
+    voting = faces >= 0
+    n_patches = int(patch.max()) + 1
+    cover = np.zeros((n_patches, n_labels))
+    np.add.at(cover, (patch[voting], faces[voting]), area[voting])
+    total = np.bincount(patch, area, n_patches)
+    best = cover.argmax(axis=1)
+    top = cover[np.arange(n_patches), best]
+    # mixed: some face of the patch is not of its best label (counted, not by the area sums' rounding)
+    mixed = np.bincount(patch, faces != best[patch], n_patches) > 0
+    acts = (total > 0) & (total <= max_area * area.sum()) & (top >= min_share * total) & mixed
+    if not acts.any():
+        return lab
+    moved = acts[patch]
+    faces = np.where(moved, best[patch], faces)
+    out = lab.copy()
+    corners = np.unique(m.faces[moved])
+    out[corners] = face_to_vertex_labels(m, faces, n_labels)[corners]
+    return out
 
 
 def label_components(edges: np.ndarray, labels: np.ndarray) -> tuple[int, np.ndarray]:

@@ -222,3 +222,21 @@ def test_real_mesh_picture(tmp_path):
     assert non_background(img).mean() > 0.03
     names = [t.get_text() for t in ax.get_legend().get_texts()]
     assert names == [m.part_names[i] for i in np.unique(m.face_labels)]
+
+
+def test_truth_and_prediction_legends(sphere):
+    # the left panel names the true parts; the right one has a legend only where it shows a
+    # part the truth lacks, and then names the parts it shows
+    from geodesic_tda.plotting import plot_truth_and_prediction
+
+    up = (np.asarray(sphere.vertices)[:, 2] > 0).astype(int)
+    names = ["south", "north", "equator"]
+
+    def legends(fig):
+        return [[t.get_text() for t in ax.get_legend().get_texts()] if ax.get_legend() else None
+                for ax in fig.axes]
+
+    assert legends(plot_truth_and_prediction(sphere, up, 1 - up, names)) == [["south", "north"], None]
+    band = np.where(np.abs(np.asarray(sphere.vertices)[:, 2]) < 0.3, 2, up)
+    assert legends(plot_truth_and_prediction(sphere, up, band, names)) == [["south", "north"],
+                                                                          ["south", "north", "equator"]]

@@ -388,7 +388,8 @@ def plot_truth_and_prediction(
     part_names: Sequence[str] | None = None,
     title: str | None = None,
 ):
-    """A figure of the true parts (left, with the legend) beside the predicted ones (right).
+    """A figure of the true parts (left, with the legend) beside the predicted ones (right,
+    with a legend of its own when it shows a part the truth does not have).
 
     Parameters
     ----------
@@ -422,5 +423,9 @@ def plot_truth_and_prediction(
     right = fig.add_subplot(1, 2, 2, projection="3d")
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0)
     plot_mesh(mesh, labels=truth, part_names=part_names, ax=left, title="true parts")
-    plot_mesh(mesh, labels=predicted, part_names=part_names, ax=right, legend=False, title=title)
+    # the right panel has a legend too where it shows a part the truth does not have
+    m = as_mesh(mesh)
+    unseen = np.setdiff1d(_face_labels(predicted, m), _face_labels(truth, m))
+    plot_mesh(mesh, labels=predicted, part_names=part_names, ax=right, legend=bool((unseen >= 0).any()),
+              title=title)
     return fig

@@ -255,6 +255,13 @@ def as_nonnegative_float(value: Any, name: str) -> float:
     return v
 
 
+def as_degrees(value: Any, name: str) -> float:
+    """Return ``value`` as a float angle in degrees in ``[0, 180)``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 <= value < 180:
+        raise ValueError(f"{name} must be a number of degrees in [0, 180), got {_describe(value)}")
+    return float(value)
+
+
 def as_positive_int(value: Any, name: str) -> int:
     """Return ``value`` as an int >= 1."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):

@@ -14,7 +14,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .._validation import as_scale, describe
+from .._validation import as_degrees, as_scale, describe
 from ..persistence import MeshGraph, as_graph
 from .laplacian import heat_operator
 
@@ -174,11 +174,10 @@ def sharp_patches(mesh: Any, angle: float = 20.0) -> np.ndarray:
     ([0, 0, 1, 1], [0, 0, 0, 0])
     """
     graph = as_graph(mesh)
-    if isinstance(angle, bool) or not isinstance(angle, numbers.Real) or not 0 <= angle < 180:
-        raise ValueError(f"angle must be a number of degrees in [0, 180), got {describe(angle)}")
+    angle = as_degrees(angle, "angle")
     n_faces = graph.mesh.n_faces
     pairs = _face_pairs(graph)
-    join = pairs.proper & (pairs.cos >= np.cos(np.radians(float(angle))))
+    join = pairs.proper & (pairs.cos >= np.cos(np.radians(angle)))
     A = sp.csr_matrix((np.ones(int(join.sum())), (pairs.f1[join], pairs.f2[join])), shape=(n_faces, n_faces))
     _, patch = connected_components(A, directed=False)
     # number the patches by their first face (connected_components' own order, made explicit)

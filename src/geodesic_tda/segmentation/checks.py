@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_choice, as_n_threads, describe
+from .._validation import as_choice, as_degrees, as_n_threads, describe
 from ..datasets.labels import LabeledMesh
 from ..geometry.scale import NORMALIZATIONS
 from ..mesh import Mesh
@@ -85,9 +85,7 @@ def check_params(seg) -> None:
     sm = seg.split_margin
     if isinstance(sm, bool) or not isinstance(sm, numbers.Real) or not 0 < sm <= 1:
         raise ValueError(f"split_margin must be a number in (0, 1], got {describe(sm)}")
-    pa = seg.patch_angle
-    if isinstance(pa, bool) or not isinstance(pa, numbers.Real) or not 0 <= pa < 180:
-        raise ValueError(f"patch_angle must be a number of degrees in [0, 180), got {describe(pa)}")
+    as_degrees(seg.patch_angle, "patch_angle")
     mv = seg.max_vertices
     if mv is not None and (isinstance(mv, bool) or not isinstance(mv, numbers.Integral) or mv < 4):
         raise ValueError(f"max_vertices must be an int >= 4 or None, got {describe(mv)}")

@@ -131,10 +131,8 @@ def patch_vote(mesh: Any, labels: Any, *, angle: float = 20.0, min_share: float 
     [0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1]
     """
     m = as_graph(mesh).mesh
-    lab = np.asarray(labels)
-    if lab.dtype == np.bool_ or not np.issubdtype(lab.dtype, np.integer):
-        raise TypeError(f"labels must be integer vertex labels, got {describe(lab)}")
-    lab = as_class_labels(lab, m.n_vertices, int(lab.max()) + 1 if lab.size else 0)
+    lab = _vertex_labels(labels, m.n_vertices)
+    lab = as_class_labels(lab, m.n_vertices, int(lab.max()) + 1 if lab.size else 0)  # >= -1
     for name, value, low in (("min_share", min_share, 0.5), ("max_area", max_area, 0.0)):
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (low < value <= 1):
             raise ValueError(f"{name} must be a number in ({low}, 1], got {describe(value)}")
@@ -162,6 +160,17 @@ def patch_vote(mesh: Any, labels: Any, *, angle: float = 20.0, min_share: float 
     corners = np.unique(m.faces[moved])
     out[corners] = face_to_vertex_labels(m, faces, n_labels)[corners]
     return out
+
+
+def _vertex_labels(labels: Any, n: int) -> np.ndarray:
+    """``labels`` as int64, one integer label per vertex of ``n``; a TypeError or ValueError
+    saying what it got otherwise."""
+    lab = np.asarray(labels)
+    if lab.dtype == np.bool_ or not np.issubdtype(lab.dtype, np.integer):
+        raise TypeError(f"labels must be integer vertex labels, got {describe(lab)}")
+    if lab.shape != (n,):
+        raise ValueError(f"labels must have one label per vertex, shape ({n},), got shape {lab.shape}")
+    return lab.astype(np.int64)
 
 
 def label_components(edges: np.ndarray, labels: np.ndarray) -> tuple[int, np.ndarray]:
@@ -219,16 +228,11 @@ def remove_islands(mesh: Any, labels: Any, min_size: float = 0.01, max_rounds: i
     """
     graph = as_graph(mesh)
     n = graph.n_vertices
-    lab = np.asarray(labels)
-    if lab.dtype == np.bool_ or not np.issubdtype(lab.dtype, np.integer):
-        raise TypeError(f"labels must be integer vertex labels, got {describe(lab)}")
-    if lab.shape != (n,):
-        raise ValueError(f"labels must have one label per vertex, shape ({n},), got shape {lab.shape}")
+    lab = _vertex_labels(labels, n)
     if isinstance(min_size, bool) or not isinstance(min_size, numbers.Real) or not 0 <= min_size < 1:
         raise ValueError(f"min_size must be a fraction of the vertex count in [0, 1), got {min_size!r}")
     if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 0:
         raise ValueError(f"max_rounds must be an int >= 0, got {max_rounds!r}")
-    lab = lab.astype(np.int64)
     edges = graph.edges
     if min_size == 0 or n == 0 or edges.size == 0:
         return lab

@@ -63,13 +63,13 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import scipy.sparse.csgraph as csgraph
 from scipy.spatial import cKDTree
 
-from ._validation import as_basepoints, as_choice, as_n_threads, as_positive_int, as_vertices
+from ._validation import as_choice, as_n_threads, as_positive_int, as_vertices
 from ._validation import describe as _describe
 from .datasets.labels import LabeledMesh
 from .geometry.decimate import DECIMATION_BACKENDS, Decimation, decimate, vertex_count
+from .geometry.sampling import geodesic_voronoi, nearest_seed
 from .mesh import Mesh, as_mesh
 from .persistence import MeshGraph, as_graph
 
@@ -135,44 +135,6 @@ def _as_values(values: Any, n: int) -> tuple[np.ndarray, np.ndarray | None]:
     onehot[np.arange(n), inverse] = 1.0
     keep = classes >= 0
     return onehot[:, keep], classes[keep]
-
-
-def geodesic_voronoi(mesh: Any, seeds: Any) -> tuple[np.ndarray, np.ndarray]:
-    """The nearest seed of every vertex along the edge graph, and its distance.
-
-    One multi-source Dijkstra sweep (``scipy.sparse.csgraph.dijkstra`` with
-    ``min_only=True``).
-
-    Parameters
-    ----------
-    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
-    seeds : array_like of int
-        Vertex indices (repeats allowed).
-
-    Returns
-    -------
-    nearest : ndarray of int64, shape (n_vertices,)
-        Index into ``seeds`` of the nearest seed (the first of equal seeds),
-        ``-1`` where no seed is reachable.
-    distance : ndarray of float64, shape (n_vertices,)
-        ``inf`` where no seed is reachable.
-
-    Examples
-    --------
-    >>> from geodesic_tda.transfer import geodesic_voronoi
-    >>> strip = ([[i, i % 2, 0] for i in range(6)], [[i, i + 1, i + 2] for i in range(4)])
-    >>> geodesic_voronoi(strip, [0, 5])[0].tolist()
-    [0, 0, 0, 1, 1, 1]
-    """
-    graph = as_graph(mesh, "mesh")
-    seeds = as_basepoints(seeds, graph.n_vertices, "seeds")
-    unique, first = np.unique(seeds, return_index=True)
-    dist, _, src = csgraph.dijkstra(graph.to_scipy(), directed=False, indices=unique,
-                                    return_predecessors=True, min_only=True)
-    lookup = np.full(graph.n_vertices, -1, dtype=np.int64)
-    lookup[unique] = first
-    nearest = np.where(src >= 0, lookup[np.maximum(src, 0)], -1)
-    return nearest.astype(np.int64), np.asarray(dist, dtype=np.float64)
 
 
 def transfer_labels(source: Any, values: Any, target: Any, *, method: str = "nearest",
@@ -292,17 +254,6 @@ def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np
     return segmenter.classify(np.hstack([X] + [np.hstack(p) for p in parts]))
 
 
-def _owners(graph: MeshGraph, basepoints: np.ndarray) -> np.ndarray:
-    """Index into ``basepoints`` of each vertex's geodesically nearest basepoint
-    (the nearest in space for a component without basepoint)."""
-    owner, _ = geodesic_voronoi(graph, basepoints)
-    lost = owner < 0
-    if lost.any():
-        _, j = cKDTree(graph.mesh.vertices[basepoints]).query(graph.mesh.vertices[lost])
-        owner[lost] = j
-    return owner
-
-
 def predict_large(segmenter: Any, mesh: Any, *, method: str = "decimate", size: Any = 5000,
                   transfer: str | None = None, smooth: bool = True, random_state: Any = None,
                   return_proba: bool = False) -> np.ndarray:
@@ -373,7 +324,7 @@ def predict_large(segmenter: Any, mesh: Any, *, method: str = "decimate", size: 
     else:
         rng = np.random.default_rng(random_state)
         basepoints = np.sort(rng.choice(n, size=m, replace=False))
-        owner = _owners(graph, basepoints)
+        owner = nearest_seed(graph, basepoints)
         P_s = _sample_proba(segmenter, graph, basepoints, owner, n_threads)
         if transfer == "geodesic":  # the basepoints are vertices: their own Voronoi cells
             P = P_s[owner]

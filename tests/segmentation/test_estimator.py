@@ -334,6 +334,56 @@ def test_max_vertices_works_on_a_decimated_copy(humans, tmp_path):
             fast(max_vertices=bad).fit(humans[:1])
 
 
+def test_signature_points_signs_a_spread_sample(humans, tmp_path):
+    # a mesh above signature_points is signed at a spread sample of its vertices; every vertex
+    # holds the row of its nearest signed vertex for the neighbourhood averages and for the
+    # probabilities, which are post-processed over the mesh itself
+    from geodesic_tda.evaluate import prepare_cached
+    from geodesic_tda.geometry import heat_features, nearest_seed, spread_sample
+
+    seg = fast(signature_points=500).fit(humans[:2])
+    lm = humans[2]
+    prepared = seg.prepare(lm)
+    signed = spread_sample(lm, 500)
+    assert prepared.sampled and prepared.covers_mesh and not prepared.complete
+    np.testing.assert_array_equal(prepared.basepoints, signed)
+    np.testing.assert_array_equal(prepared.vertex_map, nearest_seed(lm, signed))
+    whole = clone(seg).set_params(signature_points=None)
+    direct = whole.prepare(lm, signed)  # the same rows, signed one by one
+    assert prepared.signatures == direct.signatures
+    np.testing.assert_array_equal(prepared.columns, direct.columns)
+    # the averages: over the whole mesh, each vertex with its nearest signed vertex's row
+    V = seg.vectors(prepared)
+    scale = prepared.signatures.metadata["scale"]
+    expected = heat_features(lm, V[prepared.vertex_map], seg.neighbourhood, scale=scale)[signed]
+    X = seg.features(prepared)
+    np.testing.assert_allclose(X, expected, rtol=1e-12, atol=1e-12)
+    P = seg.classify(X)[prepared.vertex_map]
+    np.testing.assert_array_equal(seg.classify_prepared(prepared), P)
+    np.testing.assert_array_equal(seg.predict_proba(lm), seg.postprocess(lm, P))
+    assert (seg.predict(lm) == lm.vertex_labels).mean() > 0.7
+    # training rows are signed vertices, with their own labels
+    for train, chosen in zip(humans[:2], seg.train_vertices_):
+        assert set(chosen) <= set(spread_sample(train, 500))
+    # a mesh no bigger than signature_points is signed whole, and cached as without it
+    assert fast(signature_points=10_000).prepare(lm).vertex_map is None
+    prepare_cached(whole, lm, tmp_path)
+    files = sorted(p.name for p in tmp_path.iterdir())
+    big = prepare_cached(fast(signature_points=10_000), lm, tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == files and big.vertex_map is None
+    a = prepare_cached(seg, lm, tmp_path)
+    b = prepare_cached(seg, lm, tmp_path)
+    assert b.sampled and a.signatures == b.signatures
+    np.testing.assert_array_equal(b.vertex_map, a.vertex_map)
+    np.testing.assert_array_equal(seg.predict_proba_prepared(b), seg.predict_proba(lm))
+    # max_vertices, when it acts, comes first: the decimated copy is signed whole
+    both = fast(signature_points=300, max_vertices=700).fit(humans[:1])
+    assert not both.prepare(lm).sampled and both.prepare(lm).complete
+    for bad in (0, 2.5, True, "all"):
+        with pytest.raises(ValueError, match="signature_points must be an int >= 1 or None"):
+            fast(signature_points=bad).fit(humans[:1])
+
+
 def test_fit_matches_part_names_across_meshes(humans):
     # meshes that order their part names differently train together: labels go by name
     from geodesic_tda.datasets import LabeledMesh

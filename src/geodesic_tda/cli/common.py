@@ -31,6 +31,7 @@ __all__ = [
     "id_list",
     "int_at_least",
     "positive_int",
+    "count_or_all",
     "nonnegative_int",
     "nonnegative_float",
     "number_in_unit",
@@ -153,6 +154,16 @@ def int_at_least(minimum: int, maximum: int | None = None):
 
 
 positive_int = int_at_least(1)
+
+
+def count_or_all(text: str):
+    """An argparse type: an integer >= 1, or ``all`` (returned as the string ``"all"``)."""
+    if text.strip().lower() == "all":
+        return "all"
+    try:
+        return positive_int(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1 or 'all', got {text!r}") from None
 nonnegative_int = int_at_least(0)
 
 

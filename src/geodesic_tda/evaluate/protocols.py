@@ -240,30 +240,38 @@ def prepare_cached(segmenter: VertexSegmenter, mesh: Any, cache: Any = None) -> 
     store = _as_store(cache)
     if store is None:
         return segmenter.prepare(graph)
-    key = cache_key("prepared", mesh_hash(graph.mesh.vertices, graph.mesh.faces), segmenter.prepare_params())
+    params = segmenter.prepare_params()
+    if graph.n_vertices <= params.get("signature_points", graph.n_vertices):
+        params.pop("signature_points", None)  # every vertex signed: prepared as without it
+    key = cache_key("prepared", mesh_hash(graph.mesh.vertices, graph.mesh.faces), params)
     ds = store.load_diagrams(key)
     if ds is not None:
         meta = dict(ds.metadata)
         groups = tuple((str(n), int(w)) for n, w in meta.pop("column_groups", []))
         decimated = meta.pop("decimated", False)
+        sampled = meta.pop("sampled", False)
         columns = store.load_features(key) if groups else None
-        small = [store.load_features(f"{key}-{part}") for part in ("vertices", "faces", "map")] if decimated else []
+        parts = ("vertices", "faces", "map") if decimated else ("map",) if sampled else ()
+        small = [store.load_features(f"{key}-{part}") for part in parts]
         if (not groups or columns is not None) and all(a is not None for a in small):
             ds = DiagramSet(ds.pairs, ds.offsets, ds.basepoints, meta)
-            if not decimated:
-                return PreparedMesh(graph, ds, columns, groups)
-            return PreparedMesh(MeshGraph(small[0], small[1]), ds, columns, groups, graph, small[2])
+            if decimated:
+                return PreparedMesh(MeshGraph(small[0], small[1]), ds, columns, groups, graph, small[2])
+            return PreparedMesh(graph, ds, columns, groups, vertex_map=small[0] if sampled else None)
     prepared = segmenter.prepare(graph)
     sig = prepared.signatures
+    decimated = prepared.vertex_map is not None and not prepared.sampled
     store.save_diagrams(key, DiagramSet(sig.pairs, sig.offsets, sig.basepoints,
                                         {**sig.metadata, "column_groups": [list(g) for g in prepared.groups],
-                                         "decimated": prepared.vertex_map is not None}))
+                                         "decimated": decimated, "sampled": prepared.sampled}))
     if prepared.columns is not None:
         store.save_features(key, prepared.columns)
-    if prepared.vertex_map is not None:  # the decimated copy the rows are of
+    if decimated:  # the decimated copy the rows are of
         small = prepared.graph.mesh
         for part, a in (("vertices", small.vertices), ("faces", small.faces), ("map", prepared.vertex_map)):
             store.save_features(f"{key}-{part}", a)
+    elif prepared.sampled:  # each vertex's nearest signed vertex
+        store.save_features(f"{key}-map", prepared.vertex_map)
     return prepared
 
 

@@ -8,6 +8,8 @@ The modules, each importing only those above it in this list:
   :func:`cotangent_laplacian`, :func:`heat_operator`, :func:`heat_features`;
 * :mod:`.crease`: :func:`crease_strength`, :func:`crease_log_factor`, :func:`sharp_patches`;
 * :mod:`.decimate`: :func:`decimate` (quadric edge collapse, with the map of each vertex);
+* :mod:`.sampling`: :func:`spread_sample` (vertices spread over the surface),
+  :func:`geodesic_voronoi` and :func:`nearest_seed` (each vertex's nearest of them);
 * :mod:`.shape`: :func:`local_shape_features`, :func:`frame_features`, surface samples and
   normals;
 * :mod:`.branches`: the shape as a trunk with branches seen from its centre
@@ -34,6 +36,7 @@ from .laplacian import (
     neighbourhood_features,
     walk_matrix,
 )
+from .sampling import geodesic_voronoi, nearest_seed, spread_sample
 from .scale import NORMALIZATIONS, diameter_or, geodesic_diameter, mesh_scale
 from .shape import (
     frame_features,
@@ -59,6 +62,9 @@ __all__ = [
     "Decimation",
     "decimate",
     "vertex_count",
+    "spread_sample",
+    "geodesic_voronoi",
+    "nearest_seed",
     "crease_strength",
     "crease_log_factor",
     "sharp_patches",

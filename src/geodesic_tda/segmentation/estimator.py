@@ -14,6 +14,7 @@ from .._validation import as_n_threads, as_proba, as_rng, describe
 from ..diagrams import DiagramSet
 from ..geometry import laplacian
 from ..geometry.decimate import decimate
+from ..geometry.sampling import nearest_seed, spread_sample
 from ..geometry.scale import mesh_scale
 from ..normalization import normalized
 from ..persistence import MeshGraph, SeveralComponentsWarning, as_graph
@@ -148,6 +149,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         each small vertex's original vertices), the probabilities brought back to every
         vertex through the collapse map and post-processed on the mesh itself: the cost of
         the all-vertex signatures grows as ``n^2 log n``; None signs every vertex.
+    signature_points : int or None, default None
+        A mesh prepared whole (not decimated) with more vertices is signed at this many
+        vertices spread over its surface (:func:`~geodesic_tda.geometry.spread_sample`);
+        each of their rows is classified, its neighbourhood averages taken over the whole
+        mesh with every vertex holding the row of its nearest signed vertex
+        (:func:`~geodesic_tda.geometry.nearest_seed`), and the probabilities reach every
+        vertex the same way before the post-processing. The signatures then cost
+        ``signature_points`` Dijkstra runs, not one per vertex; None signs every vertex.
 
     Attributes
     ----------
@@ -203,7 +212,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
                  metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True,
-                 patch_vote=True, patch_angle=20.0):
+                 patch_vote=True, patch_angle=20.0, signature_points=None):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -235,6 +244,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.merge_exclusive = merge_exclusive
         self.patch_vote = patch_vote
         self.patch_angle = patch_angle
+        self.signature_points = signature_points
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):
@@ -343,6 +353,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             self._check_signatures(prep.signatures, name.format(i))
             if prep.vertex_map is None:
                 y = y_rows = checks.as_label_array(y, len(prep.signatures), f"labels[{i}]")
+            elif prep.sampled:  # the rows are a sample of the vertices: their own labels
+                y = checks.as_label_array(y, len(prep.vertex_map), f"labels[{i}]")
+                y_rows = y[prep.basepoints]
             else:  # the rows are a decimated copy's: each takes the majority label of its vertices
                 y = checks.as_label_array(y, len(prep.vertex_map), f"labels[{i}]")
                 y_rows = features.majority_labels(y, prep.vertex_map, len(prep.signatures))
@@ -415,9 +428,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def prepare(self, mesh, basepoints=None, *, n_threads=None) -> PreparedMesh:
         """Stage 1: the normalized signatures of ``basepoints`` (default every vertex) of
         ``mesh`` and their per-vertex columns, the distance profiles read off the
-        signatures' own Dijkstra runs. With ``max_vertices``, a mesh with more vertices is
-        prepared on a quadric-decimated copy of that many (every vertex, when
-        ``basepoints`` is None), whose vertex map the prepared mesh keeps."""
+        signatures' own Dijkstra runs. When ``basepoints`` is None: with ``max_vertices``,
+        a mesh with more vertices is prepared on a quadric-decimated copy of that many
+        (every vertex of it); otherwise, with ``signature_points``, a mesh with more
+        vertices is prepared at a spread sample of that many. The prepared mesh keeps the
+        row of each vertex (``vertex_map``) in both cases."""
         checks.check_params(self)
         graph = as_graph(mesh, metric=self.metric)
         if basepoints is None and self.max_vertices is not None and graph.n_vertices > self.max_vertices:
@@ -426,6 +441,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 warnings.simplefilter("ignore", SeveralComponentsWarning)
                 small = self._prepare(MeshGraph(dec.mesh, metric=self.metric), None, n_threads)
             return dataclasses.replace(small, source=graph, vertex_map=dec.vertex_map)
+        if basepoints is None and self.signature_points is not None and graph.n_vertices > self.signature_points:
+            signed = spread_sample(graph, int(self.signature_points))
+            sample = self._prepare(graph, signed, n_threads)
+            return dataclasses.replace(sample, vertex_map=nearest_seed(graph, signed))
         return self._prepare(graph, basepoints, n_threads)
 
     def _prepare(self, graph, basepoints, n_threads) -> PreparedMesh:
@@ -453,7 +472,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 "local_shape": bool(self.local_shape), "global_frame": bool(self.global_frame),
                 "branches": bool(self.branches),
                 "max_vertices": None if self.max_vertices is None else int(self.max_vertices),
-                "metric": self.metric}
+                "metric": self.metric,
+                **({} if self.signature_points is None else {"signature_points": int(self.signature_points)})}
 
     def prepare_signatures(self, signatures, mesh=None) -> PreparedMesh:
         """Stage 1 from precomputed normalized signatures: their per-vertex columns (the
@@ -503,6 +523,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         graph = prepared.graph
         if graph is None:
             raise ValueError(f"neighbourhood={steps!r} averages features over each mesh: prepare it with its graph")
+        if prepared.sampled:  # over the whole mesh, each vertex holding its nearest signed vertex's row
+            whole = self.averaging(dataclasses.replace(prepared, vertex_map=None, operators=prepared.operators))
+            rows, signed = prepared.vertex_map, prepared.basepoints
+            return lambda X: whole(np.asarray(X)[rows])[signed]
         if isinstance(steps[0], float):
             scale = prepared.signatures.metadata.get("scale") if self.normalize == "diameter" else None
             key = ("heat", steps, scale)
@@ -614,7 +638,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         P = self.classify_prepared(prepared)
         if prepared.graph is None or not self._postprocessing():
             return P
-        if not prepared.complete:
+        if not prepared.covers_mesh:
             raise ValueError("smoothing and island removal need the signatures of every vertex, in vertex "
                              "order (or smoothing='none', min_island=0)")
         return self.postprocess(prepared.mesh_graph, P)

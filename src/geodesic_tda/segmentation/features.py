@@ -123,7 +123,9 @@ class PreparedMesh:
         When the segmenter worked on a decimated copy of a big mesh (its ``max_vertices``):
         the graph of the mesh itself; ``graph`` is then the copy's.
     vertex_map : ndarray of int64, or None
-        With ``source``: the vertex of the copy each vertex of the mesh went to.
+        With ``source``: the vertex of the copy each vertex of the mesh went to. Without
+        (the segmenter's ``signature_points``: a sample of the vertices signed): the row of
+        each vertex's nearest signed vertex.
     operators : dict
         Operators a segmenter set up on this mesh (the neighbourhood averages' factorized
         systems), kept for the next use; not part of the data (not compared, not copied by
@@ -142,6 +144,18 @@ class PreparedMesh:
     def mesh_graph(self) -> MeshGraph | None:
         """The graph of the mesh itself: ``source`` when the rows are of a decimated copy."""
         return self.graph if self.source is None else self.source
+
+    @property
+    def sampled(self) -> bool:
+        """Whether the rows are a sample of the mesh's own vertices, ``vertex_map`` giving
+        each vertex its nearest one."""
+        return self.source is None and self.vertex_map is not None
+
+    @property
+    def covers_mesh(self) -> bool:
+        """Whether the rows stand for every vertex of the mesh: :attr:`complete`, or
+        :attr:`sampled` (each vertex through its nearest signed vertex)."""
+        return self.complete or (self.sampled and self.graph is not None)
 
     @property
     def basepoints(self) -> np.ndarray:

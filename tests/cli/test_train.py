@@ -56,30 +56,30 @@ def test_train_metric_split_and_size_options(capsys, labelled_humanoids, tmp_pat
     model = tmp_path / "m.model"
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q",
                          "--metric", "fmm", "--no-split-regions", "--split-margin", 0.7, "--max-vertices", 600,
-                         "--no-merge-exclusive", "--no-patch-vote", "--patch-angle", 35, "--signature-points", 500)
+                         "--no-merge-exclusive", "--no-patch-vote", "--patch-angle", 35, "--signature-budget", 500)
     assert code == 0, err
     p = load_segmenter(model).get_params(deep=False)
     assert (p["metric"], p["split_regions"], p["split_margin"], p["max_vertices"], p["merge_exclusive"],
-            p["patch_vote"], p["patch_angle"], p["signature_points"]) == ("fmm", False, 0.7, 600, False, False,
+            p["patch_vote"], p["patch_angle"], p["signature_budget"]) == ("fmm", False, 0.7, 600, False, False,
                                                                           35.0, 500)
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q",
-                         "--signature-points", "all")
+                         "--signature-budget", "all")
     assert code == 0, err
-    assert load_segmenter(model).get_params(deep=False)["signature_points"] is None
+    assert load_segmenter(model).get_params(deep=False)["signature_budget"] is None
     default = VertexSegmenter().get_params(deep=False)
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q")
     assert code == 0, err
     p = load_segmenter(model).get_params(deep=False)
     for name in ("metric", "split_regions", "split_margin", "max_vertices", "merge_exclusive", "patch_vote",
-                 "patch_angle", "signature_points"):
+                 "patch_angle", "signature_budget"):
         assert p[name] == default[name], name
     good = ["train", "--train", root / "1.off", "-o", model]
     assert_usage_error(capsys, [*good, "--split-margin", "0"], "argument --split-margin: must be a number in (0, 1]")
     assert_usage_error(capsys, [*good, "--split-margin", "1.5"], "argument --split-margin")
     assert_usage_error(capsys, [*good, "--metric", "exact"], "argument --metric: invalid choice")
     assert_usage_error(capsys, [*good, "--max-vertices", "3"], "argument --max-vertices")
-    assert_usage_error(capsys, [*good, "--signature-points", "0"],
-                       "argument --signature-points: must be an integer >= 1 or 'all', got '0'")
+    assert_usage_error(capsys, [*good, "--signature-budget", "0"],
+                       "argument --signature-budget: must be an integer >= 1 or 'all', got '0'")
     assert_usage_error(capsys, [*good, "--patch-angle", "180"],
                        "argument --patch-angle: must be an angle in degrees in [0, 180), got '180'")
 

@@ -334,21 +334,24 @@ def test_max_vertices_works_on_a_decimated_copy(humans, tmp_path):
             fast(max_vertices=bad).fit(humans[:1])
 
 
-def test_signature_points_signs_a_spread_sample(humans, tmp_path):
-    # a mesh above signature_points is signed at a spread sample of its vertices; every vertex
+def test_signature_budget_signs_a_spread_sample(humans, tmp_path):
+    # a mesh above signature_budget N is signed at N**2 // n vertices spread over it; every vertex
     # holds the row of its nearest signed vertex for the neighbourhood averages and for the
     # probabilities, which are post-processed over the mesh itself
     from geodesic_tda.evaluate import prepare_cached
     from geodesic_tda.geometry import heat_features, nearest_seed, spread_sample
+    from geodesic_tda.segmentation import signed_count
 
-    seg = fast(signature_points=500).fit(humans[:2])
+    seg = fast(signature_budget=900).fit(humans[:2])
     lm = humans[2]
+    k = signed_count(lm.n_vertices, 900)
+    assert k == 900**2 // lm.n_vertices < 900
     prepared = seg.prepare(lm)
-    signed = spread_sample(lm, 500)
+    signed = spread_sample(lm, k)
     assert prepared.sampled and prepared.covers_mesh and not prepared.complete
     np.testing.assert_array_equal(prepared.basepoints, signed)
     np.testing.assert_array_equal(prepared.vertex_map, nearest_seed(lm, signed))
-    whole = clone(seg).set_params(signature_points=None)
+    whole = clone(seg).set_params(signature_budget=None)
     direct = whole.prepare(lm, signed)  # the same rows, signed one by one
     assert prepared.signatures == direct.signatures
     np.testing.assert_array_equal(prepared.columns, direct.columns)
@@ -364,12 +367,12 @@ def test_signature_points_signs_a_spread_sample(humans, tmp_path):
     assert (seg.predict(lm) == lm.vertex_labels).mean() > 0.7
     # training rows are signed vertices, with their own labels
     for train, chosen in zip(humans[:2], seg.train_vertices_):
-        assert set(chosen) <= set(spread_sample(train, 500))
-    # a mesh no bigger than signature_points is signed whole, and cached as without it
-    assert fast(signature_points=10_000).prepare(lm).vertex_map is None
+        assert set(chosen) <= set(spread_sample(train, signed_count(train.n_vertices, 900)))
+    # a mesh no bigger than the budget is signed whole, and cached as without it
+    assert fast(signature_budget=lm.n_vertices).prepare(lm).vertex_map is None
     prepare_cached(whole, lm, tmp_path)
     files = sorted(p.name for p in tmp_path.iterdir())
-    big = prepare_cached(fast(signature_points=10_000), lm, tmp_path)
+    big = prepare_cached(fast(signature_budget=10_000), lm, tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == files and big.vertex_map is None
     a = prepare_cached(seg, lm, tmp_path)
     b = prepare_cached(seg, lm, tmp_path)
@@ -377,11 +380,24 @@ def test_signature_points_signs_a_spread_sample(humans, tmp_path):
     np.testing.assert_array_equal(b.vertex_map, a.vertex_map)
     np.testing.assert_array_equal(seg.predict_proba_prepared(b), seg.predict_proba(lm))
     # max_vertices, when it acts, comes first: the decimated copy is signed whole
-    both = fast(signature_points=300, max_vertices=700).fit(humans[:1])
+    both = fast(signature_budget=300, max_vertices=700).fit(humans[:1])
     assert not both.prepare(lm).sampled and both.prepare(lm).complete
     for bad in (0, 2.5, True, "all"):
-        with pytest.raises(ValueError, match="signature_points must be an int >= 1 or None"):
-            fast(signature_points=bad).fit(humans[:1])
+        with pytest.raises(ValueError, match="signature_budget must be an int >= 1 or None"):
+            fast(signature_budget=bad).fit(humans[:1])
+
+
+def test_signed_count_keeps_the_cost_within_the_budget():
+    from geodesic_tda.segmentation import signed_count
+
+    for budget in (1, 7, 900, 9000):
+        for n in (1, 5, 899, 900, 901, 1500, 25494, 10**6):
+            k = signed_count(n, budget)
+            assert 1 <= k <= n
+            assert k == n if n <= budget else (k * n <= budget**2 or k == 1)
+            if n > budget and budget**2 >= n:
+                assert (k + 1) * n > budget**2  # the most that fit
+    assert signed_count(25494, None) == 25494
 
 
 def test_fit_matches_part_names_across_meshes(humans):

@@ -168,10 +168,11 @@ def add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--max-vertices", type=int_at_least(4, 2**31 - 1), metavar="N",
                    help="sign and classify a mesh of more than N vertices on a quadric-decimated copy of "
                         "N vertices, post-processed on the mesh itself (VertexSegmenter max_vertices)")
-    p.add_argument("--signature-points", type=count_or_all, metavar="N|all",
-                   help="sign a mesh of more than N vertices at N vertices spread over it, each vertex "
-                        "taking the row of its nearest signed vertex; 'all' signs every vertex "
-                        "(VertexSegmenter signature_points; default: the segmenter's)")
+    p.add_argument("--signature-budget", type=count_or_all, metavar="N|all",
+                   help="sign a mesh of n > N vertices at N*N/n vertices spread over it (the cost of "
+                        "signing every vertex of an N-vertex mesh), each vertex taking the row of its "
+                        "nearest signed vertex; 'all' signs every vertex (VertexSegmenter "
+                        "signature_budget; default: the segmenter's)")
 
 
 # the options of add_segmenter_options: (dest, flag, value when not given)
@@ -184,7 +185,7 @@ _OPTIONS = (("train_size", "--train-size", None), ("distance_profile", "--distan
             ("merge_exclusive", "--no-merge-exclusive", True), ("patch_vote", "--no-patch-vote", True),
             ("patch_angle", "--patch-angle", None),
             ("metric", "--metric", None), ("max_vertices", "--max-vertices", None),
-            ("signature_points", "--signature-points", None))
+            ("signature_budget", "--signature-budget", None))
 
 
 def segmenter_options_given(args) -> list[str]:
@@ -213,8 +214,8 @@ def make_segmenter(args):
     for name in ("split_margin", "patch_angle", "metric", "max_vertices"):
         if getattr(args, name) is not None:
             options[name] = getattr(args, name)
-    if args.signature_points is not None:
-        options["signature_points"] = None if args.signature_points == "all" else args.signature_points
+    if args.signature_budget is not None:
+        options["signature_budget"] = None if args.signature_budget == "all" else args.signature_budget
     return VertexSegmenter(**options)
 
 

@@ -241,8 +241,8 @@ def prepare_cached(segmenter: VertexSegmenter, mesh: Any, cache: Any = None) -> 
     if store is None:
         return segmenter.prepare(graph)
     params = segmenter.prepare_params()
-    if graph.n_vertices <= params.get("signature_points", graph.n_vertices):
-        params.pop("signature_points", None)  # every vertex signed: prepared as without it
+    if graph.n_vertices <= params.get("signature_budget", graph.n_vertices):
+        params.pop("signature_budget", None)  # every vertex signed: prepared as without it
     key = cache_key("prepared", mesh_hash(graph.mesh.vertices, graph.mesh.faces), params)
     ds = store.load_diagrams(key)
     if ds is not None:

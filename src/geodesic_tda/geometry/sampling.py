@@ -4,7 +4,7 @@
 surface (one per cell of the finest cubic grid that has few enough occupied cells);
 :func:`geodesic_voronoi` gives every vertex its nearest seed along the edge graph (one
 multi-source Dijkstra sweep). The segmenter signs a big mesh at such a sample and gives
-every vertex the row of its nearest signed vertex (its ``signature_points``).
+every vertex the row of its nearest signed vertex (its ``signature_budget``).
 """
 
 from __future__ import annotations
@@ -54,10 +54,10 @@ def spread_sample(mesh: Any, size: Any) -> np.ndarray:
     --------
     >>> import numpy as np
     >>> from geodesic_tda.geometry import spread_sample
-    >>> grid = [[x, y, 0.0] for x in range(10) for y in range(10)]
-    >>> faces = [[10 * x + y, 10 * x + y + 1, 10 * x + y + 10] for x in range(9) for y in range(9)]
-    >>> s = spread_sample((grid, faces), 9)
-    >>> len(s) <= 9, bool(np.all(np.diff(s) > 0))
+    >>> from geodesic_tda.datasets import make_humanoid
+    >>> lm = make_humanoid(2000, seed=1)
+    >>> s = spread_sample(lm, 300)
+    >>> len(s) <= 300, bool(np.all(np.diff(s) > 0))
     (True, True)
     """
     graph = as_graph(mesh, "mesh")

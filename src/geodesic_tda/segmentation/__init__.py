@@ -49,7 +49,7 @@ from .assignment import (
     branch_counts,
     branch_layout_model,
 )
-from .estimator import VertexSegmenter
+from .estimator import VertexSegmenter, signed_count
 from .features import FeatureLayout, PersistentPoints, PreparedMesh, default_vectorizer
 from .persist import load_segmenter, save_segmenter
 from .relabel import (
@@ -94,6 +94,7 @@ __all__ = [
     "heat_features",
     "cotangent_laplacian",
     "VertexSegmenter",
+    "signed_count",
     "save_segmenter",
     "load_segmenter",
 ]

@@ -89,9 +89,9 @@ def check_params(seg) -> None:
     mv = seg.max_vertices
     if mv is not None and (isinstance(mv, bool) or not isinstance(mv, numbers.Integral) or mv < 4):
         raise ValueError(f"max_vertices must be an int >= 4 or None, got {describe(mv)}")
-    sp = seg.signature_points
-    if sp is not None and (isinstance(sp, bool) or not isinstance(sp, numbers.Integral) or sp < 1):
-        raise ValueError(f"signature_points must be an int >= 1 or None, got {describe(sp)}")
+    sb = seg.signature_budget
+    if sb is not None and (isinstance(sb, bool) or not isinstance(sb, numbers.Integral) or sb < 1):
+        raise ValueError(f"signature_budget must be an int >= 1 or None, got {describe(sb)}")
     dp = seg.distance_profile
     if isinstance(dp, bool) or not isinstance(dp, numbers.Integral) or dp < 0:
         raise ValueError(f"distance_profile must be an int >= 0 (quantile levels; 0: off), got {dp!r}")

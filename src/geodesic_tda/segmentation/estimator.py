@@ -21,7 +21,23 @@ from ..persistence import MeshGraph, SeveralComponentsWarning, as_graph
 from . import alignment, assignment, checks, features, relabel, smoothing
 from .features import FeatureLayout, PreparedMesh
 
-__all__ = ["VertexSegmenter"]
+__all__ = ["VertexSegmenter", "signed_count"]
+
+
+def signed_count(n_vertices: int, budget: int | None) -> int:
+    """How many vertices a segmenter with ``signature_budget=budget`` signs on a mesh of
+    ``n_vertices``: all of them up to ``budget``, then ``max(1, budget**2 // n_vertices)``.
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import signed_count
+    >>> signed_count(5000, 9000), signed_count(25494, 9000), signed_count(25494, None)
+    (5000, 3177, 25494)
+    """
+    n = int(n_vertices)
+    if budget is None or n <= budget:
+        return n
+    return max(1, int(budget) ** 2 // n)
 
 
 
@@ -149,14 +165,17 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         each small vertex's original vertices), the probabilities brought back to every
         vertex through the collapse map and post-processed on the mesh itself: the cost of
         the all-vertex signatures grows as ``n^2 log n``; None signs every vertex.
-    signature_points : int or None, default None
-        A mesh prepared whole (not decimated) with more vertices is signed at this many
-        vertices spread over its surface (:func:`~geodesic_tda.geometry.spread_sample`);
-        each of their rows is classified, its neighbourhood averages taken over the whole
-        mesh with every vertex holding the row of its nearest signed vertex
-        (:func:`~geodesic_tda.geometry.nearest_seed`), and the probabilities reach every
-        vertex the same way before the post-processing. The signatures then cost
-        ``signature_points`` Dijkstra runs, not one per vertex; None signs every vertex.
+    signature_budget : int or None, default 9000
+        ``N``: a mesh prepared whole (not decimated) of ``n > N`` vertices is signed at
+        ``N**2 // n`` vertices spread over its surface (:func:`signed_count`,
+        :func:`~geodesic_tda.geometry.spread_sample`), so that its signatures cost about
+        what those of every vertex of an ``N``-vertex mesh do (one Dijkstra run over the
+        ``n`` vertices per signed vertex). The signed vertices' rows are classified, their
+        neighbourhood averages taken over the whole mesh with every vertex holding the row
+        of its nearest signed vertex (:func:`~geodesic_tda.geometry.nearest_seed`), and the
+        probabilities reach every vertex the same way before the post-processing. None
+        signs every vertex. With 9000, a 25k-vertex mesh is signed at about 3200 vertices,
+        a 15k-vertex one at 5400.
 
     Attributes
     ----------
@@ -212,7 +231,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
                  metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True,
-                 patch_vote=True, patch_angle=20.0, signature_points=None):
+                 patch_vote=True, patch_angle=20.0, signature_budget=9000):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -244,7 +263,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.merge_exclusive = merge_exclusive
         self.patch_vote = patch_vote
         self.patch_angle = patch_angle
-        self.signature_points = signature_points
+        self.signature_budget = signature_budget
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):
@@ -430,9 +449,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         ``mesh`` and their per-vertex columns, the distance profiles read off the
         signatures' own Dijkstra runs. When ``basepoints`` is None: with ``max_vertices``,
         a mesh with more vertices is prepared on a quadric-decimated copy of that many
-        (every vertex of it); otherwise, with ``signature_points``, a mesh with more
-        vertices is prepared at a spread sample of that many. The prepared mesh keeps the
-        row of each vertex (``vertex_map``) in both cases."""
+        (every vertex of it); otherwise, with ``signature_budget``, a mesh with more
+        vertices is prepared at a spread sample of :func:`signed_count` of them. The
+        prepared mesh keeps the row of each vertex (``vertex_map``) in both cases."""
         checks.check_params(self)
         graph = as_graph(mesh, metric=self.metric)
         if basepoints is None and self.max_vertices is not None and graph.n_vertices > self.max_vertices:
@@ -441,8 +460,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 warnings.simplefilter("ignore", SeveralComponentsWarning)
                 small = self._prepare(MeshGraph(dec.mesh, metric=self.metric), None, n_threads)
             return dataclasses.replace(small, source=graph, vertex_map=dec.vertex_map)
-        if basepoints is None and self.signature_points is not None and graph.n_vertices > self.signature_points:
-            signed = spread_sample(graph, int(self.signature_points))
+        if basepoints is None and signed_count(graph.n_vertices, self.signature_budget) < graph.n_vertices:
+            signed = spread_sample(graph, signed_count(graph.n_vertices, self.signature_budget))
             sample = self._prepare(graph, signed, n_threads)
             return dataclasses.replace(sample, vertex_map=nearest_seed(graph, signed))
         return self._prepare(graph, basepoints, n_threads)
@@ -473,7 +492,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 "branches": bool(self.branches),
                 "max_vertices": None if self.max_vertices is None else int(self.max_vertices),
                 "metric": self.metric,
-                **({} if self.signature_points is None else {"signature_points": int(self.signature_points)})}
+                **({} if self.signature_budget is None else {"signature_budget": int(self.signature_budget)})}
 
     def prepare_signatures(self, signatures, mesh=None) -> PreparedMesh:
         """Stage 1 from precomputed normalized signatures: their per-vertex columns (the

@@ -124,7 +124,7 @@ class PreparedMesh:
         the graph of the mesh itself; ``graph`` is then the copy's.
     vertex_map : ndarray of int64, or None
         With ``source``: the vertex of the copy each vertex of the mesh went to. Without
-        (the segmenter's ``signature_points``: a sample of the vertices signed): the row of
+        (the segmenter's ``signature_budget``: a sample of the vertices signed): the row of
         each vertex's nearest signed vertex.
     operators : dict
         Operators a segmenter set up on this mesh (the neighbourhood averages' factorized

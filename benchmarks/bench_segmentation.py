@@ -190,7 +190,7 @@ def whole_job(lm, seg) -> dict:
     t["predict() end to end"] = time.perf_counter() - t0
     assert np.array_equal(pred, seg.classes_[labels])
     return {"mesh": f"{lm.category} {lm.id}", "n_vertices": lm.n_vertices,
-            "signed_vertices": int(prepared.graph.n_vertices) if prepared.graph is not None else lm.n_vertices,
+            "signed_vertices": len(prepared.signatures),
             "accuracy": float((pred == lm.vertex_labels).mean()), "seconds": t}
 
 

@@ -164,6 +164,8 @@ def count_or_all(text: str):
         return positive_int(text)
     except argparse.ArgumentTypeError:
         raise argparse.ArgumentTypeError(f"must be an integer >= 1 or 'all', got {text!r}") from None
+
+
 nonnegative_int = int_at_least(0)
 
 

@@ -260,7 +260,7 @@ def prepare_cached(segmenter: VertexSegmenter, mesh: Any, cache: Any = None) -> 
             return PreparedMesh(graph, ds, columns, groups, vertex_map=small[0] if sampled else None)
     prepared = segmenter.prepare(graph)
     sig = prepared.signatures
-    decimated = prepared.vertex_map is not None and not prepared.sampled
+    decimated = prepared.source is not None
     store.save_diagrams(key, DiagramSet(sig.pairs, sig.offsets, sig.basepoints,
                                         {**sig.metadata, "column_groups": [list(g) for g in prepared.groups],
                                          "decimated": decimated, "sampled": prepared.sampled}))

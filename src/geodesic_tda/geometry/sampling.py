@@ -34,7 +34,7 @@ def spread_sample(mesh: Any, size: Any) -> np.ndarray:
 
     The vertices' bounding box is cut into cubic cells, as small as keeps at most ``size``
     of them occupied (bisection on the cell size); each occupied cell gives the vertex
-    nearest to the mean of its vertices (ties to the smaller index). A connected component
+    nearest to the mean of its vertices (ties to the smaller position, then index). A connected component
     left without a vertex then gives its vertex nearest to its own mean, so the sample may
     exceed ``size`` by the number of such components. A mesh of at most ``size`` vertices
     gives all of them. The sample depends on the vertex positions, not on their order.
@@ -79,7 +79,7 @@ def spread_sample(mesh: Any, size: Any) -> np.ndarray:
             else:
                 big = mid
         keys = _cell_keys(V, lo, big)
-    chosen = _nearest_to_mean(V, np.unique(keys, return_inverse=True)[1].ravel())
+    chosen = _nearest_to_mean(V, keys)
     comp = graph.components
     missing = np.setdiff1d(np.unique(comp), comp[chosen])
     if missing.size:

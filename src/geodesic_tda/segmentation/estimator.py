@@ -460,8 +460,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 warnings.simplefilter("ignore", SeveralComponentsWarning)
                 small = self._prepare(MeshGraph(dec.mesh, metric=self.metric), None, n_threads)
             return dataclasses.replace(small, source=graph, vertex_map=dec.vertex_map)
-        if basepoints is None and signed_count(graph.n_vertices, self.signature_budget) < graph.n_vertices:
-            signed = spread_sample(graph, signed_count(graph.n_vertices, self.signature_budget))
+        k = signed_count(graph.n_vertices, self.signature_budget)
+        if basepoints is None and k < graph.n_vertices:
+            signed = spread_sample(graph, k)
             sample = self._prepare(graph, signed, n_threads)
             return dataclasses.replace(sample, vertex_map=nearest_seed(graph, signed))
         return self._prepare(graph, basepoints, n_threads)

@@ -224,21 +224,6 @@ def test_whole_mesh_prediction_equals_the_segmenters(segmenter, humanoid):
     assert np.allclose(P, segmenter.predict_proba(humanoid), rtol=0, atol=1e-12)
 
 
-def test_sampled_features_with_every_vertex_equal_the_whole_mesh_ones(humanoid):
-    # the sample route's own feature assembly (profiles at the basepoints, averages over the
-    # mesh) against the segmenter's, when every vertex is a basepoint that owns itself
-    from geodesic_tda.segmentation import signatures
-    from geodesic_tda.transfer import _sample_proba
-
-    train = make_humanoid_dataset(2, n_vertices=1200, seed=4)
-    seg = VertexSegmenter(classifier=ExtraTreesClassifier(40, random_state=0), train_size=300,
-                          random_state=0, n_jobs=1, distance_profile=5).fit(train)
-    graph = gt.MeshGraph(humanoid.mesh)
-    every = np.arange(graph.n_vertices)
-    want = seg.classify(seg.features(seg.prepare_signatures(signatures(graph), graph)))
-    assert np.allclose(_sample_proba(seg, graph, every, every, 1), want, rtol=0, atol=1e-12)
-
-
 def test_whole_mesh_prediction_follows_the_segmenters_post_processing(segmenter, humanoid):
     import copy
 

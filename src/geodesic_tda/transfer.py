@@ -18,7 +18,9 @@ fewer vertices and transfers the prediction to every vertex:
   need the features of every vertex: here
   each vertex takes the features of its geodesically nearest basepoint (a
   geodesic Voronoi diagram, one multi-source Dijkstra sweep), the averages
-  are taken over the full mesh, read at the basepoints, and classified there.
+  are taken over the full mesh, read at the basepoints, and classified there:
+  the route the segmenter itself takes on a mesh above its
+  ``signature_budget``, there at a spread sample of vertices.
 
 Unsmoothed probabilities, not labels, are transferred
 (:func:`transfer_labels`), then smoothed once, over the full mesh, with the
@@ -60,6 +62,7 @@ True
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -87,8 +90,6 @@ __all__ = [
 
 TRANSFERS = ("nearest", "geodesic")
 LARGE_METHODS = ("decimate", "sample")
-
-_FEATURE_BLOCK = 64  # feature columns averaged at a time on the full mesh (bounds memory)
 
 
 
@@ -230,30 +231,6 @@ def _mesh_proba(segmenter, graph: MeshGraph, n_threads: int) -> np.ndarray:
     return segmenter.classify_prepared(segmenter.prepare(graph, n_threads=n_threads))
 
 
-def _sample_proba(segmenter, graph: MeshGraph, basepoints: np.ndarray, owner: np.ndarray,
-                  n_threads: int) -> np.ndarray:
-    """Unsmoothed class probabilities at ``basepoints`` of the full mesh.
-
-    ``owner``: the index into ``basepoints`` of each vertex's nearest basepoint.
-    """
-    prepared = segmenter.prepare(graph, basepoints, n_threads=n_threads)
-    X = segmenter.vectors(prepared)
-    n_scales = segmenter.feature_layout_.n_scales
-    if not n_scales:
-        return segmenter.classify(X)
-    # Every vertex takes its basepoint's features; the neighbourhood averages are
-    # taken over the full mesh, a block of columns at a time, and read at the basepoints.
-    parts: list[list[np.ndarray]] = [[] for _ in range(n_scales)]
-    averages = segmenter.averaging(prepared)  # walks or heat over the full mesh, set up once
-    for lo in range(0, X.shape[1], _FEATURE_BLOCK):
-        block = X[owner, lo:lo + _FEATURE_BLOCK]
-        avg = averages(block)[basepoints]
-        w = block.shape[1]
-        for i in range(n_scales):
-            parts[i].append(avg[:, w * (i + 1): w * (i + 2)])
-    return segmenter.classify(np.hstack([X] + [np.hstack(p) for p in parts]))
-
-
 def predict_large(segmenter: Any, mesh: Any, *, method: str = "decimate", size: Any = 5000,
                   transfer: str | None = None, smooth: bool = True, random_state: Any = None,
                   return_proba: bool = False) -> np.ndarray:
@@ -325,7 +302,10 @@ def predict_large(segmenter: Any, mesh: Any, *, method: str = "decimate", size: 
         rng = np.random.default_rng(random_state)
         basepoints = np.sort(rng.choice(n, size=m, replace=False))
         owner = nearest_seed(graph, basepoints)
-        P_s = _sample_proba(segmenter, graph, basepoints, owner, n_threads)
+        # signed at the basepoints, averaged over the mesh with each vertex holding its
+        # basepoint's row: the segmenter's own sampled route (a PreparedMesh with a vertex map)
+        sample = dataclasses.replace(segmenter.prepare(graph, basepoints, n_threads=n_threads), vertex_map=owner)
+        P_s = segmenter.classify(segmenter.features(sample))
         if transfer == "geodesic":  # the basepoints are vertices: their own Voronoi cells
             P = P_s[owner]
         else:

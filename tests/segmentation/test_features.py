@@ -143,3 +143,49 @@ def test_features_are_kept_for_the_same_fitted_vectorizer(humans):
     Y = c.features(prepared)
     assert Y is not X and Y.shape == X.shape
     np.testing.assert_array_equal(Y, c.averaging(prepared)(c.vectors(prepared)))
+
+
+# -- averages over a mesh signed at a sample of its vertices ------------------------------
+@pytest.fixture(scope="module")
+def humanoid():
+    from geodesic_tda.datasets import make_humanoid
+
+    return make_humanoid(2000, seed=3)
+
+
+@pytest.mark.parametrize("block", [1, 3, 5, 64])
+def test_sampled_averages_in_blocks_equal_the_whole_arrays(humanoid, block):
+    # average(X[rows])[signed] brute force, for the walk averages and a heat-like linear map
+    from geodesic_tda.geometry import nearest_seed, spread_sample
+    from geodesic_tda.segmentation.features import sampled_averages
+
+    graph = MeshGraph(humanoid.mesh)
+    signed = spread_sample(graph, 60)
+    rows = nearest_seed(graph, signed)
+    X = np.random.default_rng(3).normal(size=(len(signed), 7))
+    M = np.random.default_rng(4).normal(size=(graph.n_vertices, graph.n_vertices)) / graph.n_vertices
+    for average in (lambda Y: neighbourhood_features(graph, Y, (2, 5)),
+                    lambda Y: np.hstack([Y, M @ Y])):
+        want = average(X[rows])[signed]
+        got = sampled_averages(average, X, rows, signed, block=block)
+        assert got.shape == want.shape
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+
+
+def test_a_sample_where_every_vertex_is_signed_has_the_complete_meshs_features(humanoid):
+    # the sampled route (each vertex holding its own row) against the complete one
+    import dataclasses
+
+    from sklearn.ensemble import ExtraTreesClassifier
+
+    from geodesic_tda.datasets import make_humanoid_dataset
+
+    train = make_humanoid_dataset(2, n_vertices=1200, seed=4)
+    seg = VertexSegmenter(classifier=ExtraTreesClassifier(40, random_state=0), train_size=300,
+                          random_state=0, n_jobs=1, distance_profile=5).fit(train)
+    graph = MeshGraph(humanoid.mesh)
+    every = np.arange(graph.n_vertices)
+    sample = dataclasses.replace(seg.prepare(graph, every), vertex_map=every)
+    assert sample.sampled and sample.covers_mesh
+    want = seg.features(seg.prepare_signatures(signatures(graph), graph))
+    np.testing.assert_allclose(seg.features(sample), want, rtol=0, atol=1e-12)

@@ -546,7 +546,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         if prepared.sampled:  # over the whole mesh, each vertex holding its nearest signed vertex's row
             whole = self.averaging(dataclasses.replace(prepared, vertex_map=None, operators=prepared.operators))
             rows, signed = prepared.vertex_map, prepared.basepoints
-            return lambda X: whole(np.asarray(X)[rows])[signed]
+            return lambda X: features.sampled_averages(whole, X, rows, signed)
         if isinstance(steps[0], float):
             scale = prepared.signatures.metadata.get("scale") if self.normalize == "diameter" else None
             key = ("heat", steps, scale)

@@ -40,6 +40,7 @@ __all__ = [
     "COLUMN_GROUPS",
     "profile_weight_values",
     "vertex_columns",
+    "sampled_averages",
 ]
 
 #: The per-vertex column groups, in the order they follow the vectorized signature.
@@ -239,3 +240,34 @@ def vertex_columns(graph: MeshGraph, basepoints: Any, scale: float, *, profile: 
             parts.append(branch_features(graph, basepoints, scale=diameter))
             groups.append(("branches", len(BRANCH_NAMES)))
     return (np.hstack(parts) if parts else None), tuple(groups)
+
+
+#: Feature columns averaged over the whole mesh at a time by :func:`sampled_averages`.
+AVERAGE_BLOCK = 64
+
+
+def sampled_averages(average, X: np.ndarray, rows: np.ndarray, signed: np.ndarray,
+                     block: int = AVERAGE_BLOCK) -> np.ndarray:
+    """``average(X[rows])[signed]``, a block of ``block`` columns of ``X`` at a time.
+
+    ``X`` holds the rows of a mesh's signed vertices, ``rows`` gives each vertex of the
+    mesh its row and ``signed`` the vertices of the rows. ``average`` maps an
+    ``(n_vertices, w)`` array to ``[X, A_1 X, ..., A_s X]`` (``w`` columns each, every
+    column averaged on its own), as the segmenter's neighbourhood averaging does. The
+    whole mesh then holds only ``block`` columns at a time, times ``1 + s``; the result,
+    ``(len(signed), X.shape[1] * (1 + s))``, is laid out as ``average`` lays it out.
+    """
+    X = np.asarray(X, dtype=np.float64)
+    width = X.shape[1]
+    if width <= block:
+        return average(X[rows])[signed]
+    out = None
+    for lo in range(0, width, block):
+        w = min(block, width - lo)
+        part = average(X[rows, lo:lo + w])[signed]
+        if out is None:
+            n_blocks = part.shape[1] // w
+            out = np.empty((len(signed), width * n_blocks))
+        for i in range(n_blocks):
+            out[:, i * width + lo: i * width + lo + w] = part[:, i * w:(i + 1) * w]
+    return out

@@ -19,6 +19,7 @@ from geodesic_tda.segmentation import (
     branch_counts,
     branch_layout_model,
     face_vote,
+    keep_apart,
     region_counts,
     remove_islands,
     signatures,
@@ -73,8 +74,10 @@ def test_segmenter_face_vote(humans):
     Q = seg.set_params(face_vote=False).predict_proba(humans[2])
     voted = face_vote(humans[2], Q)
     assert (voted != Q.argmax(axis=1)).sum() > 5  # the rule moves vertices here: the test can fail
-    np.testing.assert_array_equal(pred, seg.classes_[voted])
+    np.testing.assert_array_equal(pred, seg.classes_[keep_apart(humans[2], Q.argmax(axis=1), voted)])
     np.testing.assert_array_equal(np.sort(P, axis=1), np.sort(Q, axis=1))  # moved rows only swap two entries
+    joined = seg.set_params(face_vote=True, keep_apart=False).predict(humans[2])
+    np.testing.assert_array_equal(joined, seg.classes_[voted])  # keep_apart=False: the vote as it is
     with pytest.raises(TypeError, match="face_vote must be True or False"):
         fast(face_vote=1).fit(humans[:2])
 
@@ -471,3 +474,29 @@ def test_segmenter_merges_exclusive_names(humans):
     assert "exclusive" not in fast().fit(humans[:2]).acting_steps()
     with pytest.raises(TypeError, match="merge_exclusive must be True or False"):
         fast(merge_exclusive="yes").fit(humans[:1])
+
+
+def test_keep_apart_guards_both_votes(humans, monkeypatch):
+    # keep_apart=True passes the face vote's and the patch vote's labels through
+    # relabel.keep_apart (with the labels before the step), and no other step's
+    from geodesic_tda.segmentation import relabel
+
+    seg = fast().fit(humans[:2])
+    assert {"face vote", "patches"} <= set(seg.acting_steps())
+    calls = []
+
+    def spy(mesh, before, after, **kw):
+        calls.append((before.copy(), after.copy()))
+        return keep_apart(mesh, before, after, **kw)
+
+    monkeypatch.setattr(relabel, "keep_apart", spy)
+    P = seg.predict_proba(humans[2])
+    assert len(calls) == 2
+    # the patch vote starts from what the guarded face vote left
+    np.testing.assert_array_equal(calls[1][0], keep_apart(humans[2], *calls[0]))
+    np.testing.assert_array_equal(P.argmax(axis=1), keep_apart(humans[2], *calls[1]))
+    calls.clear()
+    seg.set_params(keep_apart=False).predict_proba(humans[2])
+    assert not calls
+    with pytest.raises(TypeError, match="keep_apart must be True or False"):
+        fast(keep_apart="yes").fit(humans[:2])

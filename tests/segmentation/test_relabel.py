@@ -409,3 +409,98 @@ def test_merge_exclusive_folds_the_smaller_into_the_larger():
         merge_exclusive(P, ex.astype(int))
     with pytest.raises(ValueError, match="proba must be finite"):
         merge_exclusive(np.full((2, 3), np.nan), ex)
+
+
+# -- keep_apart ----------------------------------------------------------------------------
+def _joins(mesh, before, after, min_size):
+    """Brute force (networkx): the regions of ``after`` holding unmoved vertices of two or
+    more regions of ``before`` of at least ``min_size * n`` vertices (vertex sets)."""
+    n = len(before)
+    old = [c for c in _nx_islands(mesh, before) if len(c) >= max(min_size * n, 1)]
+    owner = {v: i for i, c in enumerate(old) for v in c}
+    out = []
+    for region in _nx_islands(mesh, after):
+        held = {owner[v] for v in region if v in owner and before[v] == after[v]}
+        if len(held) >= 2:
+            out.append(region)
+    return out
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_keep_apart_against_networkx(humans, seed):
+    from geodesic_tda.segmentation import keep_apart
+
+    lm = humans[seed % 2]
+    rng = np.random.default_rng(seed)
+    before = remove_islands(lm, lm.vertex_labels, 0.01)
+    # a relabelling that moves random boundary vertices to a neighbour's label, and lays a
+    # bridge of one label's vertices along a shortest path between two of its regions
+    e = MeshGraph(lm.mesh).edges
+    cross = e[before[e[:, 0]] != before[e[:, 1]]]
+    pick = cross[rng.random(len(cross)) < 0.3]
+    after = before.copy()
+    after[pick[:, 0]] = before[pick[:, 1]]
+    regions = [sorted(c) for c in _nx_islands(lm, before) if len(c) >= 0.01 * len(before)]
+    label = [before[r[0]] for r in regions]
+    twins = [(i, j) for i in range(len(regions)) for j in range(i) if label[i] == label[j]]
+    assert twins  # a label with two regions (left and right limbs)
+    i, j = twins[rng.integers(len(twins))]
+    n = len(before)
+    import scipy.sparse as sp
+
+    A = sp.csr_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n))
+    src = regions[i][rng.integers(len(regions[i]))]
+    _, pred = dijkstra(A, indices=src, unweighted=True, return_predecessors=True)
+    v = regions[j][rng.integers(len(regions[j]))]
+    while v != src:  # the path from region j back to region i, all given the label
+        after[v] = label[i]
+        v = pred[v]
+    assert _joins(lm, before, after, 0.01)  # the moves join regions here: the test can fail
+    got = keep_apart(lm, before, after, min_size=0.01)
+    assert got.dtype == np.int64
+    assert not _joins(lm, before, got, 0.01)  # no region joins two
+    moved = after != before
+    kept = got == after
+    assert (kept | (got == before)).all()  # each vertex has its label of after or of before
+    undone = np.flatnonzero(moved & ~kept)
+    # what is undone lies in regions of after that join two; the moves elsewhere all stay
+    assert len(undone) and set(undone) <= set().union(*_joins(lm, before, after, 0.01))
+    # no region joins two in after: after comes back whole
+    harmless = before.copy()
+    inner = np.flatnonzero(~np.isin(np.arange(len(before)), cross.ravel()))[:5]
+    harmless[inner] = (before[inner] + 1) % lm.n_parts  # specks inside regions join nothing
+    np.testing.assert_array_equal(keep_apart(lm, before, harmless, min_size=0.01), harmless)
+
+
+def test_keep_apart_undoes_a_bridge_only():
+    from geodesic_tda.segmentation import keep_apart
+
+    mesh, P, mid = _two_lobes()
+    before = np.where(mid, 1, 0)  # two regions of 0, a band of 1 between
+    after = before.copy()
+    band = np.flatnonzero(mid)
+    V = np.asarray(mesh[0])
+    row = band[V[band, 1] == V[band, 1].min()]  # the band's bottom row, across it
+    assert len(row) == 2
+    after[row] = 0  # a bridge of 0 across the band
+    after[0] = 1  # and a move elsewhere, which joins nothing
+    got = keep_apart(mesh, before, after, min_size=0.1)
+    np.testing.assert_array_equal(got[band], before[band])  # the bridge is undone
+    assert got[0] == 1  # the other move stays
+    # small regions do not count: with min_size 0.5 neither side is a region that joins
+    np.testing.assert_array_equal(keep_apart(mesh, before, after, min_size=0.5), after)
+
+
+def test_keep_apart_errors(humans):
+    from geodesic_tda.segmentation import keep_apart
+
+    lm = humans[0]
+    y = lm.vertex_labels
+    with pytest.raises(ValueError, match="min_size must be a fraction"):
+        keep_apart(lm, y, y, min_size=1.0)
+    with pytest.raises(ValueError, match="max_rounds must be an int >= 0"):
+        keep_apart(lm, y, y, max_rounds=-1)
+    with pytest.raises(ValueError, match="labels must have one label per vertex"):
+        keep_apart(lm, y, y[:-1])
+    with pytest.raises(TypeError, match="labels must be integer vertex labels"):
+        keep_apart(lm, y.astype(float), y)

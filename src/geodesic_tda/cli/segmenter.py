@@ -159,6 +159,9 @@ def add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--no-patch-vote", dest="patch_vote", action="store_false",
                    help="do not relabel whole patches between sharp edges that one part covers most of "
                         "(VertexSegmenter patch_vote=False)")
+    p.add_argument("--no-keep-apart", dest="keep_apart", action="store_false",
+                   help="let the face vote and the patch vote join two regions of one part that the steps "
+                        "before them kept apart (VertexSegmenter keep_apart=False)")
     p.add_argument("--patch-angle", type=degrees, metavar="A",
                    help="the bend in degrees over which an edge is sharp, for the patch vote "
                         "(VertexSegmenter patch_angle; default: the segmenter's, 20)")
@@ -183,7 +186,7 @@ _OPTIONS = (("train_size", "--train-size", None), ("distance_profile", "--distan
             ("crease", "--crease", None), ("face_vote", "--no-face-vote", True),
             ("split_regions", "--no-split-regions", True), ("split_margin", "--split-margin", None),
             ("merge_exclusive", "--no-merge-exclusive", True), ("patch_vote", "--no-patch-vote", True),
-            ("patch_angle", "--patch-angle", None),
+            ("keep_apart", "--no-keep-apart", True), ("patch_angle", "--patch-angle", None),
             ("metric", "--metric", None), ("max_vertices", "--max-vertices", None),
             ("signature_budget", "--signature-budget", None))
 
@@ -201,7 +204,7 @@ def make_segmenter(args):
                    local_shape=args.local_shape, global_frame=args.global_frame,
                    assign_branches=args.assign_branches, face_vote=args.face_vote,
                    split_regions=args.split_regions, merge_exclusive=args.merge_exclusive,
-                   patch_vote=args.patch_vote,
+                   patch_vote=args.patch_vote, keep_apart=args.keep_apart,
                    profile_weights="area" if args.area_profile else None)
     if args.train_size is not None:
         options["train_size"] = args.train_size

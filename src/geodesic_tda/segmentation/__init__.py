@@ -12,7 +12,7 @@ each importing only those before it in this list:
 * :mod:`.assignment`: min-cost assignment of labels to regions and branches
   (:func:`assign_branches`, :func:`branch_counts`, :func:`branch_layout_model`);
 * :mod:`.relabel`: :func:`remove_islands`, :func:`region_counts`, :func:`split_regions`, :func:`assign_regions`,
-  :func:`attach_branch_parts`, :func:`face_vote`, :func:`patch_vote`;
+  :func:`attach_branch_parts`, :func:`face_vote`, :func:`patch_vote`, :func:`keep_apart`;
 * :mod:`.alignment`: orienting the principal frame by the parts;
 * :mod:`.persist`: :func:`save_segmenter`, :func:`load_segmenter` (a fitted model in a file);
 * :mod:`.estimator`: :class:`VertexSegmenter`.
@@ -57,6 +57,7 @@ from .relabel import (
     attach_branch_parts,
     exclusive_labels,
     face_vote,
+    keep_apart,
     merge_exclusive,
     patch_vote,
     region_counts,
@@ -85,6 +86,7 @@ __all__ = [
     "merge_exclusive",
     "assign_regions",
     "face_vote",
+    "keep_apart",
     "patch_vote",
     "assign_branches",
     "attach_branch_parts",

@@ -154,6 +154,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         machined part's sides each belong to one part.
     patch_angle : float, default 20.0
         In ``[0, 180)``.
+    keep_apart : bool, default True
+        The face vote and the patch vote do not join two regions of one label (of at least
+        1% of the vertices each) that the steps before them kept apart: the moves that would
+        are undone (:func:`~geodesic_tda.segmentation.keep_apart`).
     metric : {"graph", "fmm"}, default "graph"
         How the geodesic distances of the signatures, the profiles, the scale and the branches
         are measured (:class:`~geodesic_tda.MeshGraph`'s ``metric``): along the edges, or by
@@ -231,7 +235,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
                  metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True,
-                 patch_vote=True, patch_angle=20.0, signature_budget=9000):
+                 patch_vote=True, patch_angle=20.0, signature_budget=9000, keep_apart=True):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -264,6 +268,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.patch_vote = patch_vote
         self.patch_angle = patch_angle
         self.signature_budget = signature_budget
+        self.keep_apart = keep_apart
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):
@@ -619,6 +624,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 continue
             old = Q.argmax(axis=1)
             new = relabels[name](old)
+            if self.keep_apart and name in ("face vote", "patches"):
+                new = relabel.keep_apart(graph, old, new)
             rows = np.flatnonzero(new != old)
             a, b = Q[rows, old[rows]], Q[rows, new[rows]]
             Q[rows, old[rows]], Q[rows, new[rows]] = b, a

@@ -8,7 +8,8 @@ A region is a connected component (over the edge graph) of vertices sharing a la
 * :func:`attach_branch_parts`: a region of a branch's label that touches no branch of that
   label takes the label around it;
 * :func:`face_vote`: vertex labels the way per-face ground truth gives them;
-* :func:`patch_vote`: a patch between sharp edges mostly of one label takes it throughout.
+* :func:`patch_vote`: a patch between sharp edges mostly of one label takes it throughout;
+* :func:`keep_apart`: undoes the moves of such a step that join two regions of one label.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from .assignment import assign_groups, check_counts
 __all__ = [
     "face_vote",
     "patch_vote",
+    "keep_apart",
     "label_components",
     "region_votes",
     "remove_islands",
@@ -191,6 +193,71 @@ def region_votes(edges, lab, comp, n_comp, movable, into, n_labels):
     votes = sp.csr_matrix((np.ones(int(cross.sum())), (comp[a[cross]], lab[b[cross]])),
                           shape=(n_comp, n_labels)).toarray()
     return np.where(votes.sum(axis=1) > 0, votes.argmax(axis=1), -1)
+
+
+def keep_apart(mesh: Any, before: Any, after: Any, *, min_size: float = 0.01, max_rounds: int = 10) -> np.ndarray:
+    """``after``, a relabelling of ``before``, without the moves that join two regions of one label.
+
+    A step that moves vertices at part boundaries (:func:`face_vote`, :func:`patch_vote`)
+    can close a gap of a vertex or two between two regions of one label that the steps
+    before it kept apart (a plier's two handles, either side of the pivot), and the
+    benchmark's segments are connected regions. Where a region of ``after`` holds vertices
+    of two or more regions of ``before`` of at least ``min_size * n_vertices`` vertices
+    each, all with its label, the vertices of the region that moved take their labels in
+    ``before`` back. This repeats until no region joins two (at most ``max_rounds`` times;
+    what still joins then gets all of ``before`` back).
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, MeshGraph, trimesh.Trimesh or (vertices, faces)
+    before, after : array_like of int, shape (n_vertices,)
+    min_size : float, default 0.01
+        A region counts from this fraction of the vertices, in ``[0, 1)``.
+    max_rounds : int, default 10
+
+    Returns
+    -------
+    ndarray of int64, shape (n_vertices,)
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import keep_apart
+    >>> strip = ([[i, j, 0] for i in range(5) for j in range(2)],
+    ...          [[2 * i, 2 * i + 2, 2 * i + 1] for i in range(4)]
+    ...          + [[2 * i + 1, 2 * i + 2, 2 * i + 3] for i in range(4)])
+    >>> before = [0, 0, 0, 0, 1, 1, 0, 0, 0, 0]    # two regions of 0 with 1 between
+    >>> keep_apart(strip, before, [0, 0, 0, 0, 0, 1, 0, 0, 0, 0], min_size=0.2).tolist()
+    [0, 0, 0, 0, 1, 1, 0, 0, 0, 0]
+    """
+    graph = as_graph(mesh)
+    n = graph.n_vertices
+    old = _vertex_labels(before, n)
+    new = _vertex_labels(after, n).copy()
+    if isinstance(min_size, bool) or not isinstance(min_size, numbers.Real) or not 0 <= min_size < 1:
+        raise ValueError(f"min_size must be a fraction of the vertex count in [0, 1), got {min_size!r}")
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 0:
+        raise ValueError(f"max_rounds must be an int >= 0, got {max_rounds!r}")
+    edges = graph.edges
+    if n == 0 or edges.size == 0:
+        return new
+    n_old, comp_old = label_components(edges, old)
+    big = np.bincount(comp_old, minlength=n_old) >= max(min_size * n, 1)
+    for _ in range(int(max_rounds) + 1):
+        moved = new != old
+        if not moved.any():
+            break
+        n_new, comp_new = label_components(edges, new)
+        # the big regions of `before` whose unmoved vertices lie in each region of `after`
+        keep = ~moved & big[comp_old]
+        pairs = np.unique(np.column_stack([comp_new[keep], comp_old[keep]]), axis=0)
+        joins = np.bincount(pairs[:, 0], minlength=n_new) >= 2
+        undo = moved & joins[comp_new]
+        if not undo.any():
+            break
+        if _ == max_rounds:
+            return old
+        new[undo] = old[undo]
+    return new
 
 
 def remove_islands(mesh: Any, labels: Any, min_size: float = 0.01, max_rounds: int = 10) -> np.ndarray:

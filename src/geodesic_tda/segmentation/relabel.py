@@ -175,6 +175,14 @@ def _vertex_labels(labels: Any, n: int) -> np.ndarray:
     return lab.astype(np.int64)
 
 
+def _check_rounds(min_size, max_rounds) -> None:
+    """The region size (a fraction of the vertices) and rounds of a relabelling, checked."""
+    if isinstance(min_size, bool) or not isinstance(min_size, numbers.Real) or not 0 <= min_size < 1:
+        raise ValueError(f"min_size must be a fraction of the vertex count in [0, 1), got {min_size!r}")
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 0:
+        raise ValueError(f"max_rounds must be an int >= 0, got {max_rounds!r}")
+
+
 def label_components(edges: np.ndarray, labels: np.ndarray) -> tuple[int, np.ndarray]:
     """Connected components of the subgraph of the edges whose ends share a label."""
     n = labels.size
@@ -233,10 +241,7 @@ def keep_apart(mesh: Any, before: Any, after: Any, *, min_size: float = 0.01, ma
     n = graph.n_vertices
     old = _vertex_labels(before, n)
     new = _vertex_labels(after, n).copy()
-    if isinstance(min_size, bool) or not isinstance(min_size, numbers.Real) or not 0 <= min_size < 1:
-        raise ValueError(f"min_size must be a fraction of the vertex count in [0, 1), got {min_size!r}")
-    if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 0:
-        raise ValueError(f"max_rounds must be an int >= 0, got {max_rounds!r}")
+    _check_rounds(min_size, max_rounds)
     edges = graph.edges
     if n == 0 or edges.size == 0:
         return new
@@ -296,10 +301,7 @@ def remove_islands(mesh: Any, labels: Any, min_size: float = 0.01, max_rounds: i
     graph = as_graph(mesh)
     n = graph.n_vertices
     lab = _vertex_labels(labels, n)
-    if isinstance(min_size, bool) or not isinstance(min_size, numbers.Real) or not 0 <= min_size < 1:
-        raise ValueError(f"min_size must be a fraction of the vertex count in [0, 1), got {min_size!r}")
-    if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 0:
-        raise ValueError(f"max_rounds must be an int >= 0, got {max_rounds!r}")
+    _check_rounds(min_size, max_rounds)
     edges = graph.edges
     if min_size == 0 or n == 0 or edges.size == 0:
         return lab

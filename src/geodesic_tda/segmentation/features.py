@@ -265,9 +265,9 @@ def sampled_averages(average, X: np.ndarray, rows: np.ndarray, signed: np.ndarra
     for lo in range(0, width, block):
         w = min(block, width - lo)
         part = average(X[rows, lo:lo + w])[signed]
-        if out is None:
-            n_blocks = part.shape[1] // w
-            out = np.empty((len(signed), width * n_blocks))
-        for i in range(n_blocks):
+        if out is None:  # the column groups average lays out: X and its averages
+            n_groups = part.shape[1] // w
+            out = np.empty((len(signed), width * n_groups))
+        for i in range(n_groups):
             out[:, i * width + lo: i * width + lo + w] = part[:, i * w:(i + 1) * w]
     return out

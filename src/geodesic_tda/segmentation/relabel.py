@@ -247,7 +247,7 @@ def keep_apart(mesh: Any, before: Any, after: Any, *, min_size: float = 0.01, ma
         return new
     n_old, comp_old = label_components(edges, old)
     big = np.bincount(comp_old, minlength=n_old) >= max(min_size * n, 1)
-    for _ in range(int(max_rounds) + 1):
+    for round_ in range(int(max_rounds) + 1):
         moved = new != old
         if not moved.any():
             break
@@ -259,7 +259,7 @@ def keep_apart(mesh: Any, before: Any, after: Any, *, min_size: float = 0.01, ma
         undo = moved & joins[comp_new]
         if not undo.any():
             break
-        if _ == max_rounds:
+        if round_ == max_rounds:
             return old
         new[undo] = old[undo]
     return new

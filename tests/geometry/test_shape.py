@@ -208,6 +208,52 @@ def test_frame_features(body):
     with pytest.raises(ValueError, match="n_samples must be >= 1"):
         frame_features(body, n_samples=0)
     seg = VertexSegmenter(neighbourhood=(), smoothing="none", train_size=200, random_state=0, n_jobs=1,
-                          distance_profile=0, local_shape=False, global_frame=True).fit([body])
+                          distance_profile=0, local_shape=False, global_frame=True, mesh_frame=False).fit([body])
     columns = seg.prepare(gt.MeshGraph(body.mesh)).columns
     np.testing.assert_array_equal(columns, frame_features(body, scale=mesh_scale(body, "diameter")))
+
+
+def test_mesh_frame_features(body):
+    from geodesic_tda.geometry import mesh_frame_features
+
+    X = mesh_frame_features(body)
+    assert X.shape == (body.n_vertices, 6)
+    np.testing.assert_array_equal(X[:, 3:], vertex_normals(body))
+    # positions from the surface's centroid (the exact area-weighted one of the triangles, up to
+    # the sampling noise of its estimate), over the geodesic diameter
+    a, b, c = (body.vertices[body.faces[:, i]] for i in range(3))
+    area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    centroid = (area[:, None] * (a + b + c) / 3).sum(0) / area.sum()
+    np.testing.assert_allclose(X[:, :3], (body.vertices - centroid) / mesh_scale(body, "diameter"), atol=0.01)
+    # a moved and scaled copy: the same columns; rotated or mirrored: rotated or mirrored
+    # columns, the normals still outward; the faces wound the other way: the same
+    np.testing.assert_allclose(mesh_frame_features(gt.Mesh(3.0 * body.vertices + [1.0, -2.0, 5.0], body.faces)),
+                               X, atol=1e-9)
+    rot = trimesh.transformations.random_rotation_matrix(np.random.default_rng(2).random(3))[:3, :3]
+    for T in (rot, np.diag([-1.0, 1.0, 1.0])):
+        turned = mesh_frame_features(gt.Mesh(body.vertices @ T.T, body.faces))
+        np.testing.assert_allclose(turned, np.hstack([X[:, :3] @ T.T, X[:, 3:] @ T.T]), atol=1e-9)
+    np.testing.assert_allclose(mesh_frame_features(gt.Mesh(body.vertices, body.faces[:, ::-1])), X, atol=1e-12)
+    # the unit sphere: each normal is the vertex's direction, its position about 1 from the
+    # centroid (estimated from the samples)
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    S = mesh_frame_features((sphere.vertices, sphere.faces), scale=1.0)
+    np.testing.assert_allclose(S[:, 3:], unit(sphere.vertices), atol=0.02)
+    np.testing.assert_allclose(np.linalg.norm(S[:, :3], axis=1), 1.0, atol=0.03)
+    np.testing.assert_array_equal(mesh_frame_features(body, [5, 2]), X[[5, 2]])
+    with pytest.raises(ValueError, match="scale must be a finite number > 0"):
+        mesh_frame_features(body, scale=0.0)
+    with pytest.raises(ValueError, match="n_samples must be >= 1"):
+        mesh_frame_features(body, n_samples=0)
+    # in the segmenter: the group after the principal frame, and only with mesh_frame
+    opts = dict(neighbourhood=(), smoothing="none", train_size=200, random_state=0, n_jobs=1,
+                distance_profile=0, local_shape=False)
+    seg = VertexSegmenter(**opts).fit([body])
+    assert [name for name, _ in seg.feature_layout_.groups][-2:] == ["frame", "mesh_frame"]
+    columns = seg.prepare(gt.MeshGraph(body.mesh)).columns
+    np.testing.assert_array_equal(columns[:, 4:], mesh_frame_features(body, scale=mesh_scale(body, "diameter")))
+    off = VertexSegmenter(**opts, mesh_frame=False).fit([body])
+    assert seg.n_features_ == off.n_features_ + 6
+    assert "mesh_frame" not in [name for name, _ in off.feature_layout_.groups]
+    with pytest.raises(TypeError, match="mesh_frame must be True or False"):
+        VertexSegmenter(mesh_frame=1).fit([body])

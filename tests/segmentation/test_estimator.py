@@ -42,7 +42,7 @@ def test_segmenter_assign_regions(humans):
     with pytest.raises(TypeError, match="assign_regions must be True or False"):
         fast(assign_regions="yes").fit(humans[:2])
     with pytest.raises(ValueError, match="assign_regions=True counts part regions on each mesh"):
-        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False,
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, mesh_frame=False,
              assign_regions=True).fit_signatures([signatures(humans[0])], [humans[0].vertex_labels])
 
 
@@ -133,8 +133,8 @@ def test_segmenter_assign_branches(humans):
     with pytest.raises(TypeError, match="assign_branches must be True or False"):
         fast(assign_branches=1).fit(humans[:2])
     with pytest.raises(ValueError, match="assign_branches=True counts the parts of each mesh's branches"):
-        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, assign_regions=False,
-             assign_branches=True).fit_signatures([signatures(humans[0])], [humans[0].vertex_labels])
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, mesh_frame=False,
+             assign_regions=False, assign_branches=True).fit_signatures([signatures(humans[0])], [humans[0].vertex_labels])
 
 
 def test_fit_predict_held_out_humanoid(humans):
@@ -163,8 +163,8 @@ def test_fit_equals_fit_signatures(humans, neighbourhood):
     s = signatures(humans[2])
     assert np.allclose(a.predict_proba(humans[2]), b.predict_proba_signatures(s, humans[2]))
     # 21 points + 5 x 50 landscape values, then 20 quantiles and the mean of the distances,
-    # then the 22 local shape columns and the 4 of the principal frame
-    assert a.n_features_ == (271 + 21 + 22 + 4) * (1 + len(neighbourhood))
+    # then the 22 local shape columns, the 4 of the principal frame and the 6 of the mesh's own
+    assert a.n_features_ == (271 + 21 + 22 + 4 + 6) * (1 + len(neighbourhood))
 
 
 def test_unlabelled_vertices_are_never_trained_on(humans):
@@ -195,8 +195,8 @@ def test_literature_pipeline_and_clone(humans):
     assert seg.get_params()["vectorizer__silhouette__resolution"] == 30
     c.fit(humans[:1])
     # the features (and the 21 of the distance profile, the 22 of the local shape, the 4 of the
-    # principal frame) and their averages at the 2 default scales
-    assert c.n_features_ == (20 + 21 + 22 + 4) * 3
+    # principal frame, the 6 of the mesh's own) and their averages at the 2 default scales
+    assert c.n_features_ == (20 + 21 + 22 + 4 + 6) * 3
     assert c.vectorizer is not c.vectorizer_ and not hasattr(seg, "classifier_")
 
 
@@ -264,8 +264,9 @@ def test_segmenter_errors(humans):
     with pytest.raises(ValueError, match="needs a classifier whose fit takes sample_weight"):
         fast(classifier=KNeighborsClassifier(), balance="weight").fit([lm])
     with pytest.raises(ValueError, match="was normalized with 'area'"):
-        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, assign_regions=False,
-             assign_branches=False).fit_signatures([signatures(lm, normalize="area")], [lm.vertex_labels])
+        fast(neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, mesh_frame=False,
+             assign_regions=False, assign_branches=False).fit_signatures([signatures(lm, normalize="area")],
+                                                                        [lm.vertex_labels])
     seg = fast(train_size=100, neighbourhood=()).fit([lm])
     with pytest.raises(ValueError, match="island removal need the signatures of every vertex"):
         seg.predict_proba_signatures(signatures(lm, [0, 1, 2]), lm)

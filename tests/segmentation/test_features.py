@@ -67,7 +67,7 @@ def test_distance_profile_features(humans, neighbourhood, weights):
     lm = humans[0]
     kw = dict(smoothing="none", neighbourhood=neighbourhood, distance_profile=4, profile_weights=weights)
     seg = fast(**kw).fit(humans[:2])
-    assert seg.n_features_ == (271 + 5 + 22 + 4) * (1 + len(neighbourhood))
+    assert seg.n_features_ == (271 + 5 + 22 + 4 + 6) * (1 + len(neighbourhood))
     graph = MeshGraph(lm.mesh)
     sig = signatures(graph)
     d = dijkstra(graph.to_scipy(), indices=np.arange(0, graph.n_vertices, 97)) / mesh_scale(lm)

@@ -131,6 +131,9 @@ def add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--no-global-frame", dest="global_frame", action="store_false",
                    help="leave out the coordinates in the shape's principal frame from the features "
                         "(VertexSegmenter global_frame=False)")
+    p.add_argument("--no-mesh-frame", dest="mesh_frame", action="store_false",
+                   help="leave out the position and normal in the mesh's own axes from the features, for "
+                        "meshes that share no orientation (VertexSegmenter mesh_frame=False)")
     p.add_argument("--no-assign-regions", dest="assign_regions", action="store_false",
                    help="do not relabel whole regions so that each part has as many regions as in the "
                         "training meshes (VertexSegmenter assign_regions=False)")
@@ -181,7 +184,8 @@ def add_segmenter_options(p, train_size_help: str) -> None:
 # the options of add_segmenter_options: (dest, flag, value when not given)
 _OPTIONS = (("train_size", "--train-size", None), ("distance_profile", "--distance-profile", None),
             ("area_profile", "--no-area-profile", True), ("local_shape", "--no-local-shape", True),
-            ("global_frame", "--no-global-frame", True), ("assign_regions", "--no-assign-regions", True),
+            ("global_frame", "--no-global-frame", True), ("mesh_frame", "--no-mesh-frame", True),
+            ("assign_regions", "--no-assign-regions", True),
             ("assign_branches", "--no-assign-branches", True), ("branch_layout", "--branch-layout", None),
             ("crease", "--crease", None), ("face_vote", "--no-face-vote", True),
             ("split_regions", "--no-split-regions", True), ("split_margin", "--split-margin", None),
@@ -201,7 +205,7 @@ def make_segmenter(args):
     from ..segmentation import VertexSegmenter
 
     options = dict(random_state=args.seed, n_jobs=args.threads, assign_regions=args.assign_regions,
-                   local_shape=args.local_shape, global_frame=args.global_frame,
+                   local_shape=args.local_shape, global_frame=args.global_frame, mesh_frame=args.mesh_frame,
                    assign_branches=args.assign_branches, face_vote=args.face_vote,
                    split_regions=args.split_regions, merge_exclusive=args.merge_exclusive,
                    patch_vote=args.patch_vote, keep_apart=args.keep_apart,

@@ -10,8 +10,8 @@ The modules, each importing only those above it in this list:
 * :mod:`.decimate`: :func:`decimate` (quadric edge collapse, with the map of each vertex);
 * :mod:`.sampling`: :func:`spread_sample` (vertices spread over the surface),
   :func:`geodesic_voronoi` and :func:`nearest_seed` (each vertex's nearest of them);
-* :mod:`.shape`: :func:`local_shape_features`, :func:`frame_features`, surface samples and
-  normals;
+* :mod:`.shape`: :func:`local_shape_features`, :func:`frame_features`,
+  :func:`mesh_frame_features`, surface samples and normals;
 * :mod:`.branches`: the shape as a trunk with branches seen from its centre
   (:func:`branch_labels`, :func:`branch_of`, :func:`branch_layout`, :func:`branch_features`).
 """
@@ -42,6 +42,7 @@ from .shape import (
     frame_features,
     local_shape_features,
     local_shape_names,
+    mesh_frame_features,
     surface_samples,
     vertex_normals,
 )
@@ -71,6 +72,7 @@ __all__ = [
     "frame_features",
     "local_shape_features",
     "local_shape_names",
+    "mesh_frame_features",
     "surface_samples",
     "vertex_normals",
     "BRANCH_NAMES",

@@ -40,8 +40,8 @@ from .._validation import as_basepoints, as_n_threads, as_positive_int, describe
 from ..mesh import as_mesh
 from .scale import diameter_or
 
-__all__ = ["frame_features", "local_shape_features", "local_shape_names", "surface_samples",
-           "vertex_normals"]
+__all__ = ["frame_features", "local_shape_features", "local_shape_names", "mesh_frame_features",
+           "surface_samples", "vertex_normals"]
 
 DEFAULT_RADII = (0.02, 0.05, 0.1, 0.2)
 NO_HIT = 2.0  # thickness, in diameters, of a vertex whose inward cone meets no sample
@@ -125,6 +125,34 @@ def frame_features(mesh: Any, vertices: Any = None, *, n_samples: int = 20000,
     axes = axes * np.where(skew < 0, -1.0, 1.0)
     X = (m.vertices[idx] - centre) @ axes / scale
     return np.column_stack([X, np.linalg.norm(X, axis=1)])
+
+
+def mesh_frame_features(mesh: Any, vertices: Any = None, *, n_samples: int = 20000,
+                        scale: float | None = None, seed: int = 0) -> np.ndarray:
+    """Positions and outward normals of ``vertices`` in the mesh's own axes.
+
+    The position is taken from the centroid of ``n_samples`` points uniform on
+    the surface (as in :func:`frame_features`) and divided by ``scale``. The
+    normal is :func:`vertex_normals`. A moved or uniformly scaled copy of a
+    mesh gives the same columns, but a rotated copy does not. So these columns
+    carry what the principal frame cannot: which way is up, or front, where a
+    set of meshes shares that convention (upright scans, the meshes of one
+    benchmark). A vase that is as wide as it is tall has no principal axis
+    along its height, yet its opening still points up. On meshes of mixed
+    orientations the columns say nothing consistent about the parts.
+
+    Returns
+    -------
+    ndarray, shape (len(vertices), 6)
+        The three coordinates over ``scale`` (default the geodesic diameter),
+        then the three components of the unit outward normal.
+    """
+    m = as_mesh(mesh)
+    idx = as_basepoints(vertices, m.n_vertices, "vertices")
+    scale = diameter_or(m, scale)
+    P, _ = surface_samples(m, n_samples, seed)
+    X = (m.vertices[idx] - P.mean(axis=0)) / scale
+    return np.column_stack([X, vertex_normals(m)[idx]])
 
 
 def local_shape_names(radii: Any = DEFAULT_RADII) -> list[str]:

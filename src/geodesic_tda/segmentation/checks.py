@@ -27,7 +27,7 @@ __all__ = [
 ]
 
 #: The segmenter's parameters that must be True or False.
-BOOLEAN_PARAMS = ("merge_exclusive", "split_regions", "patch_vote", "keep_apart", "assign_regions", "local_shape", "global_frame", "face_vote", "align_frame", "branches",
+BOOLEAN_PARAMS = ("merge_exclusive", "split_regions", "patch_vote", "keep_apart", "assign_regions", "local_shape", "global_frame", "mesh_frame", "face_vote", "align_frame", "branches",
                    "assign_branches")
 
 
@@ -126,7 +126,7 @@ def neighbourhood_steps(neighbourhood) -> tuple:
 
 def has_columns(seg) -> bool:
     """Whether per-vertex columns follow the vectorized signatures."""
-    return bool(seg.distance_profile or seg.local_shape or seg.global_frame or seg.branches)
+    return bool(seg.distance_profile or seg.local_shape or seg.global_frame or seg.mesh_frame or seg.branches)
 
 
 def needs_mesh(seg) -> str:
@@ -136,7 +136,7 @@ def needs_mesh(seg) -> str:
         return f"neighbourhood={steps!r} averages features over each mesh"
     if seg.distance_profile:
         return f"distance_profile={seg.distance_profile!r} reads distances on each mesh"
-    for name in ("local_shape", "global_frame", "branches"):
+    for name in ("local_shape", "global_frame", "mesh_frame", "branches"):
         if getattr(seg, name):
             return f"{name}=True reads the shape of each mesh"
     return ""

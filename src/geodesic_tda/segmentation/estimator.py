@@ -116,6 +116,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     global_frame : bool, default True
         Append the coordinates in the principal frame (4 columns, mirror-invariant;
         :func:`~geodesic_tda.geometry.frame_features`).
+    mesh_frame : bool, default True
+        Append the position and the outward normal in the mesh's own axes (6 columns;
+        :func:`~geodesic_tda.geometry.mesh_frame_features`): which way is up, where the
+        training meshes share an orientation. They do not change when a mesh is moved or
+        scaled, but they do when it is rotated.
     branches : bool, default False
         Append the branch each vertex is on (7 columns;
         :func:`~geodesic_tda.geometry.branch_features`).
@@ -231,7 +236,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def __init__(self, vectorizer=None, classifier=None, neighbourhood=(0.016, 0.032), smoothing="vote",
                  smoothing_iter=20, smoothing_strength=0.9, normalize="diameter", train_size=2000,
                  balance=None, diagram_options=None, random_state=None, n_jobs=None, min_island=0.01,
-                 distance_profile=20, assign_regions=True, local_shape=True, global_frame=True,
+                 distance_profile=20, assign_regions=True, local_shape=True, global_frame=True, mesh_frame=True,
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
                  metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True,
@@ -253,6 +258,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.assign_regions = assign_regions
         self.local_shape = local_shape
         self.global_frame = global_frame
+        self.mesh_frame = mesh_frame
         self.face_vote = face_vote
         self.align_frame = align_frame
         self.branches = branches
@@ -351,7 +357,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 raise ValueError(
                     f"{why}: pass the meshes (fit_signatures(signatures, labels, meshes)), or set "
                     "neighbourhood=(), distance_profile=0, local_shape=False, global_frame=False, "
-                    "branches=False, assign_regions=False and assign_branches=False"
+                    "mesh_frame=False, branches=False, assign_regions=False and assign_branches=False"
                 )
             meshes = list(meshes)
             if len(meshes) != len(signatures):
@@ -495,6 +501,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return {"normalize": self.normalize, "diagram_options": dict(sorted(opts.items())),
                 "distance_profile": int(self.distance_profile), "profile_weights": self.profile_weights,
                 "local_shape": bool(self.local_shape), "global_frame": bool(self.global_frame),
+                "mesh_frame": bool(self.mesh_frame),
                 "branches": bool(self.branches),
                 "max_vertices": None if self.max_vertices is None else int(self.max_vertices),
                 "metric": self.metric,
@@ -526,7 +533,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     def _columns(self, graph, basepoints, scale, profile, n_threads):
         return features.vertex_columns(graph, basepoints, scale, profile=profile, local_shape=self.local_shape,
                                        global_frame=self.global_frame, branches=self.branches,
-                                       normalize=self.normalize, n_threads=n_threads)
+                                       normalize=self.normalize, n_threads=n_threads, mesh_frame=self.mesh_frame)
 
     def vectors(self, prepared) -> np.ndarray:
         """Stage 2a: the vectorized signatures beside their per-vertex columns, a row per basepoint."""

@@ -9,6 +9,8 @@ when it is on:
   mesh's scale);
 * ``"local_shape"``: thickness and local PCA (:func:`~geodesic_tda.geometry.local_shape_features`);
 * ``"frame"``: coordinates in the principal frame (:func:`~geodesic_tda.geometry.frame_features`);
+* ``"mesh_frame"``: position and outward normal in the mesh's own axes
+  (:func:`~geodesic_tda.geometry.mesh_frame_features`);
 * ``"branches"``: the branch the vertex is on (:func:`~geodesic_tda.geometry.branch_features`);
 
 then the same block averaged over growing neighbourhoods of the vertex, once per scale.
@@ -28,7 +30,12 @@ from sklearn.pipeline import FeatureUnion, make_pipeline
 from ..diagrams import DiagramSet
 from ..geometry.branches import BRANCH_NAMES, branch_features
 from ..geometry.scale import mesh_scale
-from ..geometry.shape import frame_features, local_shape_features, local_shape_names
+from ..geometry.shape import (
+    frame_features,
+    local_shape_features,
+    local_shape_names,
+    mesh_frame_features,
+)
 from ..persistence import MeshGraph
 from ..vectorize import DiagramSelector, Landscape, PersistentPoints
 
@@ -44,7 +51,7 @@ __all__ = [
 ]
 
 #: The per-vertex column groups, in the order they follow the vectorized signature.
-COLUMN_GROUPS = ("profile", "local_shape", "frame", "branches")
+COLUMN_GROUPS = ("profile", "local_shape", "frame", "mesh_frame", "branches")
 
 
 def default_vectorizer() -> FeatureUnion:
@@ -214,12 +221,13 @@ def profile_weight_values(graph: MeshGraph, profile_weights: str | None) -> np.n
 
 def vertex_columns(graph: MeshGraph, basepoints: Any, scale: float, *, profile: np.ndarray | None,
                    local_shape: bool, global_frame: bool, branches: bool, normalize: str,
-                   n_threads: int) -> tuple[np.ndarray | None, tuple]:
+                   n_threads: int, mesh_frame: bool = False) -> tuple[np.ndarray | None, tuple]:
     """The per-vertex columns of ``basepoints`` (None: every vertex) and their groups.
 
     ``profile`` (the distance profiles already divided by ``scale``, or None), then
     :func:`~geodesic_tda.geometry.local_shape_features` with ``local_shape``,
-    :func:`~geodesic_tda.geometry.frame_features` with ``global_frame`` and
+    :func:`~geodesic_tda.geometry.frame_features` with ``global_frame``,
+    :func:`~geodesic_tda.geometry.mesh_frame_features` with ``mesh_frame`` and
     :func:`~geodesic_tda.geometry.branch_features` with ``branches``, side by side, their
     lengths over the geodesic diameter (``scale`` itself when ``normalize`` is
     ``"diameter"``). Returns ``(columns or None, ((name, width), ...))``.
@@ -228,7 +236,7 @@ def vertex_columns(graph: MeshGraph, basepoints: Any, scale: float, *, profile: 
     if profile is not None:
         parts.append(profile)
         groups.append(("profile", profile.shape[1]))
-    if local_shape or global_frame or branches:
+    if local_shape or global_frame or mesh_frame or branches:
         diameter = scale if normalize == "diameter" else mesh_scale(graph, "diameter")
         if local_shape:
             parts.append(local_shape_features(graph, basepoints, scale=diameter, n_threads=n_threads))
@@ -236,6 +244,9 @@ def vertex_columns(graph: MeshGraph, basepoints: Any, scale: float, *, profile: 
         if global_frame:
             parts.append(frame_features(graph, basepoints, scale=diameter))
             groups.append(("frame", 4))
+        if mesh_frame:
+            parts.append(mesh_frame_features(graph, basepoints, scale=diameter))
+            groups.append(("mesh_frame", 6))
         if branches:
             parts.append(branch_features(graph, basepoints, scale=diameter))
             groups.append(("branches", len(BRANCH_NAMES)))

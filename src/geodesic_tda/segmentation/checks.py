@@ -21,7 +21,7 @@ from ..persistence import METRICS, MeshGraph
 from . import smoothing
 
 __all__ = [
-    "BOOLEAN_PARAMS", "state_digest", "smoothing_method", "engine_options", "check_params", "neighbourhood_steps",
+    "BOOLEAN_PARAMS", "SHAPE_COLUMNS", "state_digest", "smoothing_method", "engine_options", "check_params", "neighbourhood_steps",
     "has_columns", "needs_mesh", "shared_vocabulary", "meshes_and_labels", "as_label_array", "sample_rows",
     "check_complete", "class_index",
 ]
@@ -124,9 +124,13 @@ def neighbourhood_steps(neighbourhood) -> tuple:
     return ()
 
 
+#: The switches of the column groups read off each mesh's shape (beside the distance profile).
+SHAPE_COLUMNS = ("local_shape", "global_frame", "mesh_frame", "branches")
+
+
 def has_columns(seg) -> bool:
     """Whether per-vertex columns follow the vectorized signatures."""
-    return bool(seg.distance_profile or seg.local_shape or seg.global_frame or seg.mesh_frame or seg.branches)
+    return bool(seg.distance_profile) or any(getattr(seg, name) for name in SHAPE_COLUMNS)
 
 
 def needs_mesh(seg) -> str:
@@ -136,7 +140,7 @@ def needs_mesh(seg) -> str:
         return f"neighbourhood={steps!r} averages features over each mesh"
     if seg.distance_profile:
         return f"distance_profile={seg.distance_profile!r} reads distances on each mesh"
-    for name in ("local_shape", "global_frame", "mesh_frame", "branches"):
+    for name in SHAPE_COLUMNS:
         if getattr(seg, name):
             return f"{name}=True reads the shape of each mesh"
     return ""

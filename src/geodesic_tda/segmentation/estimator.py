@@ -532,8 +532,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def _columns(self, graph, basepoints, scale, profile, n_threads):
         return features.vertex_columns(graph, basepoints, scale, profile=profile, local_shape=self.local_shape,
-                                       global_frame=self.global_frame, branches=self.branches,
-                                       normalize=self.normalize, n_threads=n_threads, mesh_frame=self.mesh_frame)
+                                       global_frame=self.global_frame, mesh_frame=self.mesh_frame,
+                                       branches=self.branches, normalize=self.normalize, n_threads=n_threads)
 
     def vectors(self, prepared) -> np.ndarray:
         """Stage 2a: the vectorized signatures beside their per-vertex columns, a row per basepoint."""

@@ -220,8 +220,8 @@ def profile_weight_values(graph: MeshGraph, profile_weights: str | None) -> np.n
 
 
 def vertex_columns(graph: MeshGraph, basepoints: Any, scale: float, *, profile: np.ndarray | None,
-                   local_shape: bool, global_frame: bool, branches: bool, normalize: str,
-                   n_threads: int, mesh_frame: bool = False) -> tuple[np.ndarray | None, tuple]:
+                   local_shape: bool, global_frame: bool, mesh_frame: bool, branches: bool, normalize: str,
+                   n_threads: int) -> tuple[np.ndarray | None, tuple]:
     """The per-vertex columns of ``basepoints`` (None: every vertex) and their groups.
 
     ``profile`` (the distance profiles already divided by ``scale``, or None), then

@@ -19,7 +19,7 @@ from sklearn.base import clone
 from sklearn.ensemble import RandomForestClassifier
 
 import geodesic_tda as gt
-from geodesic_tda.segmentation import VertexSegmenter, persist
+from geodesic_tda.segmentation import VertexSegmenter, default_max_features, persist
 from geodesic_tda.segmentation.persist import (
     ModelFormatError,
     ModelVersionError,
@@ -153,6 +153,7 @@ def test_round_trip_of_the_default_classifier_and_extra_attributes(humans, small
     assert loaded.part_names_ == humans[0].part_names
     assert not hasattr(loaded, "region_counts_")
     assert loaded.classifier_.n_estimators == 300
+    assert loaded.classifier_.max_features == default_max_features(loaded.n_features_)
     assert np.array_equal(loaded.predict_proba(small), before)
 
 

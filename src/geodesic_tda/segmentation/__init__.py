@@ -49,7 +49,7 @@ from .assignment import (
     branch_counts,
     branch_layout_model,
 )
-from .estimator import VertexSegmenter, signed_count
+from .estimator import VertexSegmenter, default_max_features, signed_count
 from .features import FeatureLayout, PersistentPoints, PreparedMesh, default_vectorizer
 from .persist import load_segmenter, save_segmenter
 from .relabel import (
@@ -97,6 +97,7 @@ __all__ = [
     "cotangent_laplacian",
     "VertexSegmenter",
     "signed_count",
+    "default_max_features",
     "save_segmenter",
     "load_segmenter",
 ]

@@ -21,7 +21,7 @@ from ..persistence import MeshGraph, SeveralComponentsWarning, as_graph
 from . import alignment, assignment, checks, features, relabel, smoothing
 from .features import FeatureLayout, PreparedMesh
 
-__all__ = ["VertexSegmenter", "signed_count"]
+__all__ = ["VertexSegmenter", "signed_count", "default_max_features"]
 
 
 def signed_count(n_vertices: int, budget: int | None) -> int:
@@ -38,6 +38,21 @@ def signed_count(n_vertices: int, budget: int | None) -> int:
     if budget is None or n <= budget:
         return n
     return max(1, int(budget) ** 2 // n)
+
+
+def default_max_features(n_features: int) -> int:
+    """How many columns the default classifier's extra trees draw at each split: a
+    twentieth of the ``n_features`` columns, and at least their square root (scikit-learn's
+    default, which it stays below 400 columns).
+
+    Examples
+    --------
+    >>> from geodesic_tda.segmentation import default_max_features
+    >>> default_max_features(960), default_max_features(100)
+    (48, 10)
+    """
+    n = int(n_features)
+    return max(1, int(np.sqrt(n)), n // 20)
 
 
 
@@ -71,7 +86,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         Diagrams to a 2-D array; default :func:`~geodesic_tda.segmentation.features.default_vectorizer`.
         Cloned at fit.
     classifier : classifier, optional
-        Any scikit-learn classifier; default ``ExtraTreesClassifier(n_estimators=300)``.
+        Any scikit-learn classifier; default ``ExtraTreesClassifier(n_estimators=300)``
+        drawing :func:`default_max_features` of the columns at each split.
         Cloned at fit.
     neighbourhood : tuple of float or tuple of int, default (0.016, 0.032)
         Feature averages appended to each row: floats in ``(0, 1)`` are heat diffusion
@@ -424,7 +440,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                 blocks, [s[1] for s in samples], alignment.frame_columns(self.feature_layout_))
         X = np.vstack(blocks)
         if self.classifier is None:
-            clf = ExtraTreesClassifier(n_estimators=300, n_jobs=as_n_threads(self.n_jobs, "n_jobs"),
+            clf = ExtraTreesClassifier(n_estimators=300, max_features=default_max_features(X.shape[1]),
+                                       n_jobs=as_n_threads(self.n_jobs, "n_jobs"),
                                        random_state=int(rng.integers(2**31)))
         else:
             clf = clone(self.classifier)

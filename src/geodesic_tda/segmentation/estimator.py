@@ -42,8 +42,8 @@ def signed_count(n_vertices: int, budget: int | None) -> int:
 
 def default_max_features(n_features: int) -> int:
     """How many columns the default classifier's extra trees draw at each split: a
-    twentieth of the ``n_features`` columns, and at least their square root (scikit-learn's
-    default, which it stays below 400 columns).
+    twentieth of the ``n_features`` columns, or their square root (scikit-learn's default)
+    where that is more, as it is below 400 columns.
 
     Examples
     --------
@@ -53,7 +53,6 @@ def default_max_features(n_features: int) -> int:
     """
     n = int(n_features)
     return max(1, int(np.sqrt(n)), n // 20)
-
 
 
 class VertexSegmenter(ClassifierMixin, BaseEstimator):

@@ -413,10 +413,9 @@ def test_default_max_features_is_a_twentieth_and_at_least_the_square_root():
     for n in (1, 2, 50, 399, 400, 401, 960, 5000):
         k = default_max_features(n)
         assert max(1, int(np.sqrt(n))) <= k <= n
-        for spec in ("sqrt", 0.05):  # what scikit-learn itself draws for either rule
-            tree = ExtraTreesClassifier(1, max_features=spec, random_state=0).fit(rng.random((6, n)), [0, 1] * 3)
-            assert k >= tree.estimators_[0].max_features_
-        assert k == max(1, int(np.sqrt(n)), int(0.05 * n))
+        draws = [ExtraTreesClassifier(1, max_features=spec, random_state=0).fit(rng.random((6, n)), [0, 1] * 3)
+                 .estimators_[0].max_features_ for spec in ("sqrt", 0.05)]  # what scikit-learn draws for each rule
+        assert k == max(draws)
 
 
 def test_fit_matches_part_names_across_meshes(humans):

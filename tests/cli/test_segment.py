@@ -284,9 +284,11 @@ def test_segment_bad_model_file_is_one_line(capsys, labelled_humanoids, trained_
     old = tmp_path / "old.model"
     old.write_bytes(magic + b"\n" + json.dumps(header).encode() + b"\n" + rest)
     refused(old, "was saved by geodesic-tda 0.0.1, this is ")
-    header["format_version"] = 7
+    from geodesic_tda.segmentation.persist import FORMAT_VERSION
+
+    header["format_version"] = FORMAT_VERSION + 1  # a newer format than this version reads
     old.write_bytes(magic + b"\n" + json.dumps(header).encode() + b"\n" + rest)
-    refused(old, "is a model of format version 7")
+    refused(old, f"is a model of format version {FORMAT_VERSION + 1}")
     assert not out.exists() and not vertices.exists() and not png.exists()
 
 

@@ -491,6 +491,33 @@ def test_segmenter_merges_exclusive_names(humans):
         fast(merge_exclusive="yes").fit(humans[:1])
 
 
+def test_segmenter_harmonizes_a_mesh_that_names_a_part_otherwise(humans):
+    # two of five training meshes call the upper arm 8 and have no 2: each is cross-predicted
+    # by meshes most of which call it 2, so both are trained as 2 and 8 is never predicted
+    h0, h1, h2 = humans
+    y1, y2 = h1.vertex_labels.copy(), h2.vertex_labels.copy()
+    y1[y1 == 2] = 8
+    y2[y2 == 2] = 8
+    meshes = [h0.mesh, h1.mesh, h0.mesh, h2.mesh, h1.mesh]
+    labels = [h0.vertex_labels, h1.vertex_labels, h0.vertex_labels, y2, y1]
+    seg = fast(harmonize_names=True).fit(meshes, labels)
+    assert seg.renamed_ == [{}, {}, {}, {8: 2}, {8: 2}]
+    assert 8 not in seg.classes_.tolist()
+    assert 8 not in np.unique(seg.predict(h1.mesh)).tolist()
+    plain = fast(harmonize_names=False).fit(meshes, labels)
+    assert 8 in plain.classes_.tolist() and plain.renamed_ == [{}] * 5
+    # a name only one mesh uses is a part of its own there: its predictor never saw it
+    alone = fast(harmonize_names=True).fit(meshes[:4], labels[:4])
+    assert alone.renamed_ == [{}] * 4 and 8 in alone.classes_.tolist()
+    # where every mesh uses every name it does nothing: the same model, bit for bit
+    on = fast(harmonize_names=True).fit(humans[:2])
+    off = fast(harmonize_names=False).fit(humans[:2])
+    assert on.renamed_ == [{}, {}]
+    np.testing.assert_array_equal(on.predict_proba(h2.mesh), off.predict_proba(h2.mesh))
+    with pytest.raises(TypeError, match="harmonize_names must be True or False"):
+        fast(harmonize_names=1).fit(humans[:1])
+
+
 def test_keep_apart_guards_both_votes(humans, monkeypatch):
     # keep_apart=True passes the face vote's and the patch vote's labels through
     # relabel.keep_apart (with the labels before the step), and no other step's

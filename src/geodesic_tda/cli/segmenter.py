@@ -159,6 +159,9 @@ def add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--no-merge-exclusive", dest="merge_exclusive", action="store_false",
                    help="do not fold a part into one it never occurs beside on a training mesh (the same "
                         "part under two names) (VertexSegmenter merge_exclusive=False)")
+    p.add_argument("--harmonize-names", dest="harmonize_names", action="store_true",
+                   help="before training, give a mesh's part the name the other training meshes use for it "
+                        "where this mesh never uses that name (VertexSegmenter harmonize_names=True)")
     p.add_argument("--no-patch-vote", dest="patch_vote", action="store_false",
                    help="do not relabel whole patches between sharp edges that one part covers most of "
                         "(VertexSegmenter patch_vote=False)")
@@ -189,7 +192,8 @@ _OPTIONS = (("train_size", "--train-size", None), ("distance_profile", "--distan
             ("assign_branches", "--no-assign-branches", True), ("branch_layout", "--branch-layout", None),
             ("crease", "--crease", None), ("face_vote", "--no-face-vote", True),
             ("split_regions", "--no-split-regions", True), ("split_margin", "--split-margin", None),
-            ("merge_exclusive", "--no-merge-exclusive", True), ("patch_vote", "--no-patch-vote", True),
+            ("merge_exclusive", "--no-merge-exclusive", True), ("harmonize_names", "--harmonize-names", False),
+            ("patch_vote", "--no-patch-vote", True),
             ("keep_apart", "--no-keep-apart", True), ("patch_angle", "--patch-angle", None),
             ("metric", "--metric", None), ("max_vertices", "--max-vertices", None),
             ("signature_budget", "--signature-budget", None))
@@ -208,6 +212,7 @@ def make_segmenter(args):
                    local_shape=args.local_shape, global_frame=args.global_frame, mesh_frame=args.mesh_frame,
                    assign_branches=args.assign_branches, face_vote=args.face_vote,
                    split_regions=args.split_regions, merge_exclusive=args.merge_exclusive,
+                   harmonize_names=args.harmonize_names,
                    patch_vote=args.patch_vote, keep_apart=args.keep_apart,
                    profile_weights="area" if args.area_profile else None)
     if args.train_size is not None:

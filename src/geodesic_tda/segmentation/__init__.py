@@ -14,6 +14,8 @@ each importing only those before it in this list:
 * :mod:`.relabel`: :func:`remove_islands`, :func:`region_counts`, :func:`split_regions`, :func:`assign_regions`,
   :func:`attach_branch_parts`, :func:`face_vote`, :func:`patch_vote`, :func:`keep_apart`;
 * :mod:`.alignment`: orienting the principal frame by the parts;
+* :mod:`.vocabulary`: one name per part across the training meshes (:func:`cross_predict`,
+  :func:`harmonize_names`, :func:`rename_labels`);
 * :mod:`.persist`: :func:`save_segmenter`, :func:`load_segmenter` (a fitted model in a file);
 * :mod:`.estimator`: :class:`VertexSegmenter`.
 
@@ -65,6 +67,7 @@ from .relabel import (
     split_regions,
 )
 from .smoothing import SMOOTHINGS, smooth_probabilities
+from .vocabulary import cross_predict, harmonize_names, rename_labels
 
 __all__ = [
     "NORMALIZATIONS",
@@ -84,6 +87,9 @@ __all__ = [
     "split_regions",
     "exclusive_labels",
     "merge_exclusive",
+    "cross_predict",
+    "harmonize_names",
+    "rename_labels",
     "assign_regions",
     "face_vote",
     "keep_apart",

@@ -18,7 +18,7 @@ from ..geometry.sampling import nearest_seed, spread_sample
 from ..geometry.scale import mesh_scale
 from ..normalization import normalized
 from ..persistence import MeshGraph, SeveralComponentsWarning, as_graph
-from . import alignment, assignment, checks, features, relabel, smoothing
+from . import alignment, assignment, checks, features, relabel, smoothing, vocabulary
 from .features import FeatureLayout, PreparedMesh
 
 __all__ = ["VertexSegmenter", "signed_count", "default_max_features"]
@@ -143,6 +143,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         First, fold the probability of a class into a class it never occurs beside on a
         training mesh (:func:`~geodesic_tda.segmentation.merge_exclusive`, ``exclusive_``):
         the same part named differently by the meshes' annotators.
+    harmonize_names : bool, default False
+        In ``fit``, where the training meshes' vocabularies differ (some mesh lacks a name
+        another uses), give a mesh's part the name the other meshes use for it before the
+        classifier is fitted: each mesh's sampled rows are predicted by a classifier fitted
+        on the others (three folds of meshes; the default extra trees with 100 trees, or a
+        clone of ``classifier``), and a part mostly predicted as a name its mesh lacks takes
+        it (:func:`~geodesic_tda.segmentation.harmonize_names`, ``renamed_``). The test
+        meshes' labels are never touched; names are what the post-processing counts.
     split_regions : bool, default True
         After island removal, where a label has fewer regions than in the training meshes,
         cut its regions at their least confident neck (:func:`~geodesic_tda.segmentation.split_regions`):
@@ -217,6 +225,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         With ``assign_regions`` or ``split_regions``: regions per class.
     exclusive_ : ndarray of bool
         With ``merge_exclusive``: which pairs of classes no training mesh has together.
+    renamed_ : list of dict
+        Per training mesh, the renaming ``{old label: new label}`` that ``harmonize_names``
+        applied before fitting (empty dicts when it is off or renamed nothing).
     branch_counts_, branch_purity_, branch_layout_ : ndarray, float, ndarray
         With ``assign_branches``: branches per class, how pure the training meshes'
         branches are, and :func:`~geodesic_tda.segmentation.branch_layout_model`.
@@ -255,7 +266,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  face_vote=True, align_frame=False, branches=False, assign_branches=True,
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
                  metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True,
-                 patch_vote=True, patch_angle=20.0, signature_budget=9000, keep_apart=True):
+                 patch_vote=True, patch_angle=20.0, signature_budget=9000, keep_apart=True,
+                 harmonize_names=False):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -290,6 +302,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.patch_angle = patch_angle
         self.signature_budget = signature_budget
         self.keep_apart = keep_apart
+        self.harmonize_names = harmonize_names
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):
@@ -444,6 +457,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                                        random_state=int(rng.integers(2**31)))
         else:
             clf = clone(self.classifier)
+        self.renamed_ = [{} for _ in samples]
+        if self.harmonize_names and len(samples) > 1 and len({frozenset(np.unique(s[1])) for s in samples}) > 1:
+            # the meshes' vocabularies differ: rename a part to the name the others give it
+            inner = clone(clf).set_params(n_estimators=100) if self.classifier is None else clf
+            ys_rows = [s[1] for s in samples]
+            self.renamed_ = vocabulary.harmonize_names(ys_rows, *vocabulary.cross_predict(inner, blocks, ys_rows))
+            labels = [vocabulary.rename_labels(y, r) for y, r in zip(labels, self.renamed_)]
+            y = np.concatenate([vocabulary.rename_labels(s[1], r) for s, r in zip(samples, self.renamed_)])
         fit_params = {}
         if self.balance == "weight":
             if not has_fit_parameter(clf, "sample_weight"):

@@ -149,8 +149,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         classifier is fitted: each mesh's sampled rows are predicted by a classifier fitted
         on the others (three folds of meshes; the default extra trees with 100 trees, or a
         clone of ``classifier``), and a part mostly predicted as a name its mesh lacks takes
-        it (:func:`~geodesic_tda.segmentation.harmonize_names`, ``renamed_``). The test
-        meshes' labels are never touched; names are what the post-processing counts.
+        it, where that classifier knew the part's own name, agrees with the mesh's other
+        rows at least half the time and proposes no mesh the opposite renaming
+        (:func:`~geodesic_tda.segmentation.harmonize_names`, ``renamed_``). The
+        post-processing's counts (regions, branches, exclusive names) are learned from the
+        renamed labels. Where every training mesh uses every name, it does nothing.
     split_regions : bool, default True
         After island removal, where a label has fewer regions than in the training meshes,
         cut its regions at their least confident neck (:func:`~geodesic_tda.segmentation.split_regions`):

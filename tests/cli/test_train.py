@@ -157,3 +157,31 @@ def test_staged_fit_and_predict_equal_fit_and_predict(labelled_humanoids):
             assert np.mean(pred == theirs.predict(target)) > 0.99
         else:  # fit signs every vertex itself: the same numbers
             np.testing.assert_array_equal(pred, theirs.predict(target))
+
+
+def test_train_says_what_harmonize_names_renamed(capsys, labelled_humanoids, tmp_path):
+    # two copies of the training meshes call the upper arm "arm": each is cross-predicted by
+    # meshes most of which call it "upperarm", so both are trained as "upperarm" and train says so
+    import shutil
+
+    root, meshes = labelled_humanoids
+    for i in (1, 2):
+        shutil.copy(root / f"{i}.off", tmp_path / f"{i}r.off")
+        text = (root / f"{i}_labels.txt").read_text().splitlines()
+        (tmp_path / f"{i}r_labels.txt").write_text("\n".join("arm" if line == "upperarm" else line for line in text)
+                                                   + "\n")
+    model = tmp_path / "m.model"
+    files = [root / "0.off", root / "1.off", root / "0.off", tmp_path / "2r.off", tmp_path / "1r.off"]
+    code, out, err = run(capsys, "train", *[x for f in files for x in ("--train", f)], "-o", model,
+                         "--train-size", 200, "--harmonize-names", "--seed", 1, "--threads", 1)
+    assert code == 0, err
+    said = out + err
+    assert "trained 2r.off's arm as upperarm" in said and "trained 1r.off's arm as upperarm" in said
+    seg = load_segmenter(model)
+    assert "arm" not in [seg.part_names_[c] for c in seg.classes_]
+    # without the option nothing is renamed and nothing is said
+    code, out, err = run(capsys, "train", *[x for f in files for x in ("--train", f)], "-o", model,
+                         "--train-size", 200, "--seed", 1, "--threads", 1)
+    assert code == 0, err
+    assert "trained 2r.off's" not in out + err
+    assert "arm" in [load_segmenter(model).part_names_[c] for c in load_segmenter(model).classes_]

@@ -62,6 +62,10 @@ def run(args, out) -> int:
     # the part names, for the label files of segment --model; class i is names[i]
     segmenter.part_names_ = names
     say.step(f"trained on {sum(v.size for v in segmenter.train_vertices_)} vertices in {seconds(s.seconds)}")
+    for (mesh_path, _), renamed in zip(pairs, segmenter.renamed_):
+        if renamed:  # --harmonize-names: what this mesh's parts were trained as
+            say.step(f"trained {mesh_path.name}'s " + ", ".join(f"{names[a]} as {names[b]}" for a, b in renamed.items())
+                     + " (the name the other training meshes give that part)")
     with clock.step("writing") as s:
         segmenter.save(output)
     say.step(f"written {output} ({output.stat().st_size / 1e6:.1f} MB) in {seconds(s.seconds)}; "

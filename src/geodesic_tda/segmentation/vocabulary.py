@@ -3,11 +3,13 @@ call by a name this mesh never uses takes that name before the classifier is fit
 
 Annotators of one category do not always share a vocabulary: the Labeled PSB busts call
 the shoulders ``background`` on six meshes and ``neck`` on two, which also have no
-``background``; a mechanical part's body is ``bigbox`` on most meshes and
-``bigcylinder`` on one. A classifier trained on both names learns two answers for one
-part. :func:`cross_predict` predicts each training mesh from a classifier fitted on the
-others, and :func:`harmonize_names` renames a part of a mesh to a name that mesh never
-uses when most of the part is predicted as it.
+``background``. A classifier trained on both names learns two answers for one part.
+:func:`cross_predict` predicts each training mesh from a classifier fitted on the others,
+and :func:`harmonize_names` renames a part of a mesh to a name that mesh never uses when
+most of the part is predicted as it. A name that only one mesh uses (a mechanical part's
+body, ``bigcylinder`` on one mesh and ``bigbox`` on the others) is left alone: no
+classifier that has not seen that mesh knows it. At prediction,
+:func:`~geodesic_tda.segmentation.merge_exclusive` keeps such a pair from being predicted together.
 """
 
 from __future__ import annotations

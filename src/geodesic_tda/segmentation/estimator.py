@@ -461,13 +461,13 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         else:
             clf = clone(self.classifier)
         self.renamed_ = [{} for _ in samples]
-        if self.harmonize_names and len(samples) > 1 and len({frozenset(np.unique(s[1])) for s in samples}) > 1:
+        ys_rows = [s[1] for s in samples]
+        if self.harmonize_names and len(samples) > 1 and len({frozenset(np.unique(r)) for r in ys_rows}) > 1:
             # the meshes' vocabularies differ: rename a part to the name the others give it
             inner = clone(clf).set_params(n_estimators=100) if self.classifier is None else clf
-            ys_rows = [s[1] for s in samples]
             self.renamed_ = vocabulary.harmonize_names(ys_rows, *vocabulary.cross_predict(inner, blocks, ys_rows))
             labels = [vocabulary.rename_labels(y, r) for y, r in zip(labels, self.renamed_)]
-            y = np.concatenate([vocabulary.rename_labels(s[1], r) for s, r in zip(samples, self.renamed_)])
+            y = np.concatenate([vocabulary.rename_labels(rows, r) for rows, r in zip(ys_rows, self.renamed_)])
         fit_params = {}
         if self.balance == "weight":
             if not has_fit_parameter(clf, "sample_weight"):

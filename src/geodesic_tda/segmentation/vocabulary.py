@@ -79,9 +79,10 @@ def cross_predict(classifier: Any, blocks: list, labels: list, n_folds: int = 3)
         train = np.flatnonzero(fold != f)
         y = np.concatenate([labels[i] for i in train])
         clf = clone(classifier).fit(np.vstack([blocks[i] for i in train]), y)
+        seen = set(np.unique(y).tolist())
         for i in np.flatnonzero(fold == f):
             out[i] = np.asarray(clf.predict(blocks[i]))
-            known[i] = set(np.unique(y).tolist())
+            known[i] = seen
     return out, known
 
 
@@ -94,9 +95,9 @@ def harmonize_names(labels: list, predicted: list, known: list | None = None, mi
     mesh but not mesh ``i``, and more than ``min_share`` of ``a``'s rows are predicted ``b``
     (``predicted``: each mesh predicted by a classifier that has not seen it,
     :func:`cross_predict`) by a classifier that knew ``a`` (``known``): a part no other mesh
-    names ``a`` is a part of its own, not another name for ``b``. Each name ``b`` is proposed for at most one part of a mesh (the
-    one with the largest share), so no two parts of a mesh merge. The proposals are then
-    kept only where they can be trusted:
+    names ``a`` is a part of its own, not another name for ``b``. Each name ``b`` is
+    proposed for at most one part of a mesh (the one with the largest share), so no two
+    parts of a mesh merge. The proposals are then kept only where they can be trusted:
 
     * the mesh's other rows (of the parts not proposed) are predicted as their own labels
       at least ``min_agreement`` of the time: a mesh the classifier gets wrong everywhere

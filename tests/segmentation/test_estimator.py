@@ -216,7 +216,8 @@ def test_segmenter_island_removal(humans):
     # of the post-processing, so both runs use one fitted classifier (no refit)
     lm = humans[2]
     seg = fast(min_island=0.05, assign_regions=False, assign_branches=False, face_vote=False,
-               patch_vote=False).fit(humans[:2])
+               patch_vote=False, split_regions=False).fit(humans[:2])
+    assert [s for s in seg.acting_steps() if s not in ("exclusive", "smooth")] == ["islands"]
     P = seg.predict_proba(lm)
     lab = P.argmax(axis=1)
     assert np.array_equal(seg.predict(lm), seg.classes_[lab])

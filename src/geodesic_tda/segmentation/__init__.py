@@ -16,6 +16,8 @@ each importing only those before it in this list:
 * :mod:`.alignment`: orienting the principal frame by the parts;
 * :mod:`.vocabulary`: one name per part across the training meshes (:func:`cross_predict`,
   :func:`harmonize_names`, :func:`rename_labels`);
+* :mod:`.training`: fitting the segmenter on the sampled rows of its training meshes,
+  :func:`default_max_features`;
 * :mod:`.persist`: :func:`save_segmenter`, :func:`load_segmenter` (a fitted model in a file);
 * :mod:`.estimator`: :class:`VertexSegmenter`.
 
@@ -51,7 +53,7 @@ from .assignment import (
     branch_counts,
     branch_layout_model,
 )
-from .estimator import VertexSegmenter, default_max_features, signed_count
+from .estimator import VertexSegmenter, signed_count
 from .features import FeatureLayout, PersistentPoints, PreparedMesh, default_vectorizer
 from .persist import load_segmenter, save_segmenter
 from .relabel import (
@@ -67,6 +69,7 @@ from .relabel import (
     split_regions,
 )
 from .smoothing import SMOOTHINGS, smooth_probabilities
+from .training import default_max_features
 from .vocabulary import cross_predict, harmonize_names, rename_labels
 
 __all__ = [

@@ -15,6 +15,7 @@ import numpy as np
 
 from .._validation import as_choice, as_degrees, as_n_threads, describe
 from ..datasets.labels import LabeledMesh
+from ..diagrams import DiagramSet
 from ..geometry.scale import NORMALIZATIONS
 from ..mesh import Mesh
 from ..persistence import METRICS, MeshGraph
@@ -232,3 +233,17 @@ def class_index(classes, y):
     y = np.asarray(y)
     k = np.minimum(np.searchsorted(classes, y), classes.size - 1)
     return np.where((y >= 0) & (classes[k] == y), k, -1)
+
+
+def check_signatures(seg, ds, name):
+    """Raise if ``ds`` (called ``name``) is not a DiagramSet or was computed with another
+    ``normalize`` or ``metric`` than the segmenter ``seg``."""
+    if not isinstance(ds, DiagramSet):
+        raise TypeError(f"{name} must be a DiagramSet from signatures(), got {describe(ds)}")
+    got = ds.metadata.get("normalize")
+    if got is not None and got != seg.normalize:
+        raise ValueError(f"{name} was normalized with {got!r} but the segmenter has normalize={seg.normalize!r}")
+    metric = ds.metadata.get("metric", "graph")
+    if got is not None and metric != seg.metric:
+        raise ValueError(f"{name} measures distances with metric={metric!r} but the segmenter has "
+                         f"metric={seg.metric!r}")

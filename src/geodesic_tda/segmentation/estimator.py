@@ -6,11 +6,10 @@ import dataclasses
 import warnings
 
 import numpy as np
-from sklearn.base import BaseEstimator, ClassifierMixin, clone
-from sklearn.ensemble import ExtraTreesClassifier
-from sklearn.utils.validation import check_is_fitted, has_fit_parameter
+from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.utils.validation import check_is_fitted
 
-from .._validation import as_n_threads, as_proba, as_rng, describe
+from .._validation import as_n_threads, as_proba, as_rng
 from ..diagrams import DiagramSet
 from ..geometry import laplacian
 from ..geometry.decimate import decimate
@@ -18,10 +17,10 @@ from ..geometry.sampling import nearest_seed, spread_sample
 from ..geometry.scale import mesh_scale
 from ..normalization import normalized
 from ..persistence import MeshGraph, SeveralComponentsWarning, as_graph
-from . import alignment, assignment, checks, features, relabel, smoothing, vocabulary
-from .features import FeatureLayout, PreparedMesh
+from . import alignment, assignment, checks, features, relabel, smoothing, training
+from .features import PreparedMesh
 
-__all__ = ["VertexSegmenter", "signed_count", "default_max_features"]
+__all__ = ["VertexSegmenter", "signed_count"]
 
 
 def signed_count(n_vertices: int, budget: int | None) -> int:
@@ -38,21 +37,6 @@ def signed_count(n_vertices: int, budget: int | None) -> int:
     if budget is None or n <= budget:
         return n
     return max(1, int(budget) ** 2 // n)
-
-
-def default_max_features(n_features: int) -> int:
-    """How many columns the default classifier's extra trees draw at each split: a
-    twentieth of the ``n_features`` columns, or their square root (scikit-learn's default)
-    where that is more, as it is below 400 columns.
-
-    Examples
-    --------
-    >>> from geodesic_tda.segmentation import default_max_features
-    >>> default_max_features(960), default_max_features(100)
-    (48, 10)
-    """
-    n = int(n_features)
-    return max(1, int(np.sqrt(n)), n // 20)
 
 
 class VertexSegmenter(ClassifierMixin, BaseEstimator):
@@ -86,7 +70,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         Cloned at fit.
     classifier : classifier, optional
         Any scikit-learn classifier; default ``ExtraTreesClassifier(n_estimators=300)``
-        drawing :func:`default_max_features` of the columns at each split.
+        drawing :func:`~.training.default_max_features` of the columns at each split.
         Cloned at fit.
     neighbourhood : tuple of float or tuple of int, default (0.016, 0.032)
         Feature averages appended to each row: floats in ``(0, 1)`` are heat diffusion
@@ -333,7 +317,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             rng = as_rng(self.random_state)
             chosen = [checks.sample_rows(self, y, rng, i) for i, y in enumerate(labels)]  # only these are signed
             samples = [(self.prepare(g, idx), y[idx], None) for g, y, idx in zip(graphs, labels, chosen)]
-            self._fit_samples(samples, rng, chosen, labels)
+            training.fit_samples(self, samples, rng, chosen, labels)
         if names is not None:
             self.part_names_ = names
         return self
@@ -355,7 +339,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         checks.check_params(self)
         if isinstance(prepared, PreparedMesh):
             raise TypeError("prepared must be a list of PreparedMesh, one per mesh; wrap it in a list")
-        return self._fit_rows(list(prepared), list(labels), "prepared[{}]")
+        return training.fit_rows(self, list(prepared), list(labels), "prepared[{}]")
 
     def fit_signatures(self, signatures, labels, meshes=None):
         """Train on precomputed signatures (:func:`~geodesic_tda.signatures` with this
@@ -394,105 +378,11 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
             if len(meshes) != len(signatures):
                 raise ValueError(f"got {len(signatures)} signature sets and {len(meshes)} meshes")
         for i, ds in enumerate(signatures):
-            self._check_signatures(ds, f"signatures[{i}]")
+            checks.check_signatures(self, ds, f"signatures[{i}]")
         # the per-vertex columns are computed later, of the sampled rows only where that suffices
         prepared = [PreparedMesh(as_graph(meshes[i], metric=self.metric) if why else None, ds)
                     for i, ds in enumerate(signatures)]
-        return self._fit_rows(prepared, labels, "signatures[{}]")
-
-    def _fit_rows(self, prepared, labels, name):
-        """Sample the labelled rows of each prepared mesh (``name``: how the errors call the
-        i-th), complete their per-vertex columns where missing, and fit."""
-        if not prepared or len(prepared) != len(labels):
-            raise ValueError(f"got {len(prepared)} prepared meshes and {len(labels)} label arrays")
-        steps = checks.neighbourhood_steps(self.neighbourhood)
-        rng = as_rng(self.random_state)
-        samples, chosen, ys = [], [], []
-        for i, (prep, y) in enumerate(zip(prepared, labels)):
-            if not isinstance(prep, PreparedMesh):
-                raise TypeError(f"{name.format(i)} must be a PreparedMesh (VertexSegmenter.prepare), got {describe(prep)}")
-            self._check_signatures(prep.signatures, name.format(i))
-            if prep.vertex_map is None:
-                y = y_rows = checks.as_label_array(y, len(prep.signatures), f"labels[{i}]")
-            elif prep.sampled:  # the rows are a sample of the vertices: their own labels
-                y = checks.as_label_array(y, len(prep.vertex_map), f"labels[{i}]")
-                y_rows = y[prep.basepoints]
-            else:  # the rows are a decimated copy's: each takes the majority label of its vertices
-                y = checks.as_label_array(y, len(prep.vertex_map), f"labels[{i}]")
-                y_rows = features.majority_labels(y, prep.vertex_map, len(prep.signatures))
-            idx = checks.sample_rows(self, y_rows, rng, i)
-            if steps:
-                checks.check_complete(prep, name.format(i))
-            else:
-                prep = prep.subset(idx)
-            if prep.columns is None and checks.has_columns(self):
-                prep = self.prepare_signatures(prep.signatures, prep.graph)
-            samples.append((prep, y_rows[idx], idx if steps else None))
-            chosen.append(prep.basepoints[idx] if steps else prep.basepoints)
-            ys.append(y)
-        return self._fit_samples(samples, rng, chosen, ys)
-
-    def _fit_samples(self, samples, rng, chosen, labels):
-        """Fit the vectorizer, the classifier and the post-processing's counts on
-        ``samples``: (prepared mesh, labels of the sample, its row indices, or None when the
-        prepared mesh holds just the sample)."""
-        y = np.concatenate([s[1] for s in samples])
-        sample = DiagramSet.concatenate([p.signatures if idx is None else p.signatures.subset(idx)
-                                         for p, _, idx in samples])
-        self.vectorizer_ = features.default_vectorizer() if self.vectorizer is None else clone(self.vectorizer)
-        self.vectorizer_.fit(sample, y)
-        if checks.neighbourhood_steps(self.neighbourhood):
-            blocks = [self.features(p)[idx] for p, _, idx in samples]
-        elif checks.has_columns(self):
-            blocks = [self.vectors(p) for p, _, _ in samples]
-        else:
-            blocks = [np.asarray(self.vectorizer_.transform(sample), dtype=np.float64)]
-        groups = (("signature", blocks[0].shape[1] // (1 + len(checks.neighbourhood_steps(self.neighbourhood)))
-                   - sum(w for _, w in samples[0][0].groups)),) + samples[0][0].groups
-        self.feature_layout_ = FeatureLayout(groups, len(checks.neighbourhood_steps(self.neighbourhood)))
-        if self.align_frame:
-            self.frame_classes_, self.frame_reference_, self.frame_signs_ = alignment.align_training_frames(
-                blocks, [s[1] for s in samples], alignment.frame_columns(self.feature_layout_))
-        X = np.vstack(blocks)
-        if self.classifier is None:
-            clf = ExtraTreesClassifier(n_estimators=300, max_features=default_max_features(X.shape[1]),
-                                       n_jobs=as_n_threads(self.n_jobs, "n_jobs"),
-                                       random_state=int(rng.integers(2**31)))
-        else:
-            clf = clone(self.classifier)
-        self.renamed_ = [{} for _ in samples]
-        ys_rows = [s[1] for s in samples]
-        if self.harmonize_names and len(samples) > 1 and len({frozenset(np.unique(r)) for r in ys_rows}) > 1:
-            # the meshes' vocabularies differ: rename a part to the name the others give it
-            inner = clone(clf).set_params(n_estimators=100) if self.classifier is None else clf
-            self.renamed_ = vocabulary.harmonize_names(ys_rows, *vocabulary.cross_predict(inner, blocks, ys_rows))
-            labels = [vocabulary.rename_labels(y, r) for y, r in zip(labels, self.renamed_)]
-            y = np.concatenate([vocabulary.rename_labels(rows, r) for rows, r in zip(ys_rows, self.renamed_)])
-        fit_params = {}
-        if self.balance == "weight":
-            if not has_fit_parameter(clf, "sample_weight"):
-                raise ValueError(
-                    f"balance='weight' needs a classifier whose fit takes sample_weight; "
-                    f"{type(clf).__name__} does not (use balance='sample')"
-                )
-            from sklearn.utils.class_weight import compute_sample_weight
-
-            fit_params["sample_weight"] = compute_sample_weight("balanced", y)
-        clf.fit(X, y, **fit_params)
-        self.classifier_ = clf
-        self.classes_ = np.asarray(clf.classes_)
-        self.n_features_ = X.shape[1]
-        self.train_vertices_ = chosen
-        graphs = [p.mesh_graph for p, _, _ in samples]
-        index = [checks.class_index(self.classes_, y) for y in labels]
-        if self.assign_regions or self.split_regions:
-            self.region_counts_ = relabel.median_region_counts(graphs, index, self.classes_.size)
-        if self.merge_exclusive:
-            self.exclusive_ = relabel.exclusive_labels(index, self.classes_.size)
-        if self.assign_branches:
-            self.branch_counts_, self.branch_purity_, self.branch_layout_ = assignment.branch_model(
-                graphs, index, self.classes_.size)
-        return self
+        return training.fit_rows(self, prepared, labels, "signatures[{}]")
 
     # -- the stages ------------------------------------------------------------------------
     def prepare(self, mesh, basepoints=None, *, n_threads=None) -> PreparedMesh:
@@ -551,7 +441,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         """Stage 1 from precomputed normalized signatures: their per-vertex columns (the
         distance profiles in a Dijkstra run of their own) on ``mesh``, which is needed when
         a feature reads the mesh."""
-        self._check_signatures(signatures, "signatures")
+        checks.check_signatures(self, signatures, "signatures")
         why = checks.needs_mesh(self)
         if mesh is None:
             if why:
@@ -756,41 +646,3 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return bool(checks.smoothing_method(self) != "none" or self.min_island or self.assign_regions or self.face_vote
                     or self.split_regions or self.merge_exclusive or self.patch_vote
                     or self.assign_branches)
-
-    def _check_signatures(self, ds, name):
-        if not isinstance(ds, DiagramSet):
-            raise TypeError(f"{name} must be a DiagramSet from signatures(), got {describe(ds)}")
-        got = ds.metadata.get("normalize")
-        if got is not None and got != self.normalize:
-            raise ValueError(f"{name} was normalized with {got!r} but the segmenter has normalize={self.normalize!r}")
-        metric = ds.metadata.get("metric", "graph")
-        if got is not None and metric != self.metric:
-            raise ValueError(f"{name} measures distances with metric={metric!r} but the segmenter has "
-                             f"metric={self.metric!r}")
-
-
-# -- parameters and inputs -------------------------------------------------------------------
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-

@@ -46,7 +46,7 @@ def test_segment_round_trip(capsys, labelled_humanoids, tmp_path):
     data = png.read_bytes()
     assert data[:8] == PNG_MAGIC
     width, height = struct.unpack(">II", data[16:24])  # IHDR
-    assert width > 1.5 * height  # with --truth: the true parts beside the predicted ones
+    assert 0.8 * width < height < 1.5 * width  # with --truth: true beside predicted, a row for each side
     assert str(out_labels) in out and str(png) in out
 
 
@@ -233,6 +233,22 @@ def test_segment_model_with_truth_png_and_big_mesh_routes(capsys, labelled_human
     assert read_vertex_labels(vertices) == [target.part_names[i] for i in expected]
     assert png.read_bytes()[:8] == PNG_MAGIC
 
+
+def test_segment_png_without_truth_shows_both_sides(capsys, labelled_humanoids, trained_model, tmp_path):
+    # no truth: the predicted parts, and beside them the same seen from the other side
+    from matplotlib.image import imread
+
+    root, _ = labelled_humanoids
+    png = tmp_path / "alone.png"
+    code, out, err = run(capsys, "segment", "--model", trained_model, "--predict", root / "2.off",
+                         "-o", tmp_path / "o.txt", "--png", png)
+    assert code == 0, err
+    assert png.read_bytes()[:8] == PNG_MAGIC
+    img = imread(png)[..., :3]
+    assert img.shape[1] > 1.5 * img.shape[0]  # two panels side by side
+    drawn = (img < 0.95).any(axis=2)  # not the white background
+    half = img.shape[1] // 2
+    assert drawn[:, :half].mean() > 0.02 and drawn[:, half:].mean() > 0.02
 
 def test_segment_model_saved_without_part_names(capsys, labelled_humanoids, tmp_path):
     # a model saved from the library without part_names_: labels are written as class numbers

@@ -182,8 +182,8 @@ def test_plot_mesh_into_given_axes(humanoid):
         (dict(values=np.array(["a"] * 10)), TypeError, "values must be real numbers"),
         (dict(basepoint=10**6), IndexError, r"basepoint must be in 0\.\.\d+"),
         (dict(basepoint=1.5), TypeError, "basepoint must be a vertex index"),
-        (dict(view=(1, 2, 3)), ValueError, r"view must be None \(automatic\) or \(elevation, azimuth\)"),
-        (dict(view="front"), ValueError, "view must be None"),
+        (dict(view=(1, 2, 3)), ValueError, r"view must be None or 'front' \(automatic\), 'back'"),
+        (dict(view="side"), ValueError, "view must be None or 'front'"),
         (dict(cmap="no-such-map"), ValueError, "cmap must be the name of a matplotlib colour map"),
         (dict(part_names="head"), TypeError, "part_names must be a sequence of str"),
     ],
@@ -240,3 +240,35 @@ def test_truth_and_prediction_legends(sphere):
     band = np.where(np.abs(np.asarray(sphere.vertices)[:, 2]) < 0.3, 2, up)
     assert legends(plot_truth_and_prediction(sphere, up, band, names)) == [["south", "north"],
                                                                           ["south", "north", "equator"]]
+
+
+def test_back_view_is_the_front_view_half_a_turn_about_up(humanoid):
+    # "front" is the automatic view; "back" has the same camera angles on the display
+    # coordinates turned half a turn about the up axis (right and depth negated)
+    m = gt.as_mesh(humanoid)
+
+    def prepared(view):
+        return plotting_figures._prepare(m, None, None, None, "viridis", plotting_figures._as_view(view))
+
+    front, same, back = prepared(None), prepared("front"), prepared("back")
+    assert np.array_equal(front[0], same[0])
+    assert np.allclose(back[0], front[0] * np.array([-1.0, -1.0, 1.0]))
+    assert back[3:5] == front[3:5]
+    # the camera sees the other side: the nearest drawn point of each view lies on opposite sides
+    cam = plotting_figures._camera(*front[3:5])
+    assert np.argmax(front[0] @ cam) != np.argmax(back[0] @ cam)
+
+
+def test_truth_and_prediction_from_both_sides(sphere, tmp_path):
+    from geodesic_tda.plotting import plot_truth_and_prediction
+
+    up = (np.asarray(sphere.vertices)[:, 2] > 0).astype(int)
+    fig = plot_truth_and_prediction(sphere, up, 1 - up, ["south", "north"], title="flipped", both_sides=True)
+    assert [ax.get_title() for ax in fig.axes] == ["true parts", "flipped", "true parts (from the other side)",
+                                                   "predicted parts (from the other side)"]
+    assert [ax.get_legend() is not None for ax in fig.axes] == [True, False, False, False]
+    img = check_png(save_figure(fig, tmp_path / "both.png"))
+    half = img.shape[0] // 2
+    assert non_background(img[:half]).mean() > 0.03 and non_background(img[half:]).mean() > 0.03
+    with pytest.raises(TypeError, match="both_sides must be True or False"):
+        plot_truth_and_prediction(sphere, up, up, both_sides="yes")

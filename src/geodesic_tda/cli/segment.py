@@ -62,7 +62,7 @@ def add_parser(sub, common) -> None:
     p.add_argument("--vertex-labels", metavar="OUT.txt",
                    help="also write the predicted part of every vertex: one part name per line, in the "
                         "mesh file's vertex order (.gz to compress)")
-    p.add_argument("--png", metavar="FIG.png", help="also draw the predicted parts")
+    p.add_argument("--png", metavar="FIG.png", help="also draw the predicted parts (beside the true ones with --truth), from both sides")
     p.add_argument("--html", metavar="PAGE.html",
                    help="also write an interactive page of the predicted parts (beside the true ones with "
                         "--truth) to turn around in a browser, offline (needs plotly: geodesic-tda[html])")
@@ -258,16 +258,25 @@ def _scores(say, target, vertex_labels, face_labels, truth, truth_path, extra):
 
 
 def _draw(say, target, target_path, face_labels, names, truth, extra, vertex_acc, png) -> None:
-    """Draw the predicted parts (beside the true ones with ``--truth``). Another view of the
-    result (``--html``: an interactive page) goes beside this one."""
+    """Draw the predicted parts (beside the true ones with ``--truth``), seen from both sides
+    so that no part hides behind the shape. Another view of the result (``--html``: an
+    interactive page) goes beside this one."""
     from .. import plotting
 
     title = f"{target_path.name}: predicted parts"
     if vertex_acc is not None:
         title += f" ({100 * vertex_acc:.1f}% of vertices right)"
     if truth is None:
-        figure = plotting.plot_mesh(target, labels=face_labels, part_names=names, title=title)
+        from matplotlib.figure import Figure
+
+        figure = Figure(figsize=(10.0, 5.5))
+        figure.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0)
+        for k, view in enumerate(("front", "back")):
+            plotting.plot_mesh(target, labels=face_labels, part_names=names, view=view, legend=k == 0,
+                               ax=figure.add_subplot(1, 2, k + 1, projection="3d"),
+                               title=title if k == 0 else "from the other side")
     else:  # the true parts beside the predicted ones
-        figure = plotting.plot_truth_and_prediction(target, truth, face_labels, list(names) + extra, title)
+        figure = plotting.plot_truth_and_prediction(target, truth, face_labels, list(names) + extra, title,
+                                                    both_sides=True)
     plotting.save_figure(figure, png)
     say.step(f"written {png}")

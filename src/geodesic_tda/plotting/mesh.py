@@ -146,8 +146,10 @@ def _auto_frame(vertices: np.ndarray) -> np.ndarray:
 
 
 def _as_view(view: Any):
-    if view is None:
+    if view is None or (isinstance(view, str) and view == "front"):
         return None
+    if isinstance(view, str) and view == "back":
+        return "back"
     if (
         isinstance(view, Sequence)
         and not isinstance(view, str)
@@ -156,7 +158,8 @@ def _as_view(view: Any):
     ):
         return float(view[0]), float(view[1])
     raise ValueError(
-        f"view must be None (automatic) or (elevation, azimuth) in degrees, got {_describe(view)}"
+        "view must be None or 'front' (automatic), 'back' (automatic, from the other side) or "
+        f"(elevation, azimuth) in degrees, got {_describe(view)}"
     )
 
 
@@ -208,8 +211,10 @@ def _prepare(m, values, labels, part_names, cmap: str, elev_azim):
         colours = np.tile(np.array([0.72, 0.76, 0.84]), (nf, 1))
 
     # display coordinates and camera
-    if elev_azim is None:
+    if elev_azim is None or elev_azim == "back":
         frame = _auto_frame(m.vertices)
+        if elev_azim == "back":  # half a turn about the up axis: the camera on the other side
+            frame = frame * np.array([[-1.0], [-1.0], [1.0]])
         pts = (m.vertices - m.vertices.mean(axis=0)) @ frame.T
         elev, azim = 12.0, -90.0 + 25.0  # azimuth -90 looks along +y (the depth axis)
     else:
@@ -268,11 +273,13 @@ def plot_mesh(
         else ``"part 0"``, ``"part 1"``...
     ax : matplotlib 3-D Axes, optional
         Where to draw; by default a new ``Figure`` with one 3-D axes.
-    view : (elevation, azimuth) in degrees, optional
-        matplotlib's camera angles in the mesh's own coordinates (``z`` up).
-        By default the camera looks along the thinnest principal axis of the
-        shape, slightly from above and aside, with ``z`` up unless ``z`` is
-        the viewing direction (then the longest axis runs across the picture).
+    view : None, "front", "back" or (elevation, azimuth) in degrees, optional
+        By default (None or ``"front"``) the camera looks along the thinnest
+        principal axis of the shape, slightly from above and aside, with ``z``
+        up unless ``z`` is the viewing direction (then the longest axis runs
+        across the picture); ``"back"`` is that view from the other side (half
+        a turn about the up axis). A pair: matplotlib's camera angles in the
+        mesh's own coordinates (``z`` up).
     title : str, optional
     cmap : str, default "viridis"
         Colour map for ``values``.
@@ -387,9 +394,13 @@ def plot_truth_and_prediction(
     predicted: Any,
     part_names: Sequence[str] | None = None,
     title: str | None = None,
+    *,
+    both_sides: bool = False,
 ):
     """A figure of the true parts (left, with the legend) beside the predicted ones (right,
-    with a legend of its own when it shows a part the truth does not have).
+    with a legend of its own when it shows a part the truth does not have); with
+    ``both_sides``, a second row shows both from the other side (``view="back"`` of
+    :func:`plot_mesh`), so no part is hidden behind the shape.
 
     Parameters
     ----------
@@ -401,6 +412,8 @@ def plot_truth_and_prediction(
         The legend's name for each label (as in :func:`plot_mesh`).
     title : str, optional
         Title of the right panel (the left one is "true parts").
+    both_sides : bool, default False
+        Add the row seen from the other side.
 
     Returns
     -------
@@ -418,14 +431,21 @@ def plot_truth_and_prediction(
     """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(10.0, 5.5))
-    left = fig.add_subplot(1, 2, 1, projection="3d")
-    right = fig.add_subplot(1, 2, 2, projection="3d")
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0)
-    plot_mesh(mesh, labels=truth, part_names=part_names, ax=left, title="true parts")
+    if not isinstance(both_sides, (bool, np.bool_)):
+        raise TypeError(f"both_sides must be True or False, got {_describe(both_sides)}")
+    rows = 2 if both_sides else 1
+    fig = Figure(figsize=(10.0, 5.5 * rows))
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=1 - 0.08 / rows, wspace=0, hspace=0.08)
     # the right panel has a legend too where it shows a part the truth does not have
     m = as_mesh(mesh)
     unseen = np.setdiff1d(_face_labels(predicted, m), _face_labels(truth, m))
-    plot_mesh(mesh, labels=predicted, part_names=part_names, ax=right, legend=bool((unseen >= 0).any()),
-              title=title)
+    for row, view in enumerate(("front", "back")[:rows]):
+        left = fig.add_subplot(rows, 2, 2 * row + 1, projection="3d")
+        right = fig.add_subplot(rows, 2, 2 * row + 2, projection="3d")
+        back = " (from the other side)" if row else ""
+        plot_mesh(mesh, labels=truth, part_names=part_names, ax=left, view=view, title="true parts" + back,
+                  legend=row == 0)
+        plot_mesh(mesh, labels=predicted, part_names=part_names, ax=right, view=view,
+                  legend=row == 0 and bool((unseen >= 0).any()),
+                  title=title if row == 0 else "predicted parts" + back)
     return fig

@@ -38,7 +38,8 @@ def default_max_features(n_features: int) -> int:
 
 def fit_rows(seg, prepared, labels, name):
     """Sample the labelled rows of each prepared mesh (``name``: how the errors call the
-    i-th), complete their per-vertex columns where missing, and fit."""
+    i-th), complete their per-vertex columns where missing, and fit the segmenter ``seg``
+    on them (:func:`fit_samples`); returns ``seg``."""
     if not prepared or len(prepared) != len(labels):
         raise ValueError(f"got {len(prepared)} prepared meshes and {len(labels)} label arrays")
     steps = checks.neighbourhood_steps(seg.neighbourhood)
@@ -68,10 +69,13 @@ def fit_rows(seg, prepared, labels, name):
         ys.append(y)
     return fit_samples(seg, samples, rng, chosen, ys)
 
+
 def fit_samples(seg, samples, rng, chosen, labels):
-    """Fit the vectorizer, the classifier and the post-processing's counts on
+    """Fit the segmenter ``seg``'s vectorizer, classifier and post-processing counts on
     ``samples``: (prepared mesh, labels of the sample, its row indices, or None when the
-    prepared mesh holds just the sample)."""
+    prepared mesh holds just the sample). ``chosen``: each mesh's sampled vertices;
+    ``labels``: each mesh's labels of every vertex. Sets the fitted attributes on ``seg``
+    and returns it."""
     y = np.concatenate([s[1] for s in samples])
     sample = DiagramSet.concatenate([p.signatures if idx is None else p.signatures.subset(idx)
                                      for p, _, idx in samples])

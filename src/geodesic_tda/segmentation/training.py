@@ -76,23 +76,25 @@ def fit_samples(seg, samples, rng, chosen, labels):
     prepared mesh holds just the sample). ``chosen``: each mesh's sampled vertices;
     ``labels``: each mesh's labels of every vertex. Sets the fitted attributes on ``seg``
     and returns it."""
-    y = np.concatenate([s[1] for s in samples])
+    steps = checks.neighbourhood_steps(seg.neighbourhood)
+    ys_rows = [s[1] for s in samples]
+    y = np.concatenate(ys_rows)
     sample = DiagramSet.concatenate([p.signatures if idx is None else p.signatures.subset(idx)
                                      for p, _, idx in samples])
     seg.vectorizer_ = features.default_vectorizer() if seg.vectorizer is None else clone(seg.vectorizer)
     seg.vectorizer_.fit(sample, y)
-    if checks.neighbourhood_steps(seg.neighbourhood):
+    if steps:
         blocks = [seg.features(p)[idx] for p, _, idx in samples]
     elif checks.has_columns(seg):
         blocks = [seg.vectors(p) for p, _, _ in samples]
     else:
         blocks = [np.asarray(seg.vectorizer_.transform(sample), dtype=np.float64)]
-    groups = (("signature", blocks[0].shape[1] // (1 + len(checks.neighbourhood_steps(seg.neighbourhood)))
+    groups = (("signature", blocks[0].shape[1] // (1 + len(steps))
                - sum(w for _, w in samples[0][0].groups)),) + samples[0][0].groups
-    seg.feature_layout_ = FeatureLayout(groups, len(checks.neighbourhood_steps(seg.neighbourhood)))
+    seg.feature_layout_ = FeatureLayout(groups, len(steps))
     if seg.align_frame:
         seg.frame_classes_, seg.frame_reference_, seg.frame_signs_ = alignment.align_training_frames(
-            blocks, [s[1] for s in samples], alignment.frame_columns(seg.feature_layout_))
+            blocks, ys_rows, alignment.frame_columns(seg.feature_layout_))
     X = np.vstack(blocks)
     if seg.classifier is None:
         clf = ExtraTreesClassifier(n_estimators=300, max_features=default_max_features(X.shape[1]),
@@ -101,7 +103,6 @@ def fit_samples(seg, samples, rng, chosen, labels):
     else:
         clf = clone(seg.classifier)
     seg.renamed_ = [{} for _ in samples]
-    ys_rows = [s[1] for s in samples]
     if seg.harmonize_names and len(samples) > 1 and len({frozenset(np.unique(r)) for r in ys_rows}) > 1:
         # the meshes' vocabularies differ: rename a part to the name the others give it
         inner = clone(clf).set_params(n_estimators=100) if seg.classifier is None else clf

@@ -272,3 +272,15 @@ def test_truth_and_prediction_from_both_sides(sphere, tmp_path):
     assert non_background(img[:half]).mean() > 0.03 and non_background(img[half:]).mean() > 0.03
     with pytest.raises(TypeError, match="both_sides must be True or False"):
         plot_truth_and_prediction(sphere, up, up, both_sides="yes")
+
+
+def test_both_sides_of_one_labelling(sphere, tmp_path):
+    from geodesic_tda.plotting import plot_both_sides
+
+    up = (np.asarray(sphere.vertices)[:, 2] > 0).astype(int)
+    fig = plot_both_sides(sphere, up, ["south", "north"], title="halves")
+    assert [ax.get_title() for ax in fig.axes] == ["halves", "from the other side"]
+    assert [ax.get_legend() is not None for ax in fig.axes] == [True, False]
+    img = check_png(save_figure(fig, tmp_path / "sides.png"))
+    half = img.shape[1] // 2
+    assert non_background(img[:, :half]).mean() > 0.03 and non_background(img[:, half:]).mean() > 0.03

@@ -267,14 +267,7 @@ def _draw(say, target, target_path, face_labels, names, truth, extra, vertex_acc
     if vertex_acc is not None:
         title += f" ({100 * vertex_acc:.1f}% of vertices right)"
     if truth is None:
-        from matplotlib.figure import Figure
-
-        figure = Figure(figsize=(10.0, 5.5))
-        figure.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0)
-        for k, view in enumerate(("front", "back")):
-            plotting.plot_mesh(target, labels=face_labels, part_names=names, view=view, legend=k == 0,
-                               ax=figure.add_subplot(1, 2, k + 1, projection="3d"),
-                               title=title if k == 0 else "from the other side")
+        figure = plotting.plot_both_sides(target, face_labels, names, title)
     else:  # the true parts beside the predicted ones
         figure = plotting.plot_truth_and_prediction(target, truth, face_labels, list(names) + extra, title,
                                                     both_sides=True)

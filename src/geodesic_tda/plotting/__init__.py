@@ -11,11 +11,12 @@ diagrams), :mod:`.stability` (the stability experiments' figures), :mod:`.figure
 from .diagrams import plot_diagram, plot_diagrams
 from .figure import image_format, save_figure
 from .interactive import plot_interactive, save_html
-from .mesh import label_colors, plot_mesh, plot_truth_and_prediction
+from .mesh import label_colors, plot_both_sides, plot_mesh, plot_truth_and_prediction
 from .stability import plot_bound_scatter, plot_diagram_overlay, stability_figure
 
 __all__ = [
     "plot_mesh",
+    "plot_both_sides",
     "plot_truth_and_prediction",
     "label_colors",
     "plot_diagram",

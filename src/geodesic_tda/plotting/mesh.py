@@ -22,7 +22,7 @@ import numpy as np
 from .._validation import describe as _describe
 from ..mesh import as_mesh
 
-__all__ = ["plot_mesh", "plot_truth_and_prediction", "label_colors"]
+__all__ = ["plot_mesh", "plot_both_sides", "plot_truth_and_prediction", "label_colors"]
 
 # light grey for unlabelled faces and for values that are not finite (unreachable vertices)
 _MISSING = (0.78, 0.78, 0.78)
@@ -386,6 +386,46 @@ def plot_mesh(
     if title:
         ax.set_title(title)
     return ax
+
+
+def plot_both_sides(mesh: Any, labels: Any, part_names: Sequence[str] | None = None, title: str | None = None):
+    """A figure of one labelling seen from the front (left, with the legend) and from the
+    other side (right, ``view="back"`` of :func:`plot_mesh`), so no part is hidden behind
+    the shape; :func:`plot_truth_and_prediction` puts two labellings side by side.
+
+    Parameters
+    ----------
+    mesh : Mesh, LabeledMesh, trimesh.Trimesh, (vertices, faces) or path
+    labels : array_like of int
+        Part labels per vertex or per face, as in :func:`plot_mesh`.
+    part_names : sequence of str, optional
+        The legend's name for each label (as in :func:`plot_mesh`).
+    title : str, optional
+        Title of the left panel (the right one is "from the other side").
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from geodesic_tda.plotting import plot_both_sides
+    >>> sphere = trimesh.creation.icosphere(subdivisions=1)
+    >>> up = (sphere.vertices[:, 2] > 0).astype(int)
+    >>> fig = plot_both_sides(sphere, up, ["south", "north"], title="halves")
+    >>> [ax.get_title() for ax in fig.axes]
+    ['halves', 'from the other side']
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10.0, 5.5))
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92, wspace=0)
+    for k, view in enumerate(("front", "back")):
+        plot_mesh(mesh, labels=labels, part_names=part_names, view=view, legend=k == 0,
+                  ax=fig.add_subplot(1, 2, k + 1, projection="3d"),
+                  title=title if k == 0 else "from the other side")
+    return fig
 
 
 def plot_truth_and_prediction(

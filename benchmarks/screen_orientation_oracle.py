@@ -32,6 +32,8 @@ from geodesic_tda import Mesh  # noqa: E402
 from geodesic_tda.datasets import LabeledMesh, load_labeled_psb  # noqa: E402
 from geodesic_tda.evaluate import leave_one_mesh_out  # noqa: E402
 from geodesic_tda.segmentation import VertexSegmenter  # noqa: E402
+from geodesic_tda.segmentation.alignment import part_rotation  # noqa: E402
+from geodesic_tda.segmentation.alignment import rotation_angle as angle  # noqa: E402
 
 
 def part_centroids(lm: LabeledMesh) -> dict:
@@ -47,13 +49,6 @@ def part_centroids(lm: LabeledMesh) -> dict:
     return out
 
 
-def kabsch(A: np.ndarray, B: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """The proper rotation R minimizing sum_i w_i |R a_i - b_i|^2 (rows are the vectors)."""
-    U, _, Vt = np.linalg.svd((A * w[:, None]).T @ B)
-    d = np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0
-    return Vt.T @ np.diag([1.0, 1.0, d]) @ U.T
-
-
 def oracle_rotations(meshes: list, rounds: int = 10) -> list:
     """Rotations that bring every mesh's part centroids nearest the mean of all (true labels)."""
     cents = [part_centroids(lm) for lm in meshes]
@@ -64,8 +59,8 @@ def oracle_rotations(meshes: list, rounds: int = 10) -> list:
         rotations = []
         for c in cents:
             common = [n for n in c if n in ref]
-            rotations.append(kabsch(np.array([c[n][0] for n in common]), np.array([ref[n] for n in common]),
-                                    np.sqrt([c[n][1] for n in common])))
+            rotations.append(part_rotation(np.array([c[n][0] for n in common]), np.array([ref[n] for n in common]),
+                                            np.sqrt([c[n][1] for n in common])))
         ref = {n: np.mean([R @ c[n][0] for R, c in zip(rotations, cents) if n in c], axis=0) for n in names}
     return rotations
 
@@ -74,10 +69,6 @@ def turned(meshes: list, rotations: list) -> list:
     return [LabeledMesh(Mesh(lm.mesh.vertices @ R.T, lm.mesh.faces), lm.face_labels, lm.part_names,
                         vertex_labels=lm.vertex_labels, id=lm.id, category=lm.category)
             for lm, R in zip(meshes, rotations)]
-
-
-def angle(R: np.ndarray) -> float:
-    return float(np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))))
 
 
 def main(argv=None) -> int:

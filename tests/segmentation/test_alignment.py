@@ -1,4 +1,5 @@
-"""Orienting the principal frame by the parts (align_frame)."""
+"""Orienting the frames by the parts: the principal frame (align_frame) and the training
+meshes' own axes (orient_training)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,13 @@ from geodesic_tda.persistence import MeshGraph
 from geodesic_tda.segmentation import (
     mesh_scale,
 )
-from geodesic_tda.segmentation.alignment import frame_columns
+from geodesic_tda.segmentation.alignment import (
+    frame_columns,
+    orient_training_meshes,
+    part_rotation,
+    rotation_angle,
+)
+from geodesic_tda.segmentation.features import FeatureLayout
 
 
 def test_align_frame_training_signs_are_a_consensus(humans):
@@ -50,3 +57,87 @@ def test_align_frame_undoes_flipped_axes(humans):
         fast(align_frame=True, global_frame=False).fit(humans[:2])
     with pytest.raises(TypeError, match="align_frame must be True or False"):
         fast(align_frame="yes").fit(humans[:2])
+
+
+def test_part_rotation_is_scipys_weighted_alignment():
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(3)
+    for trial in range(20):
+        cent = rng.normal(size=(7, 3))
+        R = Rotation.random(random_state=trial).as_matrix()
+        ref = cent @ R.T + 0.05 * rng.normal(size=cent.shape)
+        w = rng.uniform(0.5, 3.0, size=7)
+        cent[trial % 7] = np.nan  # an absent part is left out
+        both = ~np.isnan(cent).any(axis=1)
+        expected, _ = Rotation.align_vectors(ref[both], cent[both], weights=w[both])
+        got = part_rotation(cent, ref, w)
+        np.testing.assert_allclose(got, expected.as_matrix(), atol=1e-9)
+        assert np.linalg.det(got) == pytest.approx(1.0)
+        assert rotation_angle(got @ R.T) < 10.0
+    assert rotation_angle(Rotation.from_rotvec([0, 0, np.pi / 3]).as_matrix()) == pytest.approx(60.0)
+    # centroids near one line (the z axis) fix how the line is turned, not the turn about it
+    line = np.array([[0.0, 0.0, -1.0], [0.01, 0.0, 0.5], [0.0, -0.01, 2.0], [0.0, 0.0, 1.0]])
+    twist = Rotation.from_rotvec([0, 0, np.pi / 2]).as_matrix()
+    np.testing.assert_allclose(part_rotation(line, line @ twist.T, np.ones(4), 0.2), np.eye(3), atol=0.01)
+    tilt = Rotation.from_rotvec([np.pi / 6, 0, 0]).as_matrix()
+    R = part_rotation(line, line @ (tilt @ twist).T, np.ones(4), 0.2)
+    np.testing.assert_allclose(R @ [0.0, 0.0, 1.0], tilt @ [0.0, 0.0, 1.0], atol=0.02)
+    assert rotation_angle(R) == pytest.approx(30.0, abs=1.0)  # the smallest turn of the line
+    assert rotation_angle(part_rotation(line, line @ twist.T, np.ones(4), 0.0) @ twist.T) < 1.0  # Kabsch
+    # fewer than three shared parts cannot fix a rotation: the identity
+    two = np.full((4, 3), np.nan)
+    two[:2] = rng.normal(size=(2, 3))
+    np.testing.assert_array_equal(part_rotation(two, rng.normal(size=(4, 3)), np.ones(4)), np.eye(3))
+
+
+def test_orient_training_meshes_undoes_a_turned_mesh():
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(0)
+    layout = FeatureLayout((("signature", 2), ("mesh_frame", 6)), n_scales=1)
+    centres = rng.normal(size=(5, 3))
+    labels = [np.repeat(np.arange(5), 30) for _ in range(4)]
+    base = [centres[y] + 0.1 * rng.normal(size=(y.size, 3)) for y in labels]
+    normals = [rng.normal(size=(y.size, 3)) for y in labels]
+    turn = Rotation.from_rotvec([np.pi / 2, 0.2, 0]).as_matrix()
+    given = [np.eye(3), np.eye(3), np.eye(3), turn]  # three share an orientation, one is turned
+    blocks = []
+    for P, N, R in zip(base, normals, given):
+        own = np.column_stack([rng.normal(size=(len(P), 2)), P @ R.T, N @ R.T])
+        blocks.append(np.hstack([own, 0.5 * own]))  # an "average" block: a linear map of the first
+    before = [B.copy() for B in blocks]
+    rotations = orient_training_meshes(blocks, labels, layout)
+    assert rotations.shape == (4, 3, 3)
+    for k in range(3):
+        assert rotation_angle(rotations[k]) < 5.0
+    assert rotation_angle(rotations[3] @ turn) < 5.0  # the turned mesh is turned back
+    for B, B0, R in zip(blocks, before, rotations):
+        for k in range(2):
+            pos, nrm = layout.columns("mesh_frame", k)[:3], layout.columns("mesh_frame", k)[3:]
+            np.testing.assert_allclose(B[:, pos], B0[:, pos] @ R.T, atol=1e-12)
+            np.testing.assert_allclose(B[:, nrm], B0[:, nrm] @ R.T, atol=1e-12)
+        sig = layout.columns("signature", 0)
+        np.testing.assert_array_equal(B[:, sig], B0[:, sig])  # the other columns are untouched
+    # now the parts sit alike: every mesh's centroids near the first's
+    pos = layout.columns("mesh_frame", 0)[:3]
+    cents = [np.array([B[y == c][:, pos].mean(axis=0) for c in range(5)]) for B, y in zip(blocks, labels)]
+    assert max(np.abs(c - cents[0]).max() for c in cents) < 0.1
+
+
+def test_orient_training_fit_turns_a_turned_training_mesh(humans):
+    from scipy.spatial.transform import Rotation
+
+    turn = Rotation.from_rotvec([np.pi / 2, 0, 0]).as_matrix()
+    lm = humans[1]
+    turned = gt.datasets.LabeledMesh(gt.Mesh(lm.mesh.vertices @ turn.T, lm.mesh.faces), lm.face_labels,
+                                     lm.part_names, vertex_labels=lm.vertex_labels)
+    train = [humans[0], humans[2], lm, turned]
+    seg = fast(orient_training=True).fit(train)
+    angles = [rotation_angle(R) for R in seg.training_rotations_]
+    assert max(angles[:3]) < 15.0, angles
+    assert rotation_angle(seg.training_rotations_[3] @ turn) < 15.0
+    assert not hasattr(fast().fit(train), "training_rotations_")
+    assert not hasattr(fast(orient_training=True, mesh_frame=False).fit(train), "training_rotations_")
+    with pytest.raises(TypeError, match="orient_training must be True or False"):
+        fast(orient_training="yes").fit(train)

@@ -1,10 +1,16 @@
-"""Orienting the principal frame by the parts (the segmenter's ``align_frame`` option).
+"""Orienting the frames by the parts: the principal frame (the segmenter's ``align_frame``
+option) and the training meshes' own axes (its ``orient_training`` option).
 
 The frame coordinates (:func:`~geodesic_tda.geometry.frame_features`) take each axis'
 sign from the shape's third moments, which is arbitrary along an axis of near symmetry.
 :func:`align_training_frames` flips each training mesh's axes so that the per-part
 centroids agree across meshes; :func:`aligned_probabilities` flips a new mesh's axes
 towards them by the centroids of the predicted parts.
+
+:func:`orient_training_meshes` turns each training mesh's own axes (the ``mesh_frame``
+columns, :func:`~geodesic_tda.geometry.mesh_frame_features`) by the proper rotation that
+brings its parts' centroids nearest the other training meshes' (:func:`part_rotation`,
+Kabsch), into the orientation that most of them share; a new mesh is taken as given.
 """
 
 from __future__ import annotations
@@ -16,9 +22,13 @@ import numpy as np
 from .features import FeatureLayout
 
 __all__ = ["SIGN_PATTERNS", "class_centroids", "nearest_signs", "frame_columns", "align_training_frames",
-           "aligned_probabilities"]
+           "aligned_probabilities", "LINE", "part_rotation", "rotation_angle", "orient_training_meshes"]
 
 #: The 8 sign patterns of three axes, no flip first.
+#: :func:`orient_training_meshes`: centroids whose second singular value is under this
+#: fraction of the first lie near a line, and only the line is turned.
+LINE = 0.2
+
 SIGN_PATTERNS = np.array([[a, b, c] for a in (1.0, -1.0) for b in (1.0, -1.0) for c in (1.0, -1.0)])
 
 
@@ -99,3 +109,69 @@ def aligned_probabilities(predict_proba, X: np.ndarray, P: np.ndarray, cols: np.
         X[:, flip] = -X[:, flip]
         P = np.asarray(predict_proba(X), dtype=np.float64)
     return P
+
+
+def part_rotation(cent, ref, weights, line: float = 0.0):
+    """The proper rotation ``R`` (3 x 3) minimizing ``sum_i w_i |R c_i - r_i|^2`` over the
+    parts both centroid arrays have (rows of ``cent`` and ``ref``, NaN rows absent; Kabsch);
+    the identity where fewer than 3 parts are shared.
+
+    Where the weighted centroids lie near a line through the origin (the second singular
+    value of their cross-covariance with ``ref`` under ``line`` times the first), the turn
+    about that line is not fixed by them; then only the line is turned, by the smallest
+    rotation taking its direction where ``R`` takes it."""
+    both = ~(np.isnan(cent).any(axis=1) | np.isnan(ref).any(axis=1))
+    if both.sum() < 3:
+        return np.eye(3)
+    w = np.asarray(weights, dtype=np.float64)[both]
+    U, sv, Vt = np.linalg.svd((cent[both] * w[:, None]).T @ ref[both])
+    d = 1.0 if np.linalg.det(Vt.T @ U.T) >= 0 else -1.0
+    R = Vt.T @ np.diag([1.0, 1.0, d]) @ U.T
+    if sv[1] >= line * sv[0]:
+        return R
+    u = U[:, 0]
+    v = R @ u
+    axis, c = np.cross(u, v), float(np.clip(u @ v, -1.0, 1.0))
+    s = np.linalg.norm(axis)
+    if s < 1e-12:  # the line is not turned (or turned end over end: about any normal to it)
+        return np.eye(3) if c > 0 else R
+    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]]) / s
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+
+
+def rotation_angle(R) -> float:
+    """The angle of the rotation ``R``, in degrees."""
+    return float(np.degrees(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))))
+
+
+def orient_training_meshes(blocks: list, labels: list, layout: FeatureLayout, rounds: int = 10,
+                           line: float = LINE) -> np.ndarray:
+    """Turn the ``mesh_frame`` columns of each training mesh's feature rows (``blocks``,
+    changed in place; position and normal, in every block of ``layout``: a rotation
+    commutes with the neighbourhood averages) so that the meshes' parts sit alike.
+
+    Each mesh's per-part centroids of its rows (``labels``) are brought by a proper rotation
+    (:func:`part_rotation`, parts weighted by the square root of their row counts; only the
+    line turned where the centroids lie near one, by ``line``) nearest
+    the mean of all meshes' turned centroids, from the first mesh's, for ``rounds`` rounds.
+    The common frame is then the one of the mesh whose rotation is nearest the others' (the
+    medoid, by :func:`rotation_angle`), so meshes given in the orientation most of them
+    share are hardly turned. Returns the rotations, ``(n_meshes, 3, 3)``."""
+    pos = [layout.columns("mesh_frame", k)[:3] for k in range(1 + layout.n_scales)]
+    nrm = [layout.columns("mesh_frame", k)[3:] for k in range(1 + layout.n_scales)]
+    classes = np.unique(np.concatenate(labels))
+    index = [np.searchsorted(classes, y) for y in labels]
+    cents = [class_centroids(B[:, pos[0]], i, classes.size) for B, i in zip(blocks, index)]
+    weights = [np.sqrt(np.bincount(i, minlength=classes.size)) for i in index]
+    ref, rotations = cents[0], [np.eye(3) for _ in cents]
+    for _ in range(rounds):
+        rotations = [part_rotation(c, ref, w, line) for c, w in zip(cents, weights)]
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a part absent from every mesh
+            ref = np.nanmean([c @ R.T for c, R in zip(cents, rotations)], axis=0)
+    medoid = int(np.argmin([sum(rotation_angle(R @ Q.T) for R in rotations) for Q in rotations]))
+    rotations = np.array([rotations[medoid].T @ R for R in rotations])
+    for B, R in zip(blocks, rotations):
+        for cols in pos + nrm:
+            B[:, cols] = B[:, cols] @ R.T
+    return rotations

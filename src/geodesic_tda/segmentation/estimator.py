@@ -159,6 +159,13 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         (``branch_layout_``); 0 for none.
     align_frame : bool, default False
         Orient the frame's axes by the parts (:mod:`.alignment`); needs ``global_frame``.
+    orient_training : bool, default False
+        In ``fit``, turn each training mesh's ``mesh_frame`` columns by the proper rotation
+        that brings its parts' centroids nearest the other training meshes' (Kabsch), into
+        the orientation most of them share
+        (:func:`~geodesic_tda.segmentation.alignment.orient_training_meshes`,
+        ``training_rotations_``); a new mesh is taken as given. Training meshes given in
+        mixed orientations then teach one convention. Nothing without ``mesh_frame``.
     face_vote : bool, default True
         Then each vertex takes the area-weighted majority label of its faces
         (:func:`~geodesic_tda.segmentation.face_vote`), the rule of per-face ground truth.
@@ -220,6 +227,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         branches are, and :func:`~geodesic_tda.segmentation.branch_layout_model`.
     frame_classes_, frame_reference_, frame_signs_ : ndarray
         With ``align_frame``: the classes, their aligned centroids, each mesh's signs.
+    training_rotations_ : ndarray, shape (n_meshes, 3, 3)
+        With ``orient_training`` and ``mesh_frame``: how each training mesh's axes were turned.
 
     Notes
     -----
@@ -254,7 +263,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
                  metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True,
                  patch_vote=True, patch_angle=20.0, signature_budget=9000, keep_apart=True,
-                 harmonize_names=False):
+                 harmonize_names=False, orient_training=False):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -290,6 +299,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.signature_budget = signature_budget
         self.keep_apart = keep_apart
         self.harmonize_names = harmonize_names
+        self.orient_training = orient_training
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):

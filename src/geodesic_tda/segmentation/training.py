@@ -92,7 +92,11 @@ def fit_samples(seg, samples, rng, chosen, labels):
     groups = (("signature", blocks[0].shape[1] // (1 + len(steps))
                - sum(w for _, w in samples[0][0].groups)),) + samples[0][0].groups
     seg.feature_layout_ = FeatureLayout(groups, len(steps))
+    if seg.orient_training and seg.mesh_frame:
+        blocks = [b if b.flags.writeable else b.copy() for b in blocks]
+        seg.training_rotations_ = alignment.orient_training_meshes(blocks, ys_rows, seg.feature_layout_)
     if seg.align_frame:
+        blocks = [b if b.flags.writeable else b.copy() for b in blocks]
         seg.frame_classes_, seg.frame_reference_, seg.frame_signs_ = alignment.align_training_frames(
             blocks, ys_rows, alignment.frame_columns(seg.feature_layout_))
     X = np.vstack(blocks)

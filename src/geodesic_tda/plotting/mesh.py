@@ -409,13 +409,12 @@ def plot_both_sides(mesh: Any, labels: Any, part_names: Sequence[str] | None = N
 
     Examples
     --------
-    >>> import trimesh
+    >>> from trimesh.creation import box
     >>> from geodesic_tda.plotting import plot_both_sides
-    >>> sphere = trimesh.creation.icosphere(subdivisions=1)
-    >>> up = (sphere.vertices[:, 2] > 0).astype(int)
-    >>> fig = plot_both_sides(sphere, up, ["south", "north"], title="halves")
-    >>> [ax.get_title() for ax in fig.axes]
-    ['halves', 'from the other side']
+    >>> cube = box()
+    >>> fig = plot_both_sides(cube, (cube.vertices[:, 0] > 0).astype(int), ["left", "right"], "cube")
+    >>> len(fig.axes), fig.axes[1].get_title()
+    (2, 'from the other side')
     """
     from matplotlib.figure import Figure
 

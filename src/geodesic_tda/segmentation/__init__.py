@@ -13,7 +13,7 @@ each importing only those before it in this list:
   (:func:`assign_branches`, :func:`branch_counts`, :func:`branch_layout_model`);
 * :mod:`.relabel`: :func:`remove_islands`, :func:`region_counts`, :func:`split_regions`, :func:`assign_regions`,
   :func:`attach_branch_parts`, :func:`face_vote`, :func:`patch_vote`, :func:`keep_apart`;
-* :mod:`.alignment`: orienting the principal frame by the parts;
+* :mod:`.alignment`: orienting the principal frame and the training meshes' own axes by the parts;
 * :mod:`.vocabulary`: one name per part across the training meshes (:func:`cross_predict`,
   :func:`harmonize_names`, :func:`rename_labels`);
 * :mod:`.training`: fitting the segmenter on the sampled rows of its training meshes,

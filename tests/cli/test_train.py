@@ -57,27 +57,31 @@ def test_train_metric_split_and_size_options(capsys, labelled_humanoids, tmp_pat
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q",
                          "--metric", "fmm", "--no-split-regions", "--split-margin", 0.7, "--max-vertices", 600,
                          "--no-merge-exclusive", "--no-patch-vote", "--patch-angle", 35, "--signature-budget", 500,
-                         "--no-keep-apart", "--no-mesh-frame", "--harmonize-names")
+                         "--no-keep-apart", "--no-mesh-frame", "--harmonize-names", "--orient-training", "auto")
     assert code == 0, err
     p = load_segmenter(model).get_params(deep=False)
     assert (p["metric"], p["split_regions"], p["split_margin"], p["max_vertices"], p["merge_exclusive"],
             p["patch_vote"], p["patch_angle"], p["signature_budget"], p["keep_apart"], p["mesh_frame"],
-            p["harmonize_names"]) == ("fmm", False, 0.7, 600, False, False, 35.0, 500, False, False, True)
+            p["harmonize_names"], p["orient_training"]) == ("fmm", False, 0.7, 600, False, False, 35.0, 500, False,
+                                                            False, True, "auto")
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q",
-                         "--signature-budget", "all")
+                         "--signature-budget", "all", "--orient-training", "always")
     assert code == 0, err
-    assert load_segmenter(model).get_params(deep=False)["signature_budget"] is None
+    p = load_segmenter(model).get_params(deep=False)
+    assert p["signature_budget"] is None and p["orient_training"] is True
     default = VertexSegmenter().get_params(deep=False)
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q")
     assert code == 0, err
     p = load_segmenter(model).get_params(deep=False)
     for name in ("metric", "split_regions", "split_margin", "max_vertices", "merge_exclusive", "patch_vote",
-                 "patch_angle", "signature_budget", "keep_apart", "mesh_frame", "harmonize_names"):
+                 "patch_angle", "signature_budget", "keep_apart", "mesh_frame", "harmonize_names",
+                 "orient_training"):
         assert p[name] == default[name], name
     good = ["train", "--train", root / "1.off", "-o", model]
     assert_usage_error(capsys, [*good, "--split-margin", "0"], "argument --split-margin: must be a number in (0, 1]")
     assert_usage_error(capsys, [*good, "--split-margin", "1.5"], "argument --split-margin")
     assert_usage_error(capsys, [*good, "--metric", "exact"], "argument --metric: invalid choice")
+    assert_usage_error(capsys, [*good, "--orient-training", "yes"], "argument --orient-training: invalid choice")
     assert_usage_error(capsys, [*good, "--max-vertices", "3"], "argument --max-vertices")
     assert_usage_error(capsys, [*good, "--signature-budget", "0"],
                        "argument --signature-budget: must be an integer >= 1 or 'all', got '0'")

@@ -139,5 +139,42 @@ def test_orient_training_fit_turns_a_turned_training_mesh(humans):
     assert rotation_angle(seg.training_rotations_[3] @ turn) < 15.0
     assert not hasattr(fast().fit(train), "training_rotations_")
     assert not hasattr(fast(orient_training=True, mesh_frame=False).fit(train), "training_rotations_")
-    with pytest.raises(TypeError, match="orient_training must be True or False"):
-        fast(orient_training="yes").fit(train)
+    refit = seg.set_params(orient_training=False).fit(train)  # no rotations left from the earlier fit
+    assert not hasattr(refit, "training_rotations_")
+
+
+def test_orientation_scores_hold_out_folds_taken_as_given():
+    from sklearn.neighbors import KNeighborsClassifier
+
+    rng = np.random.default_rng(1)
+    labels = [rng.integers(0, 3, size=n) for n in (40, 55, 30, 47)]
+    given = [np.column_stack([y + 0.8 * rng.normal(size=y.size), rng.normal(size=y.size)]) for y in labels]
+    turned = [B[:, ::-1].copy() for B in given]  # a "turn" that hides the label from the first column
+    knn = KNeighborsClassifier(3)
+    got = gt.segmentation.alignment.orientation_scores(knn, given, turned, labels, n_folds=2, max_rows=20)
+    # by hand: folds {0, 2} and {1, 3}; 20 evenly spaced rows of each mesh
+    rows = [np.unique(np.linspace(0, len(y) - 1, 20).astype(int)) for y in labels]
+    expected = []
+    for blocks in (given, turned):
+        acc = []
+        for test, train in (((0, 2), (1, 3)), ((1, 3), (0, 2))):
+            clf = KNeighborsClassifier(3).fit(np.vstack([blocks[i][rows[i]] for i in train]),
+                                              np.concatenate([labels[i][rows[i]] for i in train]))
+            acc += [np.mean(clf.predict(given[i][rows[i]]) == labels[i][rows[i]]) for i in test]
+        expected.append(np.mean(acc))
+    assert got == pytest.approx(tuple(expected), abs=1e-12)
+    assert got[0] > got[1] + 0.2  # the held-out meshes are predicted as given
+
+
+@pytest.mark.parametrize("scores, turns", [((0.80, 0.70), False), ((0.70, 0.80), True), ((0.70, 0.705), False)])
+def test_orient_training_auto_follows_the_inner_scores(humans, monkeypatch, scores, turns):
+    from geodesic_tda.segmentation import alignment
+
+    monkeypatch.setattr(alignment, "orientation_scores", lambda *a, **k: scores)
+    auto = fast(orient_training="auto").fit(humans[:2])
+    assert auto.orientation_scores_ == scores
+    assert hasattr(auto, "training_rotations_") == turns
+    same = fast(orient_training=turns).fit(humans[:2])  # the same fit, bit for bit
+    np.testing.assert_array_equal(auto.predict_proba(humans[2]), same.predict_proba(humans[2]))
+    with pytest.raises(TypeError, match="orient_training must be True, False or 'auto'"):
+        fast(orient_training="always").fit(humans[:2])

@@ -162,6 +162,10 @@ def add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--harmonize-names", dest="harmonize_names", action="store_true",
                    help="before training, give a mesh's part the name the other training meshes use for it "
                         "where this mesh never uses that name (VertexSegmenter harmonize_names=True)")
+    p.add_argument("--orient-training", choices=("auto", "always"), metavar="auto|always",
+                   help="turn the training meshes' own axes so that their parts sit alike: always, or "
+                        "where a cross-validation over them says it helps to predict a mesh as given "
+                        "(VertexSegmenter orient_training; default: the segmenter's, off)")
     p.add_argument("--no-patch-vote", dest="patch_vote", action="store_false",
                    help="do not relabel whole patches between sharp edges that one part covers most of "
                         "(VertexSegmenter patch_vote=False)")
@@ -193,7 +197,7 @@ _OPTIONS = (("train_size", "--train-size", None), ("distance_profile", "--distan
             ("crease", "--crease", None), ("face_vote", "--no-face-vote", True),
             ("split_regions", "--no-split-regions", True), ("split_margin", "--split-margin", None),
             ("merge_exclusive", "--no-merge-exclusive", True), ("harmonize_names", "--harmonize-names", False),
-            ("patch_vote", "--no-patch-vote", True),
+            ("orient_training", "--orient-training", None), ("patch_vote", "--no-patch-vote", True),
             ("keep_apart", "--no-keep-apart", True), ("patch_angle", "--patch-angle", None),
             ("metric", "--metric", None), ("max_vertices", "--max-vertices", None),
             ("signature_budget", "--signature-budget", None))
@@ -228,6 +232,8 @@ def make_segmenter(args):
             options[name] = getattr(args, name)
     if args.signature_budget is not None:
         options["signature_budget"] = None if args.signature_budget == "all" else args.signature_budget
+    if args.orient_training is not None:
+        options["orient_training"] = True if args.orient_training == "always" else "auto"
     return VertexSegmenter(**options)
 
 

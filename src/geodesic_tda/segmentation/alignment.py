@@ -18,11 +18,13 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from sklearn.base import clone
 
 from .features import FeatureLayout
 
 __all__ = ["SIGN_PATTERNS", "class_centroids", "nearest_signs", "frame_columns", "align_training_frames",
-           "aligned_probabilities", "LINE", "part_rotation", "rotation_angle", "orient_training_meshes"]
+           "aligned_probabilities", "LINE", "part_rotation", "rotation_angle", "orient_training_meshes",
+           "orientation_scores"]
 
 #: The 8 sign patterns of three axes, no flip first.
 #: :func:`orient_training_meshes`: centroids whose second singular value is under this
@@ -175,3 +177,26 @@ def orient_training_meshes(blocks: list, labels: list, layout: FeatureLayout, ro
         for cols in pos + nrm:
             B[:, cols] = B[:, cols] @ R.T
     return rotations
+
+
+def orientation_scores(classifier, given: list, turned: list, labels: list, n_folds: int = 3,
+                       max_rows: int = 1000) -> tuple:
+    """Whether turning the training meshes (:func:`orient_training_meshes`) helps to predict a
+    mesh taken as given: the meshes are dealt into ``n_folds`` folds in turn; each fold's
+    rows as given (``given``; at most ``max_rows`` of each mesh, evenly spaced) are predicted by
+    ``classifier`` (cloned) fitted on the other folds' rows as given, and by one fitted on
+    them turned (``turned``). Returns the two mean per-mesh accuracies ``(given, turned)``."""
+    k = min(int(n_folds), len(given))
+    if k < 2:
+        return float("nan"), float("nan")
+    fold = np.arange(len(given)) % k
+    rows = [np.unique(np.linspace(0, len(y) - 1, min(max_rows, len(y))).astype(np.intp)) for y in labels]
+    scores = ([], [])
+    for f in range(k):
+        train = np.flatnonzero(fold != f)
+        y = np.concatenate([labels[i][rows[i]] for i in train])
+        for arm, blocks in enumerate((given, turned)):
+            clf = clone(classifier).fit(np.vstack([blocks[i][rows[i]] for i in train]), y)
+            for i in np.flatnonzero(fold == f):
+                scores[arm].append(float(np.mean(clf.predict(given[i][rows[i]]) == labels[i][rows[i]])))
+    return float(np.mean(scores[0])), float(np.mean(scores[1]))

@@ -29,7 +29,7 @@ __all__ = [
 
 #: The segmenter's parameters that must be True or False.
 BOOLEAN_PARAMS = ("merge_exclusive", "harmonize_names", "split_regions", "patch_vote", "keep_apart", "assign_regions", "local_shape", "global_frame", "mesh_frame", "face_vote", "align_frame", "branches",
-                   "assign_branches", "orient_training")
+                   "assign_branches")
 
 
 def state_digest(estimator) -> str | None:
@@ -76,6 +76,8 @@ def check_params(seg) -> None:
     for name in BOOLEAN_PARAMS:
         if not isinstance(getattr(seg, name), (bool, np.bool_)):
             raise TypeError(f"{name} must be True or False, got {describe(getattr(seg, name))}")
+    if not (isinstance(seg.orient_training, (bool, np.bool_)) or seg.orient_training == "auto"):
+        raise TypeError(f"orient_training must be True, False or 'auto', got {describe(seg.orient_training)}")
     w = seg.branch_layout
     if isinstance(w, bool) or not isinstance(w, numbers.Real) or not (np.isfinite(w) and w >= 0):
         raise ValueError(f"branch_layout must be a finite number >= 0 (0 for none), got {describe(w)}")

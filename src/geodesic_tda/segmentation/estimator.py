@@ -159,13 +159,16 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         (``branch_layout_``); 0 for none.
     align_frame : bool, default False
         Orient the frame's axes by the parts (:mod:`.alignment`); needs ``global_frame``.
-    orient_training : bool, default False
+    orient_training : {"auto", True, False}, default False
         In ``fit``, turn each training mesh's ``mesh_frame`` columns by the proper rotation
         that brings its parts' centroids nearest the other training meshes' (Kabsch), into
         the orientation most of them share
         (:func:`~geodesic_tda.segmentation.alignment.orient_training_meshes`,
         ``training_rotations_``); a new mesh is taken as given. Training meshes given in
-        mixed orientations then teach one convention. Nothing without ``mesh_frame``.
+        mixed orientations then teach one convention. "auto" turns them only where an inner
+        cross-validation over the training meshes, each held-out mesh taken as given,
+        says it helps (:func:`~geodesic_tda.segmentation.training.orient_training`,
+        ``orientation_scores_``). Nothing without ``mesh_frame``.
     face_vote : bool, default True
         Then each vertex takes the area-weighted majority label of its faces
         (:func:`~geodesic_tda.segmentation.face_vote`), the rule of per-face ground truth.
@@ -228,7 +231,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     frame_classes_, frame_reference_, frame_signs_ : ndarray
         With ``align_frame``: the classes, their aligned centroids, each mesh's signs.
     training_rotations_ : ndarray, shape (n_meshes, 3, 3)
-        With ``orient_training`` and ``mesh_frame``: how each training mesh's axes were turned.
+        Where ``orient_training`` turned the training meshes: how each one's axes were turned.
+    orientation_scores_ : tuple of float
+        With ``orient_training="auto"``: the inner cross-validated accuracy with the training
+        meshes as given and turned.
 
     Notes
     -----

@@ -18,7 +18,11 @@ from ..diagrams import DiagramSet
 from . import alignment, assignment, checks, features, relabel, vocabulary
 from .features import FeatureLayout, PreparedMesh
 
-__all__ = ["default_max_features", "fit_rows", "fit_samples"]
+__all__ = ["default_max_features", "fit_rows", "fit_samples", "orient_training"]
+
+#: ``orient_training="auto"`` turns the training meshes where that raises the inner
+#: cross-validated accuracy (:func:`~.alignment.orientation_scores`) by more than this.
+ORIENT_MARGIN = 0.01
 
 
 def default_max_features(n_features: int) -> int:
@@ -34,6 +38,30 @@ def default_max_features(n_features: int) -> int:
     """
     n = int(n_features)
     return max(1, int(np.sqrt(n)), n // 20)
+
+
+def orient_training(seg, blocks, labels):
+    """The feature rows ``blocks`` of the training meshes (``labels``: their rows' labels)
+    with the ``mesh_frame`` columns turned into one orientation
+    (:func:`~.alignment.orient_training_meshes`), where ``seg.orient_training`` says so: True
+    always; "auto" where that helps, by more than :data:`ORIENT_MARGIN`, to predict a mesh
+    taken as given (:func:`~.alignment.orientation_scores`, three folds of the training
+    meshes, 30 extra trees seeded 0, 500 rows a mesh; ``orientation_scores_``). Sets
+    ``training_rotations_`` where the meshes are turned."""
+    turned = [b.copy() for b in blocks]
+    rotations = alignment.orient_training_meshes(turned, labels, seg.feature_layout_)
+    if seg.orient_training == "auto":
+        width = blocks[0].shape[1]
+        # seeded on its own, so that where the meshes are kept as given the fit is the same,
+        # bit for bit, as with orient_training=False
+        inner = ExtraTreesClassifier(n_estimators=30, max_features=default_max_features(width),
+                                     n_jobs=as_n_threads(seg.n_jobs, "n_jobs"), random_state=0)
+        seg.orientation_scores_ = alignment.orientation_scores(inner, blocks, turned, labels, max_rows=500)
+        given, turned_score = seg.orientation_scores_
+        if not turned_score > given + ORIENT_MARGIN:
+            return blocks
+    seg.training_rotations_ = rotations
+    return turned
 
 
 def fit_rows(seg, prepared, labels, name):
@@ -92,9 +120,10 @@ def fit_samples(seg, samples, rng, chosen, labels):
     groups = (("signature", blocks[0].shape[1] // (1 + len(steps))
                - sum(w for _, w in samples[0][0].groups)),) + samples[0][0].groups
     seg.feature_layout_ = FeatureLayout(groups, len(steps))
-    if seg.orient_training and seg.mesh_frame:
-        blocks = [b if b.flags.writeable else b.copy() for b in blocks]
-        seg.training_rotations_ = alignment.orient_training_meshes(blocks, ys_rows, seg.feature_layout_)
+    for stale in ("training_rotations_", "orientation_scores_"):  # an earlier fit's
+        seg.__dict__.pop(stale, None)
+    if seg.orient_training is not False and seg.mesh_frame:
+        blocks = orient_training(seg, blocks, ys_rows)
     if seg.align_frame:
         blocks = [b if b.flags.writeable else b.copy() for b in blocks]
         seg.frame_classes_, seg.frame_reference_, seg.frame_signs_ = alignment.align_training_frames(

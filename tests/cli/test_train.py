@@ -189,3 +189,24 @@ def test_train_says_what_harmonize_names_renamed(capsys, labelled_humanoids, tmp
     assert code == 0, err
     assert "trained 2r.off's" not in out + err
     assert "arm" in [load_segmenter(model).part_names_[c] for c in load_segmenter(model).classes_]
+
+
+def test_train_says_how_it_oriented_the_training_meshes(capsys, labelled_humanoids, tmp_path):
+    root, _ = labelled_humanoids
+    model = tmp_path / "m.model"
+    files = [x for i in (0, 1, 2) for x in ("--train", root / f"{i}.off")]
+    code, out, err = run(capsys, "train", *files, "-o", model, "--train-size", 150, "--seed", 1, "--threads", 1,
+                         "--orient-training", "always")
+    assert code == 0, err
+    said = out + err
+    assert "turned into one orientation: 0.off " in said and " deg, 2.off " in said
+    seg = load_segmenter(model)
+    assert seg.training_rotations_.shape == (3, 3, 3)
+    code, out, err = run(capsys, "train", *files, "-o", model, "--train-size", 150, "--seed", 1, "--threads", 1,
+                         "--orient-training", "auto")
+    assert code == 0, err
+    scores = load_segmenter(model).orientation_scores_
+    assert f"{100 * scores[0]:.1f}% right with the others as given, {100 * scores[1]:.1f}% turned" in out + err
+    code, out, err = run(capsys, "train", *files, "-o", model, "--train-size", 150, "--seed", 1, "--threads", 1)
+    assert code == 0, err
+    assert "orientation" not in out + err and "--orient-training" not in out + err

@@ -66,8 +66,25 @@ def run(args, out) -> int:
         if renamed:  # --harmonize-names: what this mesh's parts were trained as
             say.step(f"trained {mesh_path.name}'s " + ", ".join(f"{names[a]} as {names[b]}" for a, b in renamed.items())
                      + " (the name the other training meshes give that part)")
+    say_orientation(say, segmenter, [mp.name for mp, _ in pairs])
     with clock.step("writing") as s:
         segmenter.save(output)
     say.step(f"written {output} ({output.stat().st_size / 1e6:.1f} MB) in {seconds(s.seconds)}; "
              f"use it with: geodesic-tda segment --model {output} --predict MESH -o LABELS.txt")
     return 0
+
+
+def say_orientation(say, segmenter, names) -> None:
+    """Say what ``orient_training`` did: the inner scores of "auto", and how far each training
+    mesh (``names``) was turned."""
+    from ..segmentation.alignment import rotation_angle
+
+    scores = getattr(segmenter, "orientation_scores_", None)
+    rotations = getattr(segmenter, "training_rotations_", None)
+    if scores is not None:
+        verdict = "turned" if rotations is not None else "kept as given"
+        say.step(f"training meshes {verdict} (--orient-training auto: a held-out training mesh predicted "
+                 f"{100 * scores[0]:.1f}% right with the others as given, {100 * scores[1]:.1f}% turned)")
+    if rotations is not None:
+        say.step("turned into one orientation: " + ", ".join(f"{n} {rotation_angle(R):.0f} deg"
+                                                             for n, R in zip(names, rotations)))

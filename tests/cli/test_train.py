@@ -207,6 +207,8 @@ def test_train_says_how_it_oriented_the_training_meshes(capsys, labelled_humanoi
     assert code == 0, err
     scores = load_segmenter(model).orientation_scores_
     assert f"{100 * scores[0]:.1f}% right with the others as given, {100 * scores[1]:.1f}% turned" in out + err
-    code, out, err = run(capsys, "train", *files, "-o", model, "--train-size", 150, "--seed", 1, "--threads", 1)
+    code, out, err = run(capsys, "train", *files, "-o", model, "--train-size", 150, "--seed", 1, "--threads", 1,
+                         "--orient-training", "off")
     assert code == 0, err
     assert "orientation" not in out + err and "--orient-training" not in out + err
+    assert load_segmenter(model).get_params()["orient_training"] is False

@@ -137,7 +137,7 @@ def test_orient_training_fit_turns_a_turned_training_mesh(humans):
     angles = [rotation_angle(R) for R in seg.training_rotations_]
     assert max(angles[:3]) < 15.0, angles
     assert rotation_angle(seg.training_rotations_[3] @ turn) < 15.0
-    assert not hasattr(fast().fit(train), "training_rotations_")
+    assert not hasattr(fast(orient_training=False).fit(train), "training_rotations_")
     assert not hasattr(fast(orient_training=True, mesh_frame=False).fit(train), "training_rotations_")
     refit = seg.set_params(orient_training=False).fit(train)  # no rotations left from the earlier fit
     assert not hasattr(refit, "training_rotations_")

@@ -162,10 +162,10 @@ def add_segmenter_options(p, train_size_help: str) -> None:
     p.add_argument("--harmonize-names", dest="harmonize_names", action="store_true",
                    help="before training, give a mesh's part the name the other training meshes use for it "
                         "where this mesh never uses that name (VertexSegmenter harmonize_names=True)")
-    p.add_argument("--orient-training", choices=("auto", "always"), metavar="auto|always",
-                   help="turn the training meshes' own axes so that their parts sit alike: always, or "
-                        "where a cross-validation over them says it helps to predict a mesh as given "
-                        "(VertexSegmenter orient_training; default: the segmenter's, off)")
+    p.add_argument("--orient-training", choices=("auto", "always", "off"), metavar="auto|always|off",
+                   help="turn the training meshes' own axes so that their parts sit alike: where a "
+                        "cross-validation over them says it helps to predict a mesh as given (auto), "
+                        "always, or never (VertexSegmenter orient_training; default: the segmenter's, auto)")
     p.add_argument("--no-patch-vote", dest="patch_vote", action="store_false",
                    help="do not relabel whole patches between sharp edges that one part covers most of "
                         "(VertexSegmenter patch_vote=False)")
@@ -233,7 +233,7 @@ def make_segmenter(args):
     if args.signature_budget is not None:
         options["signature_budget"] = None if args.signature_budget == "all" else args.signature_budget
     if args.orient_training is not None:
-        options["orient_training"] = True if args.orient_training == "always" else "auto"
+        options["orient_training"] = {"auto": "auto", "always": True, "off": False}[args.orient_training]
     return VertexSegmenter(**options)
 
 

@@ -159,7 +159,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         (``branch_layout_``); 0 for none.
     align_frame : bool, default False
         Orient the frame's axes by the parts (:mod:`.alignment`); needs ``global_frame``.
-    orient_training : {"auto", True, False}, default False
+    orient_training : {"auto", True, False}, default "auto"
         In ``fit``, turn each training mesh's ``mesh_frame`` columns by the proper rotation
         that brings its parts' centroids nearest the other training meshes' (Kabsch), into
         the orientation most of them share
@@ -269,7 +269,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
                  metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True,
                  patch_vote=True, patch_angle=20.0, signature_budget=9000, keep_apart=True,
-                 harmonize_names=False, orient_training=False):
+                 harmonize_names=False, orient_training="auto"):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood

@@ -27,11 +27,11 @@ __all__ = ["SIGN_PATTERNS", "class_centroids", "nearest_signs", "frame_columns",
            "orientation_scores"]
 
 #: The 8 sign patterns of three axes, no flip first.
+SIGN_PATTERNS = np.array([[a, b, c] for a in (1.0, -1.0) for b in (1.0, -1.0) for c in (1.0, -1.0)])
+
 #: :func:`orient_training_meshes`: centroids whose second singular value is under this
 #: fraction of the first lie near a line, and only the line is turned.
 LINE = 0.2
-
-SIGN_PATTERNS = np.array([[a, b, c] for a in (1.0, -1.0) for b in (1.0, -1.0) for c in (1.0, -1.0)])
 
 
 def class_centroids(X, classes, n_classes):

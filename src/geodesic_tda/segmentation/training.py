@@ -125,7 +125,6 @@ def fit_samples(seg, samples, rng, chosen, labels):
     if seg.orient_training is not False and seg.mesh_frame:
         blocks = orient_training(seg, blocks, ys_rows)
     if seg.align_frame:
-        blocks = [b if b.flags.writeable else b.copy() for b in blocks]
         seg.frame_classes_, seg.frame_reference_, seg.frame_signs_ = alignment.align_training_frames(
             blocks, ys_rows, alignment.frame_columns(seg.feature_layout_))
     X = np.vstack(blocks)

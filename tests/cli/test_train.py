@@ -57,13 +57,14 @@ def test_train_metric_split_and_size_options(capsys, labelled_humanoids, tmp_pat
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q",
                          "--metric", "fmm", "--no-split-regions", "--split-margin", 0.7, "--max-vertices", 600,
                          "--no-merge-exclusive", "--no-patch-vote", "--patch-angle", 35, "--signature-budget", 500,
-                         "--no-keep-apart", "--no-mesh-frame", "--harmonize-names", "--orient-training", "auto")
+                         "--no-keep-apart", "--no-mesh-frame", "--harmonize-names", "--orient-training", "auto",
+                         "--no-coverage")
     assert code == 0, err
     p = load_segmenter(model).get_params(deep=False)
     assert (p["metric"], p["split_regions"], p["split_margin"], p["max_vertices"], p["merge_exclusive"],
             p["patch_vote"], p["patch_angle"], p["signature_budget"], p["keep_apart"], p["mesh_frame"],
-            p["harmonize_names"], p["orient_training"]) == ("fmm", False, 0.7, 600, False, False, 35.0, 500, False,
-                                                            False, True, "auto")
+            p["harmonize_names"], p["orient_training"], p["coverage"]) == (
+        "fmm", False, 0.7, 600, False, False, 35.0, 500, False, False, True, "auto", False)
     code, out, err = run(capsys, "train", "--train", root / "1.off", "-o", model, "--train-size", 60, "-q",
                          "--signature-budget", "all", "--orient-training", "always")
     assert code == 0, err
@@ -75,7 +76,7 @@ def test_train_metric_split_and_size_options(capsys, labelled_humanoids, tmp_pat
     p = load_segmenter(model).get_params(deep=False)
     for name in ("metric", "split_regions", "split_margin", "max_vertices", "merge_exclusive", "patch_vote",
                  "patch_angle", "signature_budget", "keep_apart", "mesh_frame", "harmonize_names",
-                 "orient_training"):
+                 "orient_training", "coverage"):
         assert p[name] == default[name], name
     good = ["train", "--train", root / "1.off", "-o", model]
     assert_usage_error(capsys, [*good, "--split-margin", "0"], "argument --split-margin: must be a number in (0, 1]")

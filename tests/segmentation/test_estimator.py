@@ -217,7 +217,7 @@ def test_segmenter_island_removal(humans):
     lm = humans[2]
     seg = fast(min_island=0.05, assign_regions=False, assign_branches=False, face_vote=False,
                patch_vote=False, split_regions=False).fit(humans[:2])
-    assert [s for s in seg.acting_steps() if s not in ("exclusive", "smooth")] == ["islands"]
+    assert [s for s in seg.acting_steps() if s not in ("coverage", "exclusive", "smooth")] == ["islands"]
     P = seg.predict_proba(lm)
     lab = P.argmax(axis=1)
     assert np.array_equal(seg.predict(lm), seg.classes_[lab])
@@ -462,7 +462,7 @@ def test_segmenter_split_regions_step(humans):
     # like every relabelling only swaps two probabilities of a row
     lm = humans[2]
     seg = fast(split_regions=True, split_margin=0.7).fit(humans[:2])
-    assert seg.acting_steps()[:4] == ["smooth", "islands", "split", "regions"]
+    assert [s for s in seg.acting_steps() if s != "coverage"][:4] == ["smooth", "islands", "split", "regions"]
     P = seg.predict_proba(lm)
     plain = clone(seg).set_params(split_regions=False)
     plain.__dict__.update({k: v for k, v in seg.__dict__.items() if k.endswith("_")})
@@ -481,7 +481,7 @@ def test_segmenter_merges_exclusive_names(humans):
     y1[y1 == 2] = 8
     seg = fast().fit([t.mesh for t in train], [y0, y1])
     assert seg.exclusive_[list(seg.classes_).index(2), list(seg.classes_).index(8)]
-    assert seg.acting_steps()[0] == "exclusive"
+    assert seg.acting_steps()[:2] == ["coverage", "exclusive"]  # the coverage step comes first
     pred = seg.predict(humans[2].mesh)
     assert not ({2, 8} <= set(np.unique(pred).tolist()))
     plain = fast(merge_exclusive=False).fit([t.mesh for t in train], [y0, y1])

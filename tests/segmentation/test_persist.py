@@ -42,7 +42,7 @@ def versions(**changed):
 
 
 def header(**changed):
-    h = {"format": "geodesic-tda segmenter", "format_version": 8, "versions": versions(),
+    h = {"format": "geodesic-tda segmenter", "format_version": persist.FORMAT_VERSION, "versions": versions(),
          "class": "geodesic_tda.segmentation.estimator.VertexSegmenter", "classes": [0, 1], "n_features": 3}
     h.update(changed)
     return h
@@ -159,7 +159,7 @@ def test_round_trip_of_the_default_classifier_and_extra_attributes(humans, small
 
 def test_header_is_read_without_unpickling(fitted, model_file):
     h = read_model_header(model_file)
-    assert h["format"] == "geodesic-tda segmenter" and h["format_version"] == 8
+    assert h["format"] == "geodesic-tda segmenter" and h["format_version"] == 9
     assert h["versions"] == versions()
     assert h["class"] == "geodesic_tda.segmentation.estimator.VertexSegmenter"
     assert h["classes"] == fitted.classes_.tolist() and h["n_features"] == fitted.n_features_
@@ -170,7 +170,7 @@ def test_header_is_read_without_unpickling(fitted, model_file):
 
 def test_the_module_constants_are_the_documented_layout():
     assert persist.MAGIC == MAGIC
-    assert persist.FORMAT == "geodesic-tda segmenter" and persist.FORMAT_VERSION == 8
+    assert persist.FORMAT == "geodesic-tda segmenter" and persist.FORMAT_VERSION == 9
     # the class is named, not imported (the module sits below the estimator): the name must be right
     assert persist.SEGMENTER_CLASS == f"{VertexSegmenter.__module__}.{VertexSegmenter.__qualname__}"
 
@@ -273,7 +273,7 @@ def test_load_refuses_other_formats_and_versions_before_unpickling(tmp_path):
     # garbage where the pickle should be: every refusal below comes before unpickling it
     garbage = b"\x80\x05this is not a pickle"
     with pytest.raises(ModelVersionError, match="model of format version 1; this geodesic-tda .* reads format "
-                                                "version 8: load it with the geodesic-tda that saved it \\(9.9\\)"):
+                                                "version 9: load it with the geodesic-tda that saved it \\(9.9\\)"):
         load_segmenter(write_model_file(tmp_path / "f1.model", header(format_version=1,
                                                                       versions=versions(geodesic_tda="9.9")), garbage))
     with pytest.raises(ModelFormatError, match="holds a 'geodesic-tda transfer', not a 'geodesic-tda segmenter'"):

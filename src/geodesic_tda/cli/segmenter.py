@@ -166,6 +166,9 @@ def add_segmenter_options(p, train_size_help: str) -> None:
                    help="turn the training meshes' own axes so that their parts sit alike: where a "
                         "cross-validation over them says it helps to predict a mesh as given (auto), "
                         "always, or never (VertexSegmenter orient_training; default: the segmenter's, auto)")
+    p.add_argument("--no-coverage", dest="coverage", action="store_false",
+                   help="do not keep a part that every training mesh has within the share of the surface "
+                        "it covers on them (VertexSegmenter coverage=False)")
     p.add_argument("--no-patch-vote", dest="patch_vote", action="store_false",
                    help="do not relabel whole patches between sharp edges that one part covers most of "
                         "(VertexSegmenter patch_vote=False)")
@@ -197,7 +200,8 @@ _OPTIONS = (("train_size", "--train-size", None), ("distance_profile", "--distan
             ("crease", "--crease", None), ("face_vote", "--no-face-vote", True),
             ("split_regions", "--no-split-regions", True), ("split_margin", "--split-margin", None),
             ("merge_exclusive", "--no-merge-exclusive", True), ("harmonize_names", "--harmonize-names", False),
-            ("orient_training", "--orient-training", None), ("patch_vote", "--no-patch-vote", True),
+            ("orient_training", "--orient-training", None), ("coverage", "--no-coverage", True),
+            ("patch_vote", "--no-patch-vote", True),
             ("keep_apart", "--no-keep-apart", True), ("patch_angle", "--patch-angle", None),
             ("metric", "--metric", None), ("max_vertices", "--max-vertices", None),
             ("signature_budget", "--signature-budget", None))
@@ -216,7 +220,7 @@ def make_segmenter(args):
                    local_shape=args.local_shape, global_frame=args.global_frame, mesh_frame=args.mesh_frame,
                    assign_branches=args.assign_branches, face_vote=args.face_vote,
                    split_regions=args.split_regions, merge_exclusive=args.merge_exclusive,
-                   harmonize_names=args.harmonize_names,
+                   harmonize_names=args.harmonize_names, coverage=args.coverage,
                    patch_vote=args.patch_vote, keep_apart=args.keep_apart,
                    profile_weights="area" if args.area_profile else None)
     if args.train_size is not None:

@@ -9,6 +9,8 @@ each importing only those before it in this list:
   (:class:`~.features.FeatureLayout`), :class:`~.features.PreparedMesh`, the default
   vectorizer;
 * :mod:`.smoothing`: :func:`smooth_probabilities`;
+* :mod:`.coverage`: each part within the share of the surface it covers on the training
+  meshes (:func:`coverage_ranges`, :func:`fit_coverage`);
 * :mod:`.assignment`: min-cost assignment of labels to regions and branches
   (:func:`assign_branches`, :func:`branch_counts`, :func:`branch_layout_model`);
 * :mod:`.relabel`: :func:`remove_islands`, :func:`region_counts`, :func:`split_regions`, :func:`assign_regions`,
@@ -53,6 +55,7 @@ from .assignment import (
     branch_counts,
     branch_layout_model,
 )
+from .coverage import coverage_ranges, fit_coverage
 from .estimator import VertexSegmenter, signed_count
 from .features import FeatureLayout, PersistentPoints, PreparedMesh, default_vectorizer
 from .persist import load_segmenter, save_segmenter
@@ -84,6 +87,8 @@ __all__ = [
     "FeatureLayout",
     "PreparedMesh",
     "smooth_probabilities",
+    "coverage_ranges",
+    "fit_coverage",
     "crease_strength",
     "remove_islands",
     "region_counts",

@@ -29,7 +29,7 @@ __all__ = [
 
 #: The segmenter's parameters that must be True or False.
 BOOLEAN_PARAMS = ("merge_exclusive", "harmonize_names", "split_regions", "patch_vote", "keep_apart", "assign_regions", "local_shape", "global_frame", "mesh_frame", "face_vote", "align_frame", "branches",
-                   "assign_branches")
+                   "assign_branches", "coverage")
 
 
 def state_digest(estimator) -> str | None:

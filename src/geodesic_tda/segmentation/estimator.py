@@ -17,7 +17,7 @@ from ..geometry.sampling import nearest_seed, spread_sample
 from ..geometry.scale import mesh_scale
 from ..normalization import normalized
 from ..persistence import MeshGraph, SeveralComponentsWarning, as_graph
-from . import alignment, assignment, checks, features, relabel, smoothing, training
+from . import alignment, assignment, checks, coverage, features, relabel, smoothing, training
 from .features import PreparedMesh
 
 __all__ = ["VertexSegmenter", "signed_count"]
@@ -169,6 +169,12 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         cross-validation over the training meshes, each held-out mesh taken as given,
         says it helps (:func:`~geodesic_tda.segmentation.training.orient_training`,
         ``orientation_scores_``). Nothing without ``mesh_frame``.
+    coverage : bool, default True
+        First of the post-processing: a part that every training mesh has is kept within
+        the share of the surface it covers on them (``coverage_``, least to most): where the
+        classifier gives a new mesh less (more) of it, its probabilities are multiplied by
+        the one factor that brings it to that range
+        (:func:`~geodesic_tda.segmentation.coverage.fit_coverage`).
     face_vote : bool, default True
         Then each vertex takes the area-weighted majority label of its faces
         (:func:`~geodesic_tda.segmentation.face_vote`), the rule of per-face ground truth.
@@ -230,6 +236,9 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         branches are, and :func:`~geodesic_tda.segmentation.branch_layout_model`.
     frame_classes_, frame_reference_, frame_signs_ : ndarray
         With ``align_frame``: the classes, their aligned centroids, each mesh's signs.
+    coverage_ : ndarray, shape (2, n_classes)
+        The least and the most share of the surface each class covers on
+        the training meshes (0 and 1 for a class some training mesh lacks).
     training_rotations_ : ndarray, shape (n_meshes, 3, 3)
         Where ``orient_training`` turned the training meshes: how each one's axes were turned.
     orientation_scores_ : tuple of float
@@ -269,7 +278,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
                  branch_layout=0.2, profile_weights="area", smoothing_crease=3.0, max_vertices=None,
                  metric="graph", split_regions=True, split_margin=0.5, merge_exclusive=True,
                  patch_vote=True, patch_angle=20.0, signature_budget=9000, keep_apart=True,
-                 harmonize_names=False, orient_training="auto"):
+                 harmonize_names=False, orient_training="auto", coverage=True):
         self.vectorizer = vectorizer
         self.classifier = classifier
         self.neighbourhood = neighbourhood
@@ -306,6 +315,7 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         self.keep_apart = keep_apart
         self.harmonize_names = harmonize_names
         self.orient_training = orient_training
+        self.coverage = coverage
 
     # -- fitting ---------------------------------------------------------------------------
     def fit(self, meshes, labels=None):
@@ -546,7 +556,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
 
     def postprocess(self, mesh, proba) -> np.ndarray:
         """Stage 4: the classifier's probabilities of every vertex of ``mesh`` post-processed:
-        where :meth:`acting_steps` says so, classes no training mesh has together folded into
+        where :meth:`acting_steps` says so, each part biased into the share of the surface it
+        covers on the training meshes, classes no training mesh has together folded into
         one, one label per branch mixed in, smoothed, then small islands, region splits, whole
         regions, detached branch parts, the face vote and the sharp-edged patches relabelled,
         each relabelling by swapping two probabilities of a row."""
@@ -554,6 +565,8 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         graph = as_graph(mesh, metric=self.metric)
         P = as_proba(proba, graph.n_vertices, self.classes_.size)
         steps = self.acting_steps()
+        if "coverage" in steps:  # each part within the share of the surface it has in training
+            P = coverage.fit_coverage(P, graph.mesh.vertex_areas(), self.coverage_)
         if "exclusive" in steps:  # one name per part, as on each training mesh
             P = relabel.merge_exclusive(P, self.exclusive_)
         if "branches" in steps:  # each branch's assigned label becomes its argmax before smoothing
@@ -585,13 +598,14 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         return Q
 
     def acting_steps(self) -> list:
-        """The post-processing steps that act, in order, from ``"exclusive"``, ``"branches"``, ``"smooth"``,
+        """The post-processing steps that act, in order, from ``"coverage"``, ``"exclusive"``, ``"branches"``, ``"smooth"``,
         ``"islands"``, ``"split"``, ``"regions"``, ``"detached branch parts"``, ``"face vote"``,
         ``"patches"`` (the branch steps only where the training meshes' branches are pure enough)."""
         check_is_fitted(self, "classifier_")
         branches = bool(self.assign_branches and self.branch_purity_ >= assignment.BRANCH_PURITY)
         exclusive = bool(self.merge_exclusive and self.exclusive_.any())
-        return ((["exclusive"] if exclusive else []) + (["branches"] if branches else []) + ["smooth"] + (["islands"] if self.min_island else [])
+        covers = bool(self.coverage and ((self.coverage_[0] > 0) | (self.coverage_[1] < 1)).any())
+        return ((["coverage"] if covers else []) + (["exclusive"] if exclusive else []) + (["branches"] if branches else []) + ["smooth"] + (["islands"] if self.min_island else [])
                 + (["split"] if self.split_regions else []) + (["regions"] if self.assign_regions else [])
                 + (["detached branch parts"] if branches else [])
                 + (["face vote"] if self.face_vote else []) + (["patches"] if self.patch_vote else []))

@@ -54,7 +54,7 @@ __all__ = [
 MAGIC = b"geodesic-tda model\n"
 #: the format's name and version, in the header
 FORMAT = "geodesic-tda segmenter"
-FORMAT_VERSION = 8
+FORMAT_VERSION = 9
 #: the class a model holds (by name: this module sits below the estimator it stores)
 SEGMENTER_CLASS = "geodesic_tda.segmentation.estimator.VertexSegmenter"
 #: what a fitted segmenter has

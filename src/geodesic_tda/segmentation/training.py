@@ -15,7 +15,7 @@ from sklearn.utils.validation import has_fit_parameter
 
 from .._validation import as_n_threads, as_rng, describe
 from ..diagrams import DiagramSet
-from . import alignment, assignment, checks, features, relabel, vocabulary
+from . import alignment, assignment, checks, coverage, features, relabel, vocabulary
 from .features import FeatureLayout, PreparedMesh
 
 __all__ = ["default_max_features", "fit_rows", "fit_samples", "orient_training"]
@@ -162,6 +162,8 @@ def fit_samples(seg, samples, rng, chosen, labels):
         seg.region_counts_ = relabel.median_region_counts(graphs, index, seg.classes_.size)
     if seg.merge_exclusive:
         seg.exclusive_ = relabel.exclusive_labels(index, seg.classes_.size)
+    seg.coverage_ = coverage.coverage_ranges(  # always: coverage can be turned on after the fit
+        [g.mesh.vertex_areas() for g in graphs], index, seg.classes_.size)
     if seg.assign_branches:
         seg.branch_counts_, seg.branch_purity_, seg.branch_layout_ = assignment.branch_model(
             graphs, index, seg.classes_.size)

@@ -171,10 +171,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
         ``orientation_scores_``). Nothing without ``mesh_frame``.
     coverage : bool, default True
         First of the post-processing: a part that every training mesh has is kept within
-        the share of the surface it covers on them (``coverage_``, least to most): where the
-        classifier gives a new mesh less (more) of it, its probabilities are multiplied by
-        the one factor that brings it to that range
-        (:func:`~geodesic_tda.segmentation.coverage.fit_coverage`).
+        the share of the surface it covers on them, from the least to the most, each end
+        moved out by that range's width (``coverage_``): where the classifier gives a new
+        mesh less (more) of it, its probabilities are multiplied by the one factor that
+        brings it to that range (:func:`~geodesic_tda.segmentation.coverage.fit_coverage`).
     face_vote : bool, default True
         Then each vertex takes the area-weighted majority label of its faces
         (:func:`~geodesic_tda.segmentation.face_vote`), the rule of per-face ground truth.
@@ -237,8 +237,10 @@ class VertexSegmenter(ClassifierMixin, BaseEstimator):
     frame_classes_, frame_reference_, frame_signs_ : ndarray
         With ``align_frame``: the classes, their aligned centroids, each mesh's signs.
     coverage_ : ndarray, shape (2, n_classes)
-        The least and the most share of the surface each class covers on
-        the training meshes (0 and 1 for a class some training mesh lacks).
+        The least and the most share of the surface each class may cover on a new mesh:
+        its range on the training meshes, each end moved out by the range's width
+        (:func:`~geodesic_tda.segmentation.coverage.coverage_ranges`; 0 and 1 for a class
+        some training mesh lacks).
     training_rotations_ : ndarray, shape (n_meshes, 3, 3)
         Where ``orient_training`` turned the training meshes: how each one's axes were turned.
     orientation_scores_ : tuple of float

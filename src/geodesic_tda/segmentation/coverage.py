@@ -54,9 +54,9 @@ def fit_coverage(P: np.ndarray, areas: np.ndarray, ranges: np.ndarray, sweeps: i
     factor that brings it to the nearer end: a class below its least share gains the rows
     where its ratio to the row's best other class is highest, one above its most loses those
     where it is lowest. A class's factor, over all rounds, is at most ``exp(MAX_BIAS)`` (at
-    least its inverse), so a class can fall short of its range. Classes are taken in turn, for up to ``sweeps`` rounds
-    while any moved. Rows renormalized; ``P`` itself is returned where every class is in its
-    range."""
+    least its inverse), so a class can fall short of its range. Classes are taken in turn,
+    for up to ``sweeps`` rounds while any moved. Rows renormalized; ``P`` itself is returned
+    where every class is in its range."""
     P = np.asarray(P, dtype=np.float64)
     w = np.asarray(areas, dtype=np.float64)
     lo, hi = ranges

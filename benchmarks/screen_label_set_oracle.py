@@ -29,15 +29,14 @@ from bench_segmentation import CACHE  # noqa: E402
 from geodesic_tda import MeshGraph  # noqa: E402
 from geodesic_tda.cache import DiagramCache  # noqa: E402
 from geodesic_tda.datasets import load_labeled_psb  # noqa: E402
-from geodesic_tda.evaluate import prepare_cached, score_mesh  # noqa: E402
+from geodesic_tda.evaluate import confusion, prepare_cached, score_mesh  # noqa: E402
 from geodesic_tda.segmentation import VertexSegmenter  # noqa: E402
 
 
 def confusions(names, truth, pred, share=0.03) -> str:
     """The (true -> predicted) part pairs that take more than ``share`` of the vertices."""
     k = len(names)
-    C = np.zeros((k, k), dtype=np.int64)
-    np.add.at(C, (truth, pred), 1)
+    C = confusion(truth, pred, k)
     return "; ".join(f"{names[a]}->{names[b]} {C[a, b] / len(truth):.2f}"
                      for a in range(k) for b in range(k) if a != b and C[a, b] > share * len(truth))
 
